@@ -25,6 +25,7 @@ class Results:
     energy: pd.DataFrame
     substations: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=SUBSTATION_COLUMNS))
     storage: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=STORAGE_COLUMNS))
+    stops: pd.DataFrame = field(default_factory=pd.DataFrame)  # timetabled runs: railnet.engine.stops.STOP_COLUMNS
 
     def write(self, out_dir: str | Path, format: str = "parquet", plot: bool = True) -> list[Path]:  # noqa: A002
         """Write every output file into ``out_dir`` atomically; summary.json last marks a complete run."""
@@ -33,6 +34,8 @@ class Results:
         written = [write_table(out / name, df, format) for name, df in (
             ("trains", self.trains), ("substations", self.substations), ("storage", self.storage),
             ("events", self.events))]
+        if len(self.stops):
+            written.append(write_table(out / "stops", self.stops, format))
         written.append(write_table(out / "energy", self.energy, "csv"))
         if plot and len(self.trains):
             from railnet.report.plots import speed_forces_png

@@ -2,15 +2,45 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from railnet.driving.route import Route, braking_targets, limits_in_running_direction, mrsp_with_train_length
 from railnet.errors import InputError
 from railnet.model.line import Topology
 from railnet.model.scenario import MissionProfile, Run, TimetableProfile
+from railnet.model.timetable import DrivingStyle
 from railnet.physics.vehicle import VehicleParams
 
 KMH = 1.0 / 3.6
+
+
+def styled_vehicle(veh: VehicleParams, style: DrivingStyle | None) -> VehicleParams:
+    """The vehicle with the service deceleration a driving style asks for (the vehicle file is unchanged).
+
+    A braking request r asks for r x the pneumatic brake's deceleration (maximum friction force over the
+    inertial mass), the vehicle's full service braking without the electric brake.
+    """
+    if style is None:
+        return veh
+    if style.braking_deceleration_mps2 is not None:
+        return replace(veh, service_deceleration_mps2=style.braking_deceleration_mps2)
+    if style.braking_request is not None:
+        return replace(veh, service_deceleration_mps2=style.braking_request * veh.pneumatic_max_n
+                       / veh.inertial_mass_kg)
+    return veh
+
+
+def eco_cruise(v_mps: np.ndarray, vcap_mps: float, style: DrivingStyle | None) -> tuple[np.ndarray, float]:
+    """Line speed limits and the speed cap [m/s] with a style's eco cruise (a fraction of each limit, a maximum)."""
+    if style is None:
+        return v_mps, vcap_mps
+    if style.cruise_fraction is not None:
+        v_mps = v_mps * style.cruise_fraction
+    if style.max_cruise_kmh is not None:
+        vcap_mps = min(vcap_mps, style.max_cruise_kmh * KMH)
+    return v_mps, vcap_mps
 
 
 def build_route(topo: Topology, run: Run, veh: VehicleParams, file: str = "<scenario>", index: int = 0) -> Route:
@@ -22,7 +52,7 @@ def build_route(topo: Topology, run: Run, veh: VehicleParams, file: str = "<scen
         c1 = topo.station(p.destination).stop_km(run.track) * 1000.0
         direction = 1 if c1 > c0 else -1
         total = abs(c1 - c0)
-        stops_s, dwell, names = [], [], []
+        stops_s, dwell, names, s_arr, s_dep = [], [], [], [], []
         for j, st in enumerate(p.stops):
             s = direction * (topo.station(st.station).stop_km(run.track) * 1000.0 - c0)
             if not 0.0 < s < total:
@@ -34,11 +64,15 @@ def build_route(topo: Topology, run: Run, veh: VehicleParams, file: str = "<scen
             stops_s.append(s)
             dwell.append(st.dwell_s)
             names.append(st.station)
+            s_arr.append(np.nan if st.arrival_s is None else st.arrival_s)
+            s_dep.append(np.nan if st.departure_s is None else st.departure_s)
         stops_s.append(total)
         dwell.append(0.0)
         names.append(p.destination)
-        vcap = veh.max_speed_mps
+        s_arr.append(np.nan if p.arrival_s is None else p.arrival_s)
+        s_dep.append(np.nan)
         lo, hi, v = limits_in_running_direction(topo, run.track, direction, c0)
+        v, vcap = eco_cruise(v, veh.max_speed_mps, run.style)
         brake_at, on_target, request = np.inf, False, np.nan
         brake_t, brake_after = np.inf, None
     else:
@@ -59,9 +93,12 @@ def build_route(topo: Topology, run: Run, veh: VehicleParams, file: str = "<scen
         request = p.braking_request
     ms, mv = mrsp_with_train_length(lo, hi, v, veh.length_m, vcap)
     ts, tv = braking_targets(ms, mv, np.array(stops_s))
+    sched = isinstance(p, TimetableProfile) and p.scheduled
     return Route(track=run.track, direction=direction, start_chainage_m=c0, length_m=total,
                  mrsp_s_m=ms, mrsp_v_mps=mv, target_s_m=ts, target_v_mps=tv,
                  stop_s_m=np.array(stops_s), stop_dwell_s=np.array(dwell), stop_names=names,
                  brake_at_s_m=brake_at, brake_on_target=on_target, braking_request=request,
                  brake_at_t_s=brake_t, brake_after_run=brake_after,
-                 coast_s_m=np.full(len(stops_s), np.inf))
+                 coast_s_m=np.full(len(stops_s), np.inf),
+                 sched_arrival_s=np.array(s_arr) if sched else None,
+                 sched_departure_s=np.array(s_dep) if sched else None)

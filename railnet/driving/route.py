@@ -34,12 +34,25 @@ class Route:
     brake_after_run: str | None = None  # mission: start braking by request when this run has stopped
     braking_request: float = np.nan
     coast_s_m: np.ndarray = field(default_factory=lambda: np.zeros(0))  # per stop: coast from here (inf: never)
+    # timetable: scheduled arrival / departure [s] per stop (NaN: none), and per stop the running time [s]
+    # that coasting from a point [m] gives on the section ending there (for retiming after each departure)
+    sched_arrival_s: np.ndarray | None = None
+    sched_departure_s: np.ndarray | None = None
+    coast_tables: list[tuple[np.ndarray, np.ndarray] | None] | None = None
 
     def chainage(self, s_m: np.ndarray | float) -> np.ndarray | float:
         return self.start_chainage_m + self.direction * np.asarray(s_m)
 
     def mrsp_at(self, s_m: float) -> float:
         return float(self.mrsp_v_mps[np.searchsorted(self.mrsp_s_m, s_m, side="right") - 1])
+
+
+def dwell_end(route: Route, k: int, t_arrive_s: float) -> float:
+    """End of the dwell at stop k [s]: the minimum dwell after arrival, held until the scheduled departure."""
+    t = t_arrive_s + float(route.stop_dwell_s[k])
+    if route.sched_departure_s is not None and np.isfinite(route.sched_departure_s[k]):
+        t = max(t, float(route.sched_departure_s[k]))
+    return t
 
 
 def limits_in_running_direction(topo: Topology, track: str, direction: int, start_chainage_m: float

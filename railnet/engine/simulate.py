@@ -10,10 +10,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from railnet.driving.coasting import coasting_points
-from railnet.driving.plan import build_route
+from railnet.driving.coasting import SegmentTimer, coasting_points, section_targets, timetable_coasting
+from railnet.driving.plan import build_route, styled_vehicle
 from railnet.driving.route import Route
 from railnet.engine.core import Engine, EngineConfig, EngineOutput
+from railnet.engine.stops import first_departures, punctuality, stops_table
 from railnet.model.loader import Scenario
 from railnet.model.scenario import TimetableProfile
 from railnet.physics.resistance import G_MPS2
@@ -21,14 +22,14 @@ from railnet.physics.vehicle import VehicleParams
 from railnet.results import EVENT_COLUMNS, Results
 
 
-def _segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formula: str
+def _segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formula: str, supply: str = "auto"
                     ) -> Callable[[Route], tuple[float, float]]:
     """Simulate one segment alone: (running time [s], running position [m] where top speed is first reached)."""
     horizon: dict[float, float] = {}  # per segment (keyed by its start): 10 x its minimum time
 
     def run_segment(route: Route) -> tuple[float, float]:
         cfg = EngineConfig(dt_s=dt_s, record=True, curve_formula=curve_formula,
-                           until_s=horizon.get(route.start_chainage_m))
+                           until_s=horizon.get(route.start_chainage_m), supply=supply)
         out = Engine(scn.topology, [veh], [route], [0.0], ["segment"], cfg).run()
         t = float(out.arrival_s[0]) if np.isfinite(out.arrival_s[0]) else np.inf
         horizon.setdefault(route.start_chainage_m, 10.0 * t + 600.0)  # no coasting variant needs longer
@@ -43,12 +44,19 @@ def _segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formul
 def plan_routes(scn: Scenario, dt_s: float) -> list[Route]:
     """Routes of every run, with coasting points where a running-time supplement is asked for."""
     routes = []
+    timers: dict[tuple, SegmentTimer] = {}  # timetable sections, planned with an ideal supply, run once each
     for i, run in enumerate(scn.spec.runs):
-        veh = scn.vehicles[run.vehicle]
+        veh = styled_vehicle(scn.vehicles[run.vehicle], run.style)
         route = build_route(scn.topology, run, veh, scn.source, i)
         p = run.profile
-        if isinstance(p, TimetableProfile) and p.supplement_percent > 0:
-            pts = coasting_points(route, p.supplement_percent,
+        extra = run.style.supplement_percent if run.style is not None else None
+        if isinstance(p, TimetableProfile) and p.scheduled:
+            timer = timers.setdefault((run.vehicle, run.style), SegmentTimer(
+                _segment_runner(scn, veh, dt_s, scn.spec.curve_formula, supply="ideal")))
+            pts, tables = timetable_coasting(route, section_targets(route, run.depart_s), timer)
+            route = replace(route, coast_s_m=pts, coast_tables=tables)
+        elif isinstance(p, TimetableProfile) and (p.supplement_percent > 0 or extra):
+            pts = coasting_points(route, extra or p.supplement_percent,
                                   _segment_runner(scn, veh, dt_s, scn.spec.curve_formula))
             route = replace(route, coast_s_m=pts)
         routes.append(route)
@@ -74,7 +82,7 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
                        storage_source=scenario.source,
                        signalling=None if overrides.get("signalling") is False else spec.signalling)
     routes = plan_routes(scenario, dt_s)
-    vehicles = [scenario.vehicles[r.vehicle] for r in spec.runs]
+    vehicles = [styled_vehicle(scenario.vehicles[r.vehicle], r.style) for r in spec.runs]
     ids = [r.id for r in spec.runs]
     eng = Engine(scenario.topology, vehicles, routes, [r.depart_s for r in spec.runs], ids, cfg)
     out = eng.run(progress)
@@ -179,6 +187,9 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         "gravity_mps2": G_MPS2,
     }
     res = Results(summary=summary, trains=trains_df, events=events, energy=energy)
+    res.stops = stops_table(scn.spec.runs, out.stop_times, first_departures(eng.ids, out.events), out.simulated_s)
+    if len(res.stops):
+        summary["punctuality"] = punctuality(res.stops)
     if out.substations is not None:
         res.substations = out.substations
     if out.storage is not None and len(out.storage):

@@ -22,7 +22,7 @@ def infer_kind(data: Any) -> str | None:
     """Guess what a parsed YAML document is from its keys."""
     if not isinstance(data, dict):
         return None
-    if "runs" in data:
+    if "runs" in data or "timetable" in data:
         return "scenario"
     if "tracks" in data or "length_km" in data:
         return "topology"
@@ -143,6 +143,30 @@ def _check_signalling(spec: ScenarioFile, topo: Topology, file: str) -> list[Pro
     return probs
 
 
+def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -> ScenarioFile:
+    """The scenario with its timetable's services (YAML, patterns, CSV, GTFS) appended to its runs."""
+    from railnet.io.gtfs import read_gtfs
+    from railnet.io.timetable_csv import read_timetable_csv
+    from railnet.model.timetable import check_services, expand_services, timetable_services
+
+    tt = spec.timetable
+    assert tt is not None
+    services, origins = timetable_services(tt, file)
+    if tt.csv is not None:
+        more = read_timetable_csv(_resolve(tt.csv, base, base, file, "timetable.csv", "timetable CSV"))
+        services, origins = services + more[0], origins + more[1]
+    if tt.gtfs is not None:
+        folder = base / tt.gtfs.path
+        if not folder.is_dir():
+            raise InputError.single(file, "timetable.gtfs.path", f"GTFS feed directory {tt.gtfs.path!r} not found")
+        more = read_gtfs(tt.gtfs, folder, [s.name for s in topo.line.stations], file)
+        services, origins = services + more[0], origins + more[1]
+    problems = check_services(services, origins, topo, list(spec.vehicles), {r.id for r in spec.runs})
+    if problems:
+        raise InputError(problems)
+    return spec.model_copy(update={"runs": list(spec.runs) + expand_services(services)})
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario with its topology and vehicles (paths relative to the scenario)."""
     file = str(path)
@@ -169,6 +193,8 @@ def load_scenario(path: str | Path) -> Scenario:
         except (KeyError, ValueError) as exc:
             problems.append(Problem(file, f"vehicles.{key}", str(exc).strip("'\"")))
         models[key] = veh
+    if spec.timetable is not None:
+        spec = _timetable_runs(spec, topo, base, file)
     problems += _check_runs(spec, topo, file)
     if spec.storage:
         problems += _check_storage(spec, topo, file)

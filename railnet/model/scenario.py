@@ -9,6 +9,7 @@ from pydantic import Field, field_validator, model_validator
 from railnet.model.base import Strict
 from railnet.model.signalling import ScenarioSignalling
 from railnet.model.storage import StorageDevice
+from railnet.model.timetable import DrivingStyle, OptClockS, Timetable, parse_clock
 
 
 class VehicleRef(Strict):
@@ -25,7 +26,10 @@ class StopSpec(Strict):
     """An intermediate stop of a timetable run."""
 
     station: str
-    dwell_s: float = Field(default=60.0, ge=0)
+    dwell_s: float = Field(default=60.0, ge=0, description="minimum dwell [s]")
+    arrival_s: OptClockS = Field(default=None, description="scheduled arrival (clock or s)")
+    departure_s: OptClockS = Field(default=None, description="scheduled departure: held until then (clock or s)")
+    platform: str | None = None
 
 
 class MissionProfile(Strict):
@@ -62,6 +66,16 @@ class TimetableProfile(Strict):
     destination: str = Field(alias="to")
     stops: list[StopSpec] = Field(default_factory=list)
     supplement_percent: float = Field(default=0.0, ge=0, le=100)
+    arrival_s: OptClockS = Field(default=None, description="scheduled arrival at the destination (clock or s); "
+                                                           "with it the run drives to its timetable")
+    origin_platform: str | None = None
+    destination_platform: str | None = None
+
+    @property
+    def scheduled(self) -> bool:
+        """The run has scheduled times to drive to (a timetable service)."""
+        return self.arrival_s is not None or any(s.arrival_s is not None or s.departure_s is not None
+                                                 for s in self.stops)
 
 
 Profile = Annotated[MissionProfile | TimetableProfile, Field(discriminator="kind")]
@@ -75,11 +89,17 @@ class Run(Strict):
     track: str
     depart_s: float = Field(default=0.0, ge=0)
     profile: Profile
+    style: DrivingStyle | None = Field(default=None, description="braking, coasting and eco-cruise choices")
 
     @field_validator("track", "id", mode="before")
     @classmethod
     def _str(cls, v: object) -> object:
         return str(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+
+    @field_validator("depart_s", mode="before")
+    @classmethod
+    def _clock(cls, v: object) -> object:
+        return parse_clock(v) if isinstance(v, str) else v
 
 
 class PowerSettings(Strict):
@@ -119,7 +139,9 @@ class ScenarioFile(Strict):
     signalling: ScenarioSignalling | None = Field(default=None, description="ETCS supervision, driver, constraints; "
                                                                               "absent: trains follow their missions")
     vehicles: dict[str, VehicleRef]
-    runs: list[Run] = Field(min_length=1)
+    runs: list[Run] = Field(default_factory=list)
+    timetable: Timetable | None = Field(default=None, description="services, patterns, CSV or GTFS; expanded "
+                                                                  "into runs by the loader")
 
     @field_validator("vehicles", mode="before")
     @classmethod
@@ -140,4 +162,10 @@ class ScenarioFile(Strict):
             after = getattr(r.profile, "brake_after_stop_of", None)
             if after is not None and (after not in ids or after == r.id):
                 raise ValueError(f"runs[{i}].profile.brake_after_stop_of: must name another run, got {after!r}")
+        return self
+
+    @model_validator(mode="after")
+    def _some_trains(self) -> ScenarioFile:
+        if not self.runs and self.timetable is None:
+            raise ValueError("runs: give at least one run, or a timetable")
         return self

@@ -1,0 +1,135 @@
+"""GTFS import: the trips of one service date as timetable services on a topology.
+
+Reads stops.txt, trips.txt, stop_times.txt and calendar.txt and/or calendar_dates.txt of a feed directory.
+A trip runs on the date when calendar.txt has it on that weekday within its date range, unless
+calendar_dates.txt removes it (exception_type 2), or when calendar_dates.txt adds it (exception_type 1).
+GTFS stops map onto topology stations through the scenario's explicit mapping (by stop_id or stop_name),
+else by stop_name; an unmatched stop is an error listing the nearest station names.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from pathlib import Path
+
+import pandas as pd
+
+from railnet.errors import InputError, Problem
+from railnet.model.timetable import GtfsImport, Origin, Service, TimetableStop, nearest_names, parse_clock
+
+WEEKDAYS = ("monday", "tuesday", "wednesday", "thursday", "friday", "saturday", "sunday")
+NEEDED = {"stops.txt": ("stop_id", "stop_name"), "trips.txt": ("route_id", "service_id", "trip_id"),
+          "stop_times.txt": ("trip_id", "arrival_time", "departure_time", "stop_id", "stop_sequence")}
+
+
+def _read(folder: Path, name: str, required: bool = True) -> pd.DataFrame | None:
+    path = folder / name
+    if not path.exists():
+        if required:
+            raise InputError.single(str(path), "", "file not found (a GTFS feed needs stops.txt, trips.txt, "
+                                                   "stop_times.txt and calendar.txt or calendar_dates.txt)")
+        return None
+    try:
+        df = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True, encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise InputError.single(str(path), "", f"cannot read CSV: {exc}") from None
+    df.columns = [c.strip() for c in df.columns]
+    missing = [c for c in NEEDED.get(name, ()) if c not in df.columns]
+    if missing:
+        raise InputError.single(str(path), "header", f"missing column(s) {missing}")
+    return df
+
+
+def active_service_ids(calendar: pd.DataFrame | None, dates: pd.DataFrame | None, date: str, file: str
+                       ) -> set[str]:
+    """GTFS service_ids running on ``date`` (YYYYMMDD)."""
+    if calendar is None and dates is None:
+        raise InputError.single(file, "", "the feed has neither calendar.txt nor calendar_dates.txt")
+    active: set[str] = set()
+    if calendar is not None and len(calendar):
+        day = WEEKDAYS[dt.datetime.strptime(date, "%Y%m%d").weekday()]
+        missing = [c for c in ("service_id", "start_date", "end_date", day) if c not in calendar.columns]
+        if missing:
+            raise InputError.single(file.replace("stop_times", "calendar"), "header", f"missing column(s) {missing}")
+        on = (calendar["start_date"] <= date) & (date <= calendar["end_date"]) & (calendar[day] == "1")
+        active |= set(calendar.loc[on, "service_id"])
+    if dates is not None and len(dates):
+        rows = dates[dates["date"] == date]
+        active |= set(rows.loc[rows["exception_type"] == "1", "service_id"])
+        active -= set(rows.loc[rows["exception_type"] == "2", "service_id"])
+    return active
+
+
+def read_gtfs(cfg: GtfsImport, folder: Path, station_names: list[str], scenario_file: str
+              ) -> tuple[list[Service], list[Origin]]:
+    """Services of the feed's trips on ``cfg.date``, mapped onto ``station_names``; InputError on problems."""
+    stops = _read(folder, "stops.txt")
+    trips = _read(folder, "trips.txt")
+    times = _read(folder, "stop_times.txt")
+    assert stops is not None and trips is not None and times is not None
+    st_file, tr_file, stp_file = (str(folder / n) for n in ("stop_times.txt", "trips.txt", "stops.txt"))
+    active = active_service_ids(_read(folder, "calendar.txt", False), _read(folder, "calendar_dates.txt", False),
+                                cfg.date, st_file)
+    trips = trips[trips["service_id"].isin(active)]
+    if trips.empty:
+        raise InputError.single(scenario_file, "timetable.gtfs.date", f"no trip of the feed runs on {cfg.date}")
+    problems: list[Problem] = []
+    names = dict(zip(stops["stop_id"], stops["stop_name"], strict=True))
+    used = times[times["trip_id"].isin(set(trips["trip_id"]))]
+    station_of: dict[str, str] = {}
+    for sid in dict.fromkeys(used["stop_id"]):
+        name = names.get(sid)
+        if name is None:
+            problems.append(Problem(st_file, f"stop_id {sid}", "not in stops.txt"))
+            continue
+        target = cfg.stops.get(sid) or cfg.stops.get(name) or name
+        if target not in station_names:
+            problems.append(Problem(stp_file, f"stop_id {sid}.stop_name",
+                                    f"no station {target!r} on the topology{nearest_names(target, station_names)}; "
+                                    "map it under timetable.gtfs.stops"))
+        station_of[sid] = target
+    used = used.assign(seq=pd.to_numeric(used["stop_sequence"], errors="coerce"))
+    services: list[tuple[float, Service, Origin]] = []
+    for _, trip in trips.iterrows():
+        tid = trip["trip_id"]
+        direction = str(trip.get("direction_id", ""))
+        track = cfg.tracks.get(direction) or cfg.tracks.get(trip["route_id"])
+        if track is None:
+            problems.append(Problem(tr_file, f"trip {tid}.direction_id",
+                                    f"no track for direction_id {direction!r} / route_id {trip['route_id']!r} "
+                                    f"in timetable.gtfs.tracks {cfg.tracks}"))
+        vehicle = cfg.vehicles.get(trip["route_id"]) or cfg.vehicle
+        if vehicle is None:
+            problems.append(Problem(tr_file, f"trip {tid}.route_id",
+                                    f"no vehicle for route_id {trip['route_id']!r} in timetable.gtfs.vehicles"))
+        rows = used[used["trip_id"] == tid].sort_values("seq")
+        if rows["seq"].isna().any():
+            problems.append(Problem(st_file, f"trip {tid}.stop_sequence", "must be an integer"))
+            continue
+        if len(rows) < 2:
+            problems.append(Problem(st_file, f"trip {tid}", "a trip needs at least 2 stop times"))
+            continue
+        tstops, paths = [], []
+        for k, (_, r) in enumerate(rows.iterrows()):
+            where = f"trip {tid} stop_sequence {r['stop_sequence']}"
+            try:
+                arr = parse_clock(r["arrival_time"]) if r["arrival_time"] else None
+                dep = parse_clock(r["departure_time"]) if r["departure_time"] else None
+            except ValueError as exc:
+                problems.append(Problem(st_file, f"{where}.arrival_time", str(exc)))
+                continue
+            if k == 0:
+                arr, dep = None, dep if dep is not None else arr
+            elif k == len(rows) - 1:
+                arr, dep = arr if arr is not None else dep, None
+            tstops.append(TimetableStop(stop=station_of.get(r["stop_id"], r["stop_id"]), arrival=arr, departure=dep,
+                                        min_dwell_s=cfg.min_dwell_s))
+            paths.append(where)
+        if track is None or vehicle is None or len(tstops) != len(rows):
+            continue
+        svc = Service(id=tid, vehicle=vehicle, route=track, stops=tstops, style=cfg.style)
+        services.append((tstops[0].departure or 0.0, svc, Origin(st_file, f"trip {tid}", tuple(paths))))
+    if problems:
+        raise InputError(problems)
+    services.sort(key=lambda x: (x[0], x[1].id))
+    return [s for _, s, _ in services], [o for _, _, o in services]
