@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -66,9 +66,14 @@ def coasting_points(route: Route, supplement_percent: float, run_segment: Segmen
 class SegmentTimer:
     """Memoised ``run_segment``: identical sections (same track, ends, limits, coasting point) run once."""
 
-    def __init__(self, run_segment: SegmentRun):
+    def __init__(self, run_segment: SegmentRun, top_speed_mps: float = np.inf):
         self.run_segment = run_segment
         self.memo: dict[tuple, tuple[float, float]] = {}
+        self.vmax_mps = top_speed_mps
+
+    def top_speed(self, seg: Route) -> float:
+        """Upper bound of the speed on a section [m/s] (the vehicle's top speed)."""
+        return self.vmax_mps
 
     def __call__(self, seg: Route) -> tuple[float, float]:
         key = (seg.track, seg.direction, seg.start_chainage_m, seg.length_m, seg.coast_s_m.tobytes(),
@@ -91,71 +96,142 @@ def section_targets(route: Route, depart_s: float) -> np.ndarray:
     return out
 
 
-def timetable_coasting(route: Route, targets_s: np.ndarray, timer: SegmentTimer, grid: int = 6,
-                       tol_s: float = 0.25, max_iter: int = 30) -> tuple[np.ndarray, list]:
-    """Coasting point per section that meets its target running time, and each section's retiming table.
+@dataclass(frozen=True)
+class SectionPlan:
+    """How one section is driven: running times [s] ascending with the coasting point [m] (route coordinate;
+    inf: none) and the cruise cap [m/s] (inf: none) that give each; the first entry is minimum-time running."""
 
-    A section with no target, or a target at or below its minimum running time, is run at minimum time
-    (no coasting point). Otherwise the running-time supplement (target over minimum time) is spent by
-    coasting: bisection on the coasting point between the end of acceleration and the stop. The table
-    (running times ascending, coasting points) holds every point evaluated plus ``grid`` evenly spaced
-    ones, so that a train leaving late can be given the coasting point for the time it has left.
+    time_s: np.ndarray
+    coast_s_m: np.ndarray
+    cap_mps: np.ndarray
+
+    def for_time(self, available_s: float) -> tuple[float, float]:
+        """(coasting point, cruise cap) whose running time matches ``available_s``; linear between entries.
+
+        No more than the minimum time left (late): minimum-time running; more than the slowest entry:
+        the slowest entry (the train will be early).
+        """
+        ts = self.time_s
+        if not np.isfinite(available_s) or available_s <= ts[0]:
+            return np.inf, np.inf
+        if available_s >= ts[-1]:
+            return float(self.coast_s_m[-1]), float(self.cap_mps[-1])
+        j = int(np.searchsorted(ts, available_s))
+        w = (available_s - ts[j - 1]) / (ts[j] - ts[j - 1]) if ts[j] > ts[j - 1] else 1.0
+
+        def lerp(a: np.ndarray) -> float:
+            x0, x1 = float(a[j - 1]), float(a[j])
+            if not (np.isfinite(x0) and np.isfinite(x1)):
+                return x1 if w > 0.5 or not np.isfinite(x0) else x0
+            return x0 + w * (x1 - x0)
+        return lerp(self.coast_s_m), lerp(self.cap_mps)
+
+
+def _capped(seg: Route, cap_mps: float) -> Route:
+    return replace(seg, mrsp_v_mps=np.minimum(seg.mrsp_v_mps, cap_mps))
+
+
+def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 6, tol_s: float = 0.25,
+                 max_iter: int = 30, min_cap_fraction: float = 0.3) -> tuple[float, float, SectionPlan]:
+    """Coasting point and cruise cap (segment coordinate) that meet ``target_s`` on one section, and its plan.
+
+    A target at or below the minimum running time: minimum-time running. Otherwise the supplement is
+    spent by coasting (bisection on the coasting point between the end of acceleration and the stop);
+    a supplement larger than coasting from the end of acceleration absorbs is spent by cruising lower as
+    well (bisection on a cruise cap down to ``min_cap_fraction`` of the section's top speed, coasting from
+    where the cap is reached). The plan tabulates every variant run, plus ``grid`` coasting points.
     """
-    points = np.full(len(route.stop_s_m), np.inf)
-    tables: list[tuple[np.ndarray, np.ndarray] | None] = []
-    for k in range(len(route.stop_s_m)):
-        seg = segment_route(route, k)
-        offset = 0.0 if k == 0 else float(route.stop_s_m[k - 1])
-        t_min, s_top = timer(seg)
-        lo, hi = s_top, seg.length_m
-        samples = {hi: t_min}  # coasting from the stop itself is minimum-time running
+    t_min, s_top = timer(seg)
+    lo, hi = s_top, seg.length_m
+    rows: dict[tuple[float, float], float] = {(np.inf, np.inf): t_min}
 
-        def run_time(x: float, seg: Route = seg) -> float:
-            return timer(replace(seg, coast_s_m=np.array([x])))[0]
-        for f in np.linspace(0.0, 1.0, grid, endpoint=False):
-            x = lo + f * (hi - lo)
-            samples[x] = run_time(x)
-        target = targets_s[k]
-        if np.isfinite(target) and target > t_min + tol_s:
-            if samples[lo] <= target:
-                points[k] = lo + offset
+    def coast(x: float, cap: float = np.inf) -> float:
+        r = seg if not np.isfinite(cap) else _capped(seg, cap)
+        rows[(x, cap)] = t = timer(replace(r, coast_s_m=np.array([x])))[0]
+        return t
+
+    def cruise(cap: float) -> float:
+        return coast(timer(_capped(seg, cap))[1], cap)
+
+    for f in np.linspace(0.0, 1.0, grid, endpoint=False):
+        coast(lo + f * (hi - lo))
+    x_best, cap_best = np.inf, np.inf
+    if np.isfinite(target_s) and target_s > t_min + tol_s:
+        if rows[(lo, np.inf)] >= target_s:
+            a, b = lo, hi
+            for _ in range(max_iter):
+                mid = 0.5 * (a + b)
+                t = coast(mid)
+                if abs(t - target_s) <= tol_s:
+                    a = b = mid
+                    break
+                a, b = (mid, b) if t > target_s else (a, mid)
+            x_best = 0.5 * (a + b)
+        else:
+            v_top = float(np.max(seg.mrsp_v_mps[np.isfinite(seg.mrsp_v_mps)], initial=0.0))
+            v_top = min(v_top, float(timer.top_speed(seg)))
+            c_lo, c_hi = min_cap_fraction * v_top, v_top
+            cruise(v_top)  # joins the coasting variants (for retiming)
+            if cruise(c_lo) <= target_s:
+                cap_best = c_lo
             else:
-                a, b = lo, hi
                 for _ in range(max_iter):
-                    mid = 0.5 * (a + b)
-                    t = samples[mid] = run_time(mid)
-                    if abs(t - target) <= tol_s:
-                        a = b = mid
+                    mid = 0.5 * (c_lo + c_hi)
+                    t = cruise(mid)
+                    if abs(t - target_s) <= tol_s:
+                        c_lo = c_hi = mid
                         break
-                    a, b = (mid, b) if t > target else (a, mid)
-                points[k] = 0.5 * (a + b) + offset
-        xs = np.array(sorted(samples))
-        ts = np.array([samples[x] for x in xs])
-        order = np.argsort(ts, kind="stable")
-        tables.append((ts[order], xs[order] + offset))
-    return points, tables
+                    c_lo, c_hi = (c_lo, mid) if t < target_s else (mid, c_hi)
+                cap_best = 0.5 * (c_lo + c_hi)
+            x_best = timer(_capped(seg, cap_best))[1]
+            cruise(cap_best)
+    keys = sorted(rows, key=lambda k: (rows[k], -k[1], -k[0]))
+    plan = SectionPlan(np.array([rows[k] for k in keys]), np.array([k[0] for k in keys]),
+                       np.array([k[1] for k in keys]))
+    return x_best, cap_best, plan
 
 
-def coast_for_time(table: tuple[np.ndarray, np.ndarray] | None, available_s: float) -> float:
-    """Coasting point [m] whose section running time matches ``available_s`` (inf: minimum running time).
+def timetable_coasting(route: Route, targets_s: np.ndarray, timer: SegmentTimer) -> tuple[Route, list[SectionPlan]]:
+    """The route driven to its section targets (coasting points, cruise caps) and each section's plan.
 
-    Linear between the table's points; a late train (no more than the minimum time left) does not coast.
+    Breakpoints are added to the speed profile at every stop, so that a section's cruise cap applies to
+    that section only; the uncapped profile is kept as ``line_mrsp_v_mps`` for retiming.
     """
-    if table is None or not np.isfinite(available_s):
-        return np.inf
-    ts, xs = table
-    if available_s <= ts[0]:
-        return np.inf
-    if available_s >= ts[-1]:
-        return float(xs[-1])
-    j = int(np.searchsorted(ts, available_s))
-    t0, t1, x0, x1 = ts[j - 1], ts[j], xs[j - 1], xs[j]
-    w = (available_s - t0) / (t1 - t0) if t1 > t0 else 0.0
-    return float(x0 + w * (x1 - x0))
+    ms, mv = route.mrsp_s_m, route.mrsp_v_mps
+    cuts = [s for s in route.stop_s_m[:-1] if s not in ms]
+    if cuts:
+        ms_new = np.sort(np.concatenate([ms, cuts]))
+        mv = mv[np.searchsorted(ms, ms_new, side="right") - 1]
+        ms = ms_new
+    route = replace(route, mrsp_s_m=ms, mrsp_v_mps=mv, line_mrsp_v_mps=mv.copy())
+    points = np.full(len(route.stop_s_m), np.inf)
+    plans = []
+    caps = mv.copy()
+    for k in range(len(route.stop_s_m)):
+        offset = 0.0 if k == 0 else float(route.stop_s_m[k - 1])
+        x, cap, plan = section_plan(segment_route(route, k), targets_s[k], timer)
+        points[k] = x + offset
+        plans.append(SectionPlan(plan.time_s, plan.coast_s_m + offset, plan.cap_mps))
+        idx = section_entries(route.mrsp_s_m, route.stop_s_m, k)
+        caps[idx] = np.minimum(mv[idx], cap)
+    return replace(route, coast_s_m=points, mrsp_v_mps=caps), plans
 
 
-def retime_after_departure(route: Route, k: int, t_dep_s: float) -> float | None:
-    """Coasting point [m] for section k given the actual departure [s] from the stop before it (None: keep)."""
+def section_entries(mrsp_s_m: np.ndarray, stop_s_m: np.ndarray, k: int) -> np.ndarray:
+    """Indices of the speed-profile entries that start within section k (previous stop to stop k)."""
+    s0 = -np.inf if k == 0 else stop_s_m[k - 1]
+    return np.flatnonzero((mrsp_s_m >= s0) & (mrsp_s_m < stop_s_m[k]))
+
+
+def retime_section(pack, i: int, k: int, t_dep_s: float) -> None:
+    """After train i's departure at ``t_dep_s`` towards stop k: the coasting point and cruise cap for the time
+    left to the scheduled arrival (late: minimum running time; early: the supplement spent), in the pack."""
+    route = pack.routes[i]
     if route.coast_tables is None or route.sched_arrival_s is None or k >= len(route.coast_tables):
-        return None
-    return coast_for_time(route.coast_tables[k], float(route.sched_arrival_s[k]) - t_dep_s)
+        return
+    x, cap = route.coast_tables[k].for_time(float(route.sched_arrival_s[k]) - t_dep_s)
+    pack.coast_s[i, k] = x
+    line = route.line_mrsp_v_mps
+    if line is not None:
+        idx = section_entries(route.mrsp_s_m, route.stop_s_m, k)
+        pack.mrsp_v[i, idx] = np.minimum(line[idx], cap)

@@ -36,8 +36,8 @@ def eco_cruise(v_mps: np.ndarray, vcap_mps: float, style: DrivingStyle | None) -
     """Line speed limits and the speed cap [m/s] with a style's eco cruise (a fraction of each limit, a maximum)."""
     if style is None:
         return v_mps, vcap_mps
-    if style.cruise_fraction is not None:
-        v_mps = v_mps * style.cruise_fraction
+    if style.cruise_fraction is not None:  # of the line speed, or of the vehicle's top speed where higher
+        v_mps = np.minimum(v_mps, vcap_mps) * style.cruise_fraction
     if style.max_cruise_kmh is not None:
         vcap_mps = min(vcap_mps, style.max_cruise_kmh * KMH)
     return v_mps, vcap_mps

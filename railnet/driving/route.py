@@ -38,7 +38,8 @@ class Route:
     # that coasting from a point [m] gives on the section ending there (for retiming after each departure)
     sched_arrival_s: np.ndarray | None = None
     sched_departure_s: np.ndarray | None = None
-    coast_tables: list[tuple[np.ndarray, np.ndarray] | None] | None = None
+    coast_tables: list | None = None  # railnet.driving.coasting.SectionPlan per stop
+    line_mrsp_v_mps: np.ndarray | None = None  # the speed profile before cruise caps (timetabled runs)
 
     def chainage(self, s_m: np.ndarray | float) -> np.ndarray | float:
         return self.start_chainage_m + self.direction * np.asarray(s_m)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import simpy
 
-from railnet.driving.coasting import retime_after_departure
+from railnet.driving.coasting import retime_section
 from railnet.driving.driver import C_TS, C_TV, DONE, DWELL, N_CMD, RUNNING, WAITING, RoutePack
 from railnet.driving.route import Route, dwell_end
 from railnet.engine.kernels import A_PP, N_ACC, advance, phase_durations, plan_phase, refresh_forces
@@ -460,9 +460,7 @@ class Engine:
             return
         route = self.pack.routes[i]
         t_dep = dwell_end(route, k, t)  # minimum dwell, held until the scheduled departure
-        coast = retime_after_departure(route, k + 1, t_dep)  # late: minimum time; early: spend it coasting
-        if coast is not None:
-            self.pack.coast_s[i, k + 1] = coast
+        retime_section(self.pack, i, k + 1, t_dep)  # late: minimum time; early: spend it coasting/cruising
         self.status[i] = DWELL
         self.stop_times[i].append((name, t, t_dep))
         self._event(t, i, "arrive", name)

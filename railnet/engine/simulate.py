@@ -14,7 +14,7 @@ from railnet.driving.coasting import SegmentTimer, coasting_points, section_targ
 from railnet.driving.plan import build_route, styled_vehicle
 from railnet.driving.route import Route
 from railnet.engine.core import Engine, EngineConfig, EngineOutput
-from railnet.engine.stops import first_departures, punctuality, stops_table
+from railnet.engine.stops import departures, punctuality, stops_table
 from railnet.model.loader import Scenario
 from railnet.model.scenario import TimetableProfile
 from railnet.physics.resistance import G_MPS2
@@ -52,9 +52,9 @@ def plan_routes(scn: Scenario, dt_s: float) -> list[Route]:
         extra = run.style.supplement_percent if run.style is not None else None
         if isinstance(p, TimetableProfile) and p.scheduled:
             timer = timers.setdefault((run.vehicle, run.style), SegmentTimer(
-                _segment_runner(scn, veh, dt_s, scn.spec.curve_formula, supply="ideal")))
-            pts, tables = timetable_coasting(route, section_targets(route, run.depart_s), timer)
-            route = replace(route, coast_s_m=pts, coast_tables=tables)
+                _segment_runner(scn, veh, dt_s, scn.spec.curve_formula, supply="ideal"), veh.max_speed_mps))
+            route, plans = timetable_coasting(route, section_targets(route, run.depart_s), timer)
+            route = replace(route, coast_tables=plans)
         elif isinstance(p, TimetableProfile) and (p.supplement_percent > 0 or extra):
             pts = coasting_points(route, extra or p.supplement_percent,
                                   _segment_runner(scn, veh, dt_s, scn.spec.curve_formula))
@@ -187,7 +187,7 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         "gravity_mps2": G_MPS2,
     }
     res = Results(summary=summary, trains=trains_df, events=events, energy=energy)
-    res.stops = stops_table(scn.spec.runs, out.stop_times, first_departures(eng.ids, out.events), out.simulated_s)
+    res.stops = stops_table(scn.spec.runs, out.stop_times, departures(eng.ids, out.events))
     if len(res.stops):
         summary["punctuality"] = punctuality(res.stops)
     if out.substations is not None:

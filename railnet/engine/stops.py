@@ -18,21 +18,21 @@ def _nan(x: float | None) -> float:
     return np.nan if x is None else float(x)
 
 
-def stops_table(runs: list[Run], stop_times: list[list[tuple[str, float, float]]], departed_s: list[float],
-                simulated_s: float) -> pd.DataFrame:
+def stops_table(runs: list[Run], stop_times: list[list[tuple[str, float, float]]], departures_s: list[list[float]]
+                ) -> pd.DataFrame:
     """One row per scheduled stop of every scheduled run (origin, intermediate stops, destination).
 
     ``stop_times[i]`` holds (stop, arrival, end of dwell) for each stop run i reached, in running order;
-    ``departed_s[i]`` is its actual departure from the origin (NaN: not departed). ``delay_s`` is the arrival
-    delay (at the origin: the departure delay), negative when early; a time after ``simulated_s`` (the run
-    was cut short) is not an actual time.
+    ``departures_s[i]`` its actual departures (origin first, then each stop it left). ``delay_s`` is the
+    arrival delay (at the origin: the departure delay), negative when early.
     """
     rows: list[dict[str, Any]] = []
     for i, run in enumerate(runs):
         p = run.profile
         if not isinstance(p, TimetableProfile) or not p.scheduled:
             continue
-        dep0 = departed_s[i] if np.isfinite(departed_s[i]) and departed_s[i] <= simulated_s else np.nan
+        deps = departures_s[i]
+        dep0 = deps[0] if deps else np.nan
         rows.append({"service_id": run.id, "stop": p.origin, "platform": p.origin_platform,
                      "scheduled_arrival_s": np.nan, "actual_arrival_s": np.nan,
                      "scheduled_departure_s": float(run.depart_s), "actual_departure_s": dep0})
@@ -44,7 +44,8 @@ def stops_table(runs: list[Run], stop_times: list[list[tuple[str, float, float]]
             if j < len(reached):
                 assert reached[j][0] == name
                 a_act = reached[j][1]
-                d_act = reached[j][2] if np.isfinite(reached[j][2]) and reached[j][2] <= simulated_s else np.nan
+            if j + 1 < len(deps):
+                d_act = deps[j + 1]
             rows.append({"service_id": run.id, "stop": name, "platform": platform, "scheduled_arrival_s": arr,
                          "actual_arrival_s": a_act, "scheduled_departure_s": dep, "actual_departure_s": d_act})
     df = pd.DataFrame(rows, columns=STOP_COLUMNS)
@@ -78,10 +79,9 @@ def punctuality(stops: pd.DataFrame) -> dict[str, Any]:
     return out
 
 
-def first_departures(ids: list[str], events: list[Any]) -> list[float]:
-    """Actual departure [s] of each run from its origin: its first ``depart`` event (NaN: none)."""
-    t: dict[str, float] = {}
-    for e in events:
-        if e.event == "depart" and e.train_id not in t:
-            t[e.train_id] = float(e.t_s)
-    return [t.get(i, np.nan) for i in ids]
+def departures(ids: list[str], events: list[Any]) -> list[list[float]]:
+    """Actual departures [s] of each run (its ``depart`` events: origin, then each stop), in time order."""
+    t: dict[str, list[float]] = {i: [] for i in ids}
+    for e in sorted((e for e in events if e.event == "depart"), key=lambda e: e.t_s):
+        t[e.train_id].append(float(e.t_s))
+    return [t[i] for i in ids]

@@ -7,7 +7,6 @@ from typing import Any
 
 import pytest
 import yaml
-
 from conftest import LEVEL_LINE, SIMPLE_VEHICLE
 
 

@@ -1,0 +1,164 @@
+"""Driving to the timetable: holding for the scheduled departure, supplements spent by coasting, delays
+reported (not errors), driving styles; the stops table and punctuality agree with the events."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from tt_helpers import service, tt  # noqa: F401
+
+from railnet import load_scenario, simulate
+from railnet.engine.stops import STOP_COLUMNS, punctuality
+from railnet.model.timetable import parse_clock
+
+T7 = parse_clock("07:00")
+
+
+def _run(tt, services, **extra):  # noqa: F811
+    return simulate(load_scenario(tt.scenario({"services": services}, **extra)))
+
+
+def _ev(res, sid, name):
+    e = res.events
+    return e[(e.train_id == sid) & (e.event == name)]
+
+
+def test_minimum_running_times(tt):  # noqa: F811
+    """A service scheduled faster than possible runs at minimum time and reports its delay."""
+    res = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "B", "arrival": "07:02"},
+                                   {"stop": "C", "arrival": "07:04"}])])
+    st = res.stops.set_index("stop")
+    assert st.loc["B", "delay_s"] > 120 and st.loc["C", "delay_s"] > st.loc["B", "delay_s"]
+    assert res.summary["punctuality"]["within_5_min"] < 1.0
+    # at B it arrives late: it leaves after the minimum dwell (30 s), not at the (passed) scheduled departure
+    dep_b = st.loc["B", "actual_departure_s"]
+    assert dep_b == pytest.approx(st.loc["B", "actual_arrival_s"] + 30.0, abs=1e-9)
+    assert np.isfinite(st.loc["B", "scheduled_departure_s"]) and dep_b > st.loc["B", "scheduled_departure_s"]
+
+
+def test_holding_for_the_scheduled_departure(tt):  # noqa: F811
+    """Arriving early at B, the train departs exactly at the scheduled 07:12, not after its minimum dwell."""
+    res = _run(tt, [service()])
+    st = res.stops.set_index("stop")
+    arr_b = st.loc["B", "actual_arrival_s"]
+    assert arr_b < parse_clock("07:11:30") - 1.0  # early enough that the minimum dwell ends before 07:12
+    assert st.loc["B", "actual_departure_s"] == parse_clock("07:12")
+    departs = _ev(res, "S1", "depart")["t_s"].tolist()
+    assert departs == [T7, parse_clock("07:12")]
+    assert st.loc["A", "actual_departure_s"] == T7 and st.loc["A", "delay_s"] == 0.0
+
+
+def test_supplement_spent_by_coasting(tt):  # noqa: F811
+    """A section given 5 % over its minimum time arrives on time (within the dt grid) by coasting."""
+    fast = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": "07:01"}])])
+    t_min = fast.stops.set_index("stop").loc["C", "actual_arrival_s"] - T7
+    target = float(T7 + np.ceil(1.05 * t_min))
+    res = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": target}])])
+    st = res.stops.set_index("stop")
+    assert st.loc["C", "actual_arrival_s"] == pytest.approx(target, abs=2.0)
+    e_fast = fast.energy["traction_kwh"].sum()
+    e_coast = res.energy["traction_kwh"].sum()
+    assert e_coast < 0.97 * e_fast  # the supplement saves traction energy
+
+
+def test_late_departure_drops_coasting(tt):  # noqa: F811
+    """A train held late at B (minimum dwell far beyond the schedule) runs B -> C at minimum time."""
+    stops = [{"stop": "A", "departure": "07:00"}, {"stop": "B", "arrival": "07:08", "departure": "07:09"},
+             {"stop": "C", "arrival": "07:10"}]
+    tight = _run(tt, [service(stops=stops)]).stops.set_index("stop")
+    t_min = tight.loc["C", "actual_arrival_s"] - tight.loc["B", "actual_departure_s"]  # B -> C at minimum time
+    stops[2]["arrival"] = float(parse_clock("07:09") + np.ceil(1.06 * t_min))
+    stops[1]["min_dwell_s"] = 600
+    late = _run(tt, [service(stops=stops)]).stops.set_index("stop")
+    stops[1]["min_dwell_s"] = 30
+    ontime = _run(tt, [service(stops=stops)]).stops.set_index("stop")
+    run_late = late.loc["C", "actual_arrival_s"] - late.loc["B", "actual_departure_s"]
+    run_ontime = ontime.loc["C", "actual_arrival_s"] - ontime.loc["B", "actual_departure_s"]
+    assert ontime.loc["C", "delay_s"] == pytest.approx(0.0, abs=2.0)  # on time: the supplement is spent
+    assert run_ontime > 1.05 * t_min
+    assert run_late == pytest.approx(t_min, abs=1.0)  # late: at minimum running time
+    assert late.loc["C", "delay_s"] > 0
+
+
+def test_stops_table_matches_events_and_punctuality(tt):  # noqa: F811
+    pat = {"id": "P", "vehicle": "v", "route": "1", "every": "10 min", "from": "07:00", "until": "07:30",
+           "stops": [{"stop": "A", "departure": 0}, {"stop": "B", "arrival": "0:07", "departure": "0:08"},
+                     {"stop": "C", "arrival": "0:18"}], "return": {"route": "2", "offset": "3 min"}}
+    res = simulate(load_scenario(tt.scenario({"patterns": [pat], "services": [service("LATE", stops=[
+        {"stop": "A", "departure": "07:40"}, {"stop": "C", "arrival": "07:45"}])]})))
+    st = res.stops
+    assert list(st.columns) == STOP_COLUMNS
+    assert len(st) == 6 * 3 + 2
+    ev = res.events
+    for row in st.itertuples():
+        if np.isfinite(row.actual_arrival_s):
+            hit = ev[(ev.train_id == row.service_id) & (ev.event == "arrive") & (ev.detail == row.stop)]
+            assert hit["t_s"].tolist() == [row.actual_arrival_s]
+            assert row.delay_s == row.actual_arrival_s - row.scheduled_arrival_s
+    p = res.summary["punctuality"]
+    arr = st[st.scheduled_arrival_s.notna()]
+    d = (arr.actual_arrival_s - arr.scheduled_arrival_s).to_numpy()
+    assert p["arrivals"] == p["scheduled_arrivals"] == 3 * 2 * 2 + 1  # 07:00, 07:10, 07:20 each way, + LATE
+    for m in (1, 3, 5):
+        assert p[f"within_{m}_min"] == pytest.approx(np.mean(d <= 60 * m))
+    assert p["max_delay_s"] == pytest.approx(d.max()) and p["mean_delay_s"] == pytest.approx(d.mean())
+    late = st[(st.service_id == "LATE") & (st.stop == "C")]
+    assert p["terminus_delay_s"]["LATE"] == pytest.approx(float(late.delay_s.iloc[0])) > 60
+    assert p["terminus"]["services"] == 7 and p["terminus"]["reached"] == 7
+    assert punctuality(st) == p
+    # every pattern service reaches its terminus within a minute of its schedule
+    assert all(abs(v) < 60 for k, v in p["terminus_delay_s"].items() if k != "LATE")
+
+
+def test_cut_short_run_reports_unreached_stops(tt):  # noqa: F811
+    res = simulate(load_scenario(tt.scenario({"services": [service()]})), until_s=parse_clock("07:11"))
+    st = res.stops.set_index("stop")
+    assert np.isfinite(st.loc["B", "actual_arrival_s"]) and np.isnan(st.loc["B", "actual_departure_s"])
+    assert np.isnan(st.loc["C", "actual_arrival_s"])
+    p = res.summary["punctuality"]
+    assert p["not_reached"] == 1 and p["terminus_delay_s"] == {"S1": None}
+
+
+def test_stops_written_beside_the_other_tables(tt, tmp_path):  # noqa: F811
+    res = _run(tt, [service()])
+    files = {p.name for p in res.write(tmp_path / "out", "csv", plot=False)}
+    assert "stops.csv" in files
+    import pandas as pd
+
+    back = pd.read_csv(tmp_path / "out" / "stops.csv")
+    assert back["actual_departure_s"].tolist()[:2] == res.stops["actual_departure_s"].tolist()[:2]
+
+
+def test_runs_without_schedule_write_no_stops(tt, tmp_path):  # noqa: F811
+    run = {"id": "old", "vehicle": "v", "track": "1", "profile": {"kind": "timetable", "from": "A", "to": "C"}}
+    p = tt.scenario({"services": [service()]})
+    p.write_text(p.read_text().split("timetable:")[0] + "runs:\n" + "\n".join(
+        "  " + line for line in __import__("yaml").safe_dump([run]).splitlines()) + "\n")
+    res = simulate(load_scenario(p))
+    assert len(res.stops) == 0 and "punctuality" not in res.summary
+
+
+@pytest.mark.parametrize(("style", "check"), [
+    ({"max_cruise_kmh": 120}, lambda r: r.summary["trains"]["S1"]["max_speed_kmh"] <= 120 + 1e-6),
+    ({"cruise_fraction": 0.6}, lambda r: r.summary["trains"]["S1"]["max_speed_kmh"] <= 0.6 * 250 + 1e-6),
+])
+def test_eco_cruise_style(tt, style, check):  # noqa: F811
+    res = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": "07:01"}],
+                            style=style)])
+    assert check(res)
+
+
+def test_braking_style_sets_the_service_deceleration(tt):  # noqa: F811
+    """Braking into C at 0.4 instead of the vehicle's 0.8 m/s2: the last braking phase lasts twice as long."""
+    def braking_time(style):
+        res = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": "07:01"}],
+                                style=style)])
+        bp = _ev(res, "S1", "braking_point")["t_s"].max()
+        return _ev(res, "S1", "arrive")["t_s"].max() - bp, res
+
+    t_veh, _ = braking_time(None)
+    t_soft, _ = braking_time({"braking_deceleration_mps2": 0.4})
+    assert t_soft == pytest.approx(2.0 * t_veh, rel=0.02)
+    # a request of 1/3 of the pneumatic brake (1.2 m/s2 over the rotating-mass factor 1.05) asks for 0.381 m/s2
+    t_req, _ = braking_time({"braking_request": 1 / 3})
+    assert t_req == pytest.approx(t_veh * 0.8 / (0.4 / 1.05), rel=0.02)
