@@ -131,7 +131,7 @@ def _capped(seg: Route, cap_mps: float) -> Route:
     return replace(seg, mrsp_v_mps=np.minimum(seg.mrsp_v_mps, cap_mps))
 
 
-def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 6, tol_s: float = 0.25,
+def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 4, tol_s: float = 1.0,
                  max_iter: int = 30, min_cap_fraction: float = 0.3) -> tuple[float, float, SectionPlan]:
     """Coasting point and cruise cap (segment coordinate) that meet ``target_s`` on one section, and its plan.
 

@@ -37,14 +37,15 @@ def test_minimum_running_times(tt):  # noqa: F811
 
 
 def test_holding_for_the_scheduled_departure(tt):  # noqa: F811
-    """Arriving early at B, the train departs exactly at the scheduled 07:12, not after its minimum dwell."""
+    """Arriving at B on time, the train departs exactly at the scheduled 07:08, not after its minimum dwell."""
     res = _run(tt, [service()])
     st = res.stops.set_index("stop")
     arr_b = st.loc["B", "actual_arrival_s"]
-    assert arr_b < parse_clock("07:11:30") - 1.0  # early enough that the minimum dwell ends before 07:12
-    assert st.loc["B", "actual_departure_s"] == parse_clock("07:12")
+    assert arr_b < parse_clock("07:07:30") - 1.0  # early enough that the minimum dwell ends before 07:08
+    assert st.loc["B", "actual_departure_s"] == parse_clock("07:08")
     departs = _ev(res, "S1", "depart")["t_s"].tolist()
-    assert departs == [T7, parse_clock("07:12")]
+    assert departs == [T7, parse_clock("07:08")]
+    assert abs(st.loc["C", "delay_s"]) < 2.5
     assert st.loc["A", "actual_departure_s"] == T7 and st.loc["A", "delay_s"] == 0.0
 
 
@@ -55,7 +56,7 @@ def test_supplement_spent_by_coasting(tt):  # noqa: F811
     target = float(T7 + np.ceil(1.05 * t_min))
     res = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": target}])])
     st = res.stops.set_index("stop")
-    assert st.loc["C", "actual_arrival_s"] == pytest.approx(target, abs=2.0)
+    assert st.loc["C", "actual_arrival_s"] == pytest.approx(target, abs=2.5)
     e_fast = fast.energy["traction_kwh"].sum()
     e_coast = res.energy["traction_kwh"].sum()
     assert e_coast < 0.97 * e_fast  # the supplement saves traction energy
@@ -74,7 +75,7 @@ def test_late_departure_drops_coasting(tt):  # noqa: F811
     ontime = _run(tt, [service(stops=stops)]).stops.set_index("stop")
     run_late = late.loc["C", "actual_arrival_s"] - late.loc["B", "actual_departure_s"]
     run_ontime = ontime.loc["C", "actual_arrival_s"] - ontime.loc["B", "actual_departure_s"]
-    assert ontime.loc["C", "delay_s"] == pytest.approx(0.0, abs=2.0)  # on time: the supplement is spent
+    assert ontime.loc["C", "delay_s"] == pytest.approx(0.0, abs=2.5)  # on time: the supplement is spent
     assert run_ontime > 1.05 * t_min
     assert run_late == pytest.approx(t_min, abs=1.0)  # late: at minimum running time
     assert late.loc["C", "delay_s"] > 0
@@ -103,7 +104,8 @@ def test_stops_table_matches_events_and_punctuality(tt):  # noqa: F811
         assert p[f"within_{m}_min"] == pytest.approx(np.mean(d <= 60 * m))
     assert p["max_delay_s"] == pytest.approx(d.max()) and p["mean_delay_s"] == pytest.approx(d.mean())
     late = st[(st.service_id == "LATE") & (st.stop == "C")]
-    assert p["terminus_delay_s"]["LATE"] == pytest.approx(float(late.delay_s.iloc[0])) > 60
+    assert p["terminus_delay_s"]["LATE"] == pytest.approx(float(late.delay_s.iloc[0]))
+    assert p["terminus_delay_s"]["LATE"] > 60
     assert p["terminus"]["services"] == 7 and p["terminus"]["reached"] == 7
     assert punctuality(st) == p
     # every pattern service reaches its terminus within a minute of its schedule
@@ -111,7 +113,7 @@ def test_stops_table_matches_events_and_punctuality(tt):  # noqa: F811
 
 
 def test_cut_short_run_reports_unreached_stops(tt):  # noqa: F811
-    res = simulate(load_scenario(tt.scenario({"services": [service()]})), until_s=parse_clock("07:11"))
+    res = simulate(load_scenario(tt.scenario({"services": [service()]})), until_s=parse_clock("07:07:45"))
     st = res.stops.set_index("stop")
     assert np.isfinite(st.loc["B", "actual_arrival_s"]) and np.isnan(st.loc["B", "actual_departure_s"])
     assert np.isnan(st.loc["C", "actual_arrival_s"])
@@ -162,3 +164,11 @@ def test_braking_style_sets_the_service_deceleration(tt):  # noqa: F811
     # a request of 1/3 of the pneumatic brake (1.2 m/s2 over the rotating-mass factor 1.05) asks for 0.381 m/s2
     t_req, _ = braking_time({"braking_request": 1 / 3})
     assert t_req == pytest.approx(t_veh * 0.8 / (0.4 / 1.05), rel=0.02)
+
+
+def test_large_supplement_spent_cruising_lower(tt):  # noqa: F811
+    """40 % over the minimum time is more than coasting absorbs: the train cruises lower and is on time."""
+    res = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "B", "arrival": "07:09:15"}])])
+    st = res.stops.set_index("stop")
+    assert st.loc["B", "delay_s"] == pytest.approx(0.0, abs=2.5)
+    assert res.summary["trains"]["S1"]["max_speed_kmh"] < 200

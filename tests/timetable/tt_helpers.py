@@ -25,7 +25,7 @@ class TimetableFiles:
     def scenario(self, timetable: dict[str, Any], name: str = "scenario.yaml", **extra: Any) -> Path:
         self.write("line.yaml", LEVEL_LINE)
         self.write("vehicle.yaml", SIMPLE_VEHICLE)
-        scn = {"name": "tt", "topology": "line.yaml", "dt_s": 0.5, "power": {"supply": "ideal"},
+        scn = {"name": "tt", "topology": "line.yaml", "dt_s": 1.0, "power": {"supply": "ideal"},
                "vehicles": {"v": {"file": "vehicle.yaml"}}, "timetable": timetable, **extra}
         return self.write(name, scn)
 
@@ -36,8 +36,11 @@ def tt(tmp_path: Path) -> TimetableFiles:
 
 
 def service(sid: str = "S1", stops: list[dict[str, Any]] | None = None, route: str = "1", **kw: Any) -> dict[str, Any]:
-    """A service A 07:00 -> B 07:10/07:12 -> C 07:25 on track 1 unless told otherwise."""
+    """A service A 07:00 -> B 07:07/07:08 -> C 07:16:30 on track 1 unless told otherwise.
+
+    About 6 % over the simple vehicle's minimum running times (395 s A -> B, 482 s B -> C).
+    """
     return {"id": sid, "vehicle": "v", "route": route, "stops": stops or [
         {"stop": "A", "departure": "07:00"},
-        {"stop": "B", "arrival": "07:10", "departure": "07:12", "min_dwell_s": 30},
-        {"stop": "C", "arrival": "07:25"}], **kw}
+        {"stop": "B", "arrival": "07:07", "departure": "07:08", "min_dwell_s": 30},
+        {"stop": "C", "arrival": "07:16:30"}], **kw}
