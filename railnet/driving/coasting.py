@@ -131,15 +131,40 @@ def _capped(seg: Route, cap_mps: float) -> Route:
     return replace(seg, mrsp_v_mps=np.minimum(seg.mrsp_v_mps, cap_mps))
 
 
-def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 4, tol_s: float = 1.0,
-                 max_iter: int = 30, min_cap_fraction: float = 0.3) -> tuple[float, float, SectionPlan]:
+def _illinois(f: Callable[[float], float], a: float, fa: float, b: float, fb: float, target: float, tol: float,
+              max_iter: int) -> float:
+    """x in [a, b] with f(x) within ``tol`` of ``target`` (f monotone, target between fa and fb): Illinois
+    regula falsi, a few evaluations on the smooth running-time curves."""
+    ga, gb = fa - target, fb - target
+    side = 0
+    x = b
+    for _ in range(max_iter):
+        x = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
+        gx = f(x) - target
+        if abs(gx) <= tol:
+            return x
+        if (gx > 0) == (gb > 0):
+            b, gb = x, gx
+            if side == -1:
+                ga *= 0.5
+            side = -1
+        else:
+            a, ga = x, gx
+            if side == 1:
+                gb *= 0.5
+            side = 1
+    return x
+
+
+def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3, tol_s: float = 1.0,
+                 max_iter: int = 20, min_cap_fraction: float = 0.3) -> tuple[float, float, SectionPlan]:
     """Coasting point and cruise cap (segment coordinate) that meet ``target_s`` on one section, and its plan.
 
     A target at or below the minimum running time: minimum-time running. Otherwise the supplement is
-    spent by coasting (bisection on the coasting point between the end of acceleration and the stop);
+    spent by coasting (root finding on the coasting point between the end of acceleration and the stop);
     a supplement larger than coasting from the end of acceleration absorbs is spent by cruising lower as
-    well (bisection on a cruise cap down to ``min_cap_fraction`` of the section's top speed, coasting from
-    where the cap is reached). The plan tabulates every variant run, plus ``grid`` coasting points.
+    well (root finding on a cruise cap down to ``min_cap_fraction`` of the section's top speed, coasting
+    from where the cap is reached). The plan tabulates every variant run, plus ``grid`` coasting points.
     """
     t_min, s_top = timer(seg)
     lo, hi = s_top, seg.length_m
@@ -157,32 +182,18 @@ def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 4
         coast(lo + f * (hi - lo))
     x_best, cap_best = np.inf, np.inf
     if np.isfinite(target_s) and target_s > t_min + tol_s:
-        if rows[(lo, np.inf)] >= target_s:
-            a, b = lo, hi
-            for _ in range(max_iter):
-                mid = 0.5 * (a + b)
-                t = coast(mid)
-                if abs(t - target_s) <= tol_s:
-                    a = b = mid
-                    break
-                a, b = (mid, b) if t > target_s else (a, mid)
-            x_best = 0.5 * (a + b)
+        t_lo = rows[(lo, np.inf)]
+        if t_lo >= target_s:
+            x_best = lo if t_lo - target_s <= tol_s else _illinois(coast, lo, t_lo, hi, t_min, target_s, tol_s,
+                                                                    max_iter)
         else:
             v_top = float(np.max(seg.mrsp_v_mps[np.isfinite(seg.mrsp_v_mps)], initial=0.0))
             v_top = min(v_top, float(timer.top_speed(seg)))
-            c_lo, c_hi = min_cap_fraction * v_top, v_top
-            cruise(v_top)  # joins the coasting variants (for retiming)
-            if cruise(c_lo) <= target_s:
-                cap_best = c_lo
-            else:
-                for _ in range(max_iter):
-                    mid = 0.5 * (c_lo + c_hi)
-                    t = cruise(mid)
-                    if abs(t - target_s) <= tol_s:
-                        c_lo = c_hi = mid
-                        break
-                    c_lo, c_hi = (c_lo, mid) if t < target_s else (mid, c_hi)
-                cap_best = 0.5 * (c_lo + c_hi)
+            c_lo = min_cap_fraction * v_top
+            t_top = cruise(v_top)  # joins the coasting variants (for retiming)
+            t_cap_lo = cruise(c_lo)
+            cap_best = c_lo if t_cap_lo <= target_s else _illinois(cruise, c_lo, t_cap_lo, v_top, t_top, target_s,
+                                                                   tol_s, max_iter)
             x_best = timer(_capped(seg, cap_best))[1]
             cruise(cap_best)
     keys = sorted(rows, key=lambda k: (rows[k], -k[1], -k[0]))

@@ -1,0 +1,87 @@
+"""The bundled timetables: service counts, believable punctuality on short slices (whole runs are slow tests)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from railnet import load_scenario, paths, simulate
+from railnet.model.timetable import parse_clock
+
+
+def _scn(name):
+    return load_scenario(paths.timetables_dir() / f"{name}.yaml")
+
+
+@pytest.mark.parametrize(("name", "count", "first", "last"), [
+    ("direttissima_peak", 72, "FR_0700", "FRR_0955"),
+    ("direttissima_day", 64, "FR_0600", "FRR_2130"),
+    ("rimini_bologna_day", 32, "R_0600", "RR_2100"),
+    ("synthetic_200", 200, "F_0700", "LR_1018"),
+])
+def test_bundled_timetable_expands(name, count, first, last):
+    runs = _scn(name).spec.runs
+    assert len(runs) == count
+    assert runs[0].id == first and runs[-1].id == last
+    assert all(r.profile.scheduled for r in runs)
+
+
+def test_synthetic_topology_is_four_track_and_labelled():
+    from railnet.model.loader import load_topology
+
+    t = load_topology(paths.topologies_dir() / "synthetic_4track.yaml")
+    assert t.track_ids == ["1", "2", "3", "4"] and t.line.length_km == 200.0
+    el = t.line.electrical
+    km = [s.km for s in el.substations]
+    assert np.all(np.diff(km) == 15.0) and len(el.paralleling_posts) == len(km) - 1
+    assert "SYNTHETIC" in " ".join(t.line.notes)
+
+
+def _check_slice(res, max_late_s):
+    st = res.stops
+    arr = st[st.actual_arrival_s.notna()]
+    assert len(arr) > 0
+    assert (arr.delay_s.abs() < max_late_s).all(), arr.sort_values("delay_s").tail()
+    held = st[st.scheduled_departure_s.notna() & st.actual_departure_s.notna()]
+    assert (held.actual_departure_s >= held.scheduled_departure_s - 1e-9).all()  # nobody leaves early
+    e = res.summary["energy_kwh"]
+    assert abs(e["residual"]) < 1e-6 * max(e["substations"], 1.0)
+
+
+def test_roma_urban_pattern_with_signalling(tmp_path):
+    """A small pattern on the Direttissima's Roma end under its signalling: on time, held for departures."""
+    import yaml
+
+    pat = {"id": "U", "vehicle": "etr1000", "route": "1", "every": "4 min", "from": "08:00", "until": "08:12",
+           "stops": [{"stop": "Settebagni", "departure": 0},
+                     {"stop": "Nuovo Salario", "arrival": "0:03:30", "departure": "0:04:30"},
+                     {"stop": "Roma Tiburtina", "arrival": "0:08:30", "departure": "0:10:00"},
+                     {"stop": "Roma Termini", "arrival": "0:14:00"}],
+           "return": {"route": "2"}}
+    scn = {"name": "roma_urban", "topology": "direttissima", "dt_s": 1.0, "signalling": {"enabled": True},
+           "vehicles": {"etr1000": {"file": "etr1000", "traction_power_kw": 9800}}, "timetable": {"patterns": [pat]}}
+    p = tmp_path / "roma.yaml"
+    p.write_text(yaml.safe_dump(scn, sort_keys=False))
+    res = simulate(load_scenario(p))
+    _check_slice(res, 20.0)
+    assert res.summary["punctuality"]["terminus"]["reached"] == 6
+
+
+@pytest.mark.slow
+def test_rimini_bologna_first_services_on_time():
+    """The first hour of the regional day: the 06:00 services call at every station on time."""
+    res = simulate(_scn("rimini_bologna_day"), until_s=parse_clock("07:00"))
+    _check_slice(res, 30.0)
+    st = res.stops
+    assert set(st[st.service_id == "R_0600"].stop) >= {"Imola", "Faenza", "Forli", "Cesena"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["direttissima_peak", "direttissima_day", "rimini_bologna_day", "synthetic_200"])
+def test_bundled_timetable_whole_run(name):
+    """Every service reaches its terminus within 2 min of its schedule, nobody departs early, ledgers close."""
+    res = simulate(_scn(name), record=False)
+    p = res.summary["punctuality"]
+    assert p["not_reached"] == 0 and p["terminus"]["reached"] == p["terminus"]["services"]
+    assert max(abs(v) for v in p["terminus_delay_s"].values()) < 120.0
+    _check_slice(res, 120.0)
