@@ -98,33 +98,39 @@ def section_targets(route: Route, depart_s: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class SectionPlan:
-    """How one section is driven: running times [s] ascending with the coasting point [m] (route coordinate;
-    inf: none) and the cruise cap [m/s] (inf: none) that give each; the first entry is minimum-time running."""
+    """The variants of one section run before the run: coasting points [m] (route coordinate; inf: none) with
+    their running times [s], ascending from minimum-time running; cruise caps [m/s] (no coasting) with theirs,
+    ascending, all slower than the slowest coasting variant."""
 
-    time_s: np.ndarray
+    coast_time_s: np.ndarray
     coast_s_m: np.ndarray
-    cap_mps: np.ndarray
+    cruise_time_s: np.ndarray
+    cruise_cap_mps: np.ndarray
 
     def for_time(self, available_s: float) -> tuple[float, float]:
-        """(coasting point, cruise cap) whose running time matches ``available_s``; linear between entries.
+        """(coasting point, cruise cap) whose running time matches ``available_s``, linear between variants.
 
-        No more than the minimum time left (late): minimum-time running; more than the slowest entry:
-        the slowest entry (the train will be early).
+        No more than the minimum time left (late): minimum-time running; more than the slowest variant:
+        the slowest (the train will be early).
         """
-        ts = self.time_s
-        if not np.isfinite(available_s) or available_s <= ts[0]:
+        ct, cx = self.coast_time_s, self.coast_s_m
+        if not np.isfinite(available_s) or available_s <= ct[0]:
             return np.inf, np.inf
-        if available_s >= ts[-1]:
-            return float(self.coast_s_m[-1]), float(self.cap_mps[-1])
-        j = int(np.searchsorted(ts, available_s))
-        w = (available_s - ts[j - 1]) / (ts[j] - ts[j - 1]) if ts[j] > ts[j - 1] else 1.0
-
-        def lerp(a: np.ndarray) -> float:
-            x0, x1 = float(a[j - 1]), float(a[j])
-            if not (np.isfinite(x0) and np.isfinite(x1)):
-                return x1 if w > 0.5 or not np.isfinite(x0) else x0
-            return x0 + w * (x1 - x0)
-        return lerp(self.coast_s_m), lerp(self.cap_mps)
+        if available_s <= ct[-1] or len(self.cruise_time_s) == 0:
+            if available_s >= ct[-1]:
+                return float(cx[-1]), np.inf
+            j = int(np.searchsorted(ct, available_s))
+            x0 = cx[j - 1] if np.isfinite(cx[j - 1]) else cx[j]  # minimum time = coasting from the stop itself
+            w = (available_s - ct[j - 1]) / (ct[j] - ct[j - 1]) if ct[j] > ct[j - 1] else 1.0
+            return float(x0 + w * (cx[j] - x0)), np.inf
+        vt, vc = self.cruise_time_s, self.cruise_cap_mps
+        if available_s <= vt[0]:
+            return np.inf, float(vc[0])
+        if available_s >= vt[-1]:
+            return np.inf, float(vc[-1])
+        j = int(np.searchsorted(vt, available_s))
+        w = (available_s - vt[j - 1]) / (vt[j] - vt[j - 1]) if vt[j] > vt[j - 1] else 1.0
+        return np.inf, float(vc[j - 1] + w * (vc[j] - vc[j - 1]))
 
 
 def _capped(seg: Route, cap_mps: float) -> Route:
@@ -162,27 +168,29 @@ def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3
 
     A target at or below the minimum running time: minimum-time running. Otherwise the supplement is
     spent by coasting (root finding on the coasting point between the end of acceleration and the stop);
-    a supplement larger than coasting from the end of acceleration absorbs is spent by cruising lower as
-    well (root finding on a cruise cap down to ``min_cap_fraction`` of the section's top speed, coasting
-    from where the cap is reached). The plan tabulates every variant run, plus ``grid`` coasting points.
+    a supplement larger than coasting from the end of acceleration absorbs is spent by cruising lower
+    instead (root finding on a cruise cap down to ``min_cap_fraction`` of the section's top speed; no
+    coasting, which from a low speed could stall short of the stop). The plan tabulates every variant
+    run, plus ``grid`` coasting points.
     """
     t_min, s_top = timer(seg)
     lo, hi = s_top, seg.length_m
-    rows: dict[tuple[float, float], float] = {(np.inf, np.inf): t_min}
+    coasts: dict[float, float] = {np.inf: t_min}
+    caps: dict[float, float] = {}
 
-    def coast(x: float, cap: float = np.inf) -> float:
-        r = seg if not np.isfinite(cap) else _capped(seg, cap)
-        rows[(x, cap)] = t = timer(replace(r, coast_s_m=np.array([x])))[0]
+    def coast(x: float) -> float:
+        coasts[x] = t = timer(replace(seg, coast_s_m=np.array([x])))[0]
         return t
 
     def cruise(cap: float) -> float:
-        return coast(timer(_capped(seg, cap))[1], cap)
+        caps[cap] = t = timer(_capped(seg, cap))[0]
+        return t
 
     for f in np.linspace(0.0, 1.0, grid, endpoint=False):
         coast(lo + f * (hi - lo))
+    t_lo = coasts[lo]
     x_best, cap_best = np.inf, np.inf
     if np.isfinite(target_s) and target_s > t_min + tol_s:
-        t_lo = rows[(lo, np.inf)]
         if t_lo >= target_s:
             x_best = lo if t_lo - target_s <= tol_s else _illinois(coast, lo, t_lo, hi, t_min, target_s, tol_s,
                                                                     max_iter)
@@ -190,15 +198,13 @@ def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3
             v_top = float(np.max(seg.mrsp_v_mps[np.isfinite(seg.mrsp_v_mps)], initial=0.0))
             v_top = min(v_top, float(timer.top_speed(seg)))
             c_lo = min_cap_fraction * v_top
-            t_top = cruise(v_top)  # joins the coasting variants (for retiming)
             t_cap_lo = cruise(c_lo)
-            cap_best = c_lo if t_cap_lo <= target_s else _illinois(cruise, c_lo, t_cap_lo, v_top, t_top, target_s,
+            cap_best = c_lo if t_cap_lo <= target_s else _illinois(cruise, c_lo, t_cap_lo, v_top, t_min, target_s,
                                                                    tol_s, max_iter)
-            x_best = timer(_capped(seg, cap_best))[1]
-            cruise(cap_best)
-    keys = sorted(rows, key=lambda k: (rows[k], -k[1], -k[0]))
-    plan = SectionPlan(np.array([rows[k] for k in keys]), np.array([k[0] for k in keys]),
-                       np.array([k[1] for k in keys]))
+    cx = sorted(coasts, key=lambda x: (coasts[x], -x))
+    cv = sorted((c for c in caps if caps[c] > t_lo and np.isfinite(caps[c])), key=lambda c: caps[c])
+    plan = SectionPlan(np.array([coasts[x] for x in cx]), np.array(cx), np.array([caps[c] for c in cv]),
+                       np.array(cv))
     return x_best, cap_best, plan
 
 
@@ -222,7 +228,7 @@ def timetable_coasting(route: Route, targets_s: np.ndarray, timer: SegmentTimer)
         offset = 0.0 if k == 0 else float(route.stop_s_m[k - 1])
         x, cap, plan = section_plan(segment_route(route, k), targets_s[k], timer)
         points[k] = x + offset
-        plans.append(SectionPlan(plan.time_s, plan.coast_s_m + offset, plan.cap_mps))
+        plans.append(replace(plan, coast_s_m=plan.coast_s_m + offset))
         idx = section_entries(route.mrsp_s_m, route.stop_s_m, k)
         caps[idx] = np.minimum(mv[idx], cap)
     return replace(route, coast_s_m=points, mrsp_v_mps=caps), plans
