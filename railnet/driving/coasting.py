@@ -98,39 +98,39 @@ def section_targets(route: Route, depart_s: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class SectionPlan:
-    """The variants of one section run before the run: coasting points [m] (route coordinate; inf: none) with
-    their running times [s], ascending from minimum-time running; cruise caps [m/s] (no coasting) with theirs,
-    ascending, all slower than the slowest coasting variant."""
+    """The variants of one section run before the run, ascending in running time [s]: coasting point [m]
+    (route coordinate; inf: none) and cruise cap [m/s] (inf: none) of each, and its family (0: minimum time
+    and coasting, 1: cruise cap with coasting from where the cap is reached, 2: cruise cap alone)."""
 
-    coast_time_s: np.ndarray
+    time_s: np.ndarray
     coast_s_m: np.ndarray
-    cruise_time_s: np.ndarray
-    cruise_cap_mps: np.ndarray
+    cap_mps: np.ndarray
+    family: np.ndarray
 
     def for_time(self, available_s: float) -> tuple[float, float]:
-        """(coasting point, cruise cap) whose running time matches ``available_s``, linear between variants.
+        """(coasting point, cruise cap) whose running time matches ``available_s``.
 
-        No more than the minimum time left (late): minimum-time running; more than the slowest variant:
-        the slowest (the train will be early).
+        Linear between two variants of one family; between families, the slower variant. No more than the
+        minimum time left (late): minimum-time running; more than the slowest variant: the slowest.
         """
-        ct, cx = self.coast_time_s, self.coast_s_m
-        if not np.isfinite(available_s) or available_s <= ct[0]:
+        ts = self.time_s
+        if not np.isfinite(available_s) or available_s <= ts[0]:
             return np.inf, np.inf
-        if available_s <= ct[-1] or len(self.cruise_time_s) == 0:
-            if available_s >= ct[-1]:
-                return float(cx[-1]), np.inf
-            j = int(np.searchsorted(ct, available_s))
-            x0 = cx[j - 1] if np.isfinite(cx[j - 1]) else cx[j]  # minimum time = coasting from the stop itself
-            w = (available_s - ct[j - 1]) / (ct[j] - ct[j - 1]) if ct[j] > ct[j - 1] else 1.0
-            return float(x0 + w * (cx[j] - x0)), np.inf
-        vt, vc = self.cruise_time_s, self.cruise_cap_mps
-        if available_s <= vt[0]:
-            return np.inf, float(vc[0])
-        if available_s >= vt[-1]:
-            return np.inf, float(vc[-1])
-        j = int(np.searchsorted(vt, available_s))
-        w = (available_s - vt[j - 1]) / (vt[j] - vt[j - 1]) if vt[j] > vt[j - 1] else 1.0
-        return np.inf, float(vc[j - 1] + w * (vc[j] - vc[j - 1]))
+        if available_s >= ts[-1]:
+            return float(self.coast_s_m[-1]), float(self.cap_mps[-1])
+        j = int(np.searchsorted(ts, available_s))
+        if self.family[j] != self.family[j - 1]:
+            return float(self.coast_s_m[j]), float(self.cap_mps[j])
+        w = (available_s - ts[j - 1]) / (ts[j] - ts[j - 1]) if ts[j] > ts[j - 1] else 1.0
+
+        def lerp(a: np.ndarray) -> float:
+            a0, a1 = float(a[j - 1]), float(a[j])
+            if not np.isfinite(a1):
+                return a1
+            if not np.isfinite(a0):  # minimum time is coasting from the stop itself
+                a0 = float(self.coast_s_m[j]) if a is self.coast_s_m else a1
+            return a0 + w * (a1 - a0)
+        return lerp(self.coast_s_m), lerp(self.cap_mps)
 
 
 def _capped(seg: Route, cap_mps: float) -> Route:
@@ -163,48 +163,70 @@ def _illinois(f: Callable[[float], float], a: float, fa: float, b: float, fb: fl
 
 
 def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3, tol_s: float = 1.0,
-                 max_iter: int = 20, min_cap_fraction: float = 0.3) -> tuple[float, float, SectionPlan]:
+                 max_iter: int = 20, coast_cap_fraction: float = 0.6, min_cap_fraction: float = 0.3
+                 ) -> tuple[float, float, SectionPlan]:
     """Coasting point and cruise cap (segment coordinate) that meet ``target_s`` on one section, and its plan.
 
-    A target at or below the minimum running time: minimum-time running. Otherwise the supplement is
-    spent by coasting (root finding on the coasting point between the end of acceleration and the stop);
-    a supplement larger than coasting from the end of acceleration absorbs is spent by cruising lower
-    instead (root finding on a cruise cap down to ``min_cap_fraction`` of the section's top speed; no
-    coasting, which from a low speed could stall short of the stop). The plan tabulates every variant
-    run, plus ``grid`` coasting points.
+    A target at or below the minimum running time: minimum-time running. Otherwise the supplement is spent,
+    in order of energy saved per second: coasting (root finding on the coasting point between the end of
+    acceleration and the stop); then a lower cruise speed with coasting from where it is reached (caps down
+    to ``coast_cap_fraction`` of the section's top speed); then a lower cruise speed alone, down to
+    ``min_cap_fraction`` (coasting from a low speed could stall short of the stop). The plan tabulates every
+    variant run, plus ``grid`` coasting points.
     """
     t_min, s_top = timer(seg)
     lo, hi = s_top, seg.length_m
-    coasts: dict[float, float] = {np.inf: t_min}
-    caps: dict[float, float] = {}
+    rows: dict[tuple[int, float], tuple[float, float, float]] = {(0, -np.inf): (t_min, np.inf, np.inf)}
 
     def coast(x: float) -> float:
-        coasts[x] = t = timer(replace(seg, coast_s_m=np.array([x])))[0]
+        t = timer(replace(seg, coast_s_m=np.array([x])))[0]
+        rows[(0, -x)] = (t, x, np.inf)
+        return t
+
+    def cruise_coast(cap: float) -> float:
+        capped = _capped(seg, cap)
+        x = timer(capped)[1]
+        t = timer(replace(capped, coast_s_m=np.array([x])))[0]
+        rows[(1, -cap)] = (t, x, cap)
         return t
 
     def cruise(cap: float) -> float:
-        caps[cap] = t = timer(_capped(seg, cap))[0]
+        t = timer(_capped(seg, cap))[0]
+        rows[(2, -cap)] = (t, np.inf, cap)
         return t
 
     for f in np.linspace(0.0, 1.0, grid, endpoint=False):
         coast(lo + f * (hi - lo))
-    t_lo = coasts[lo]
     x_best, cap_best = np.inf, np.inf
+    t_lo = rows[(0, -lo)][0]
     if np.isfinite(target_s) and target_s > t_min + tol_s:
+        v_top = float(np.max(seg.mrsp_v_mps[np.isfinite(seg.mrsp_v_mps)], initial=0.0))
+        v_top = min(v_top, float(timer.top_speed(seg)))
+        c_mid, c_lo = coast_cap_fraction * v_top, min_cap_fraction * v_top
         if t_lo >= target_s:
             x_best = lo if t_lo - target_s <= tol_s else _illinois(coast, lo, t_lo, hi, t_min, target_s, tol_s,
                                                                     max_iter)
+        elif (t_mid := cruise_coast(c_mid)) >= target_s and np.isfinite(t_mid):
+            cap_best = _illinois(cruise_coast, c_mid, t_mid, v_top, t_lo, target_s, tol_s, max_iter)
+            x_best = rows[(1, -cap_best)][1]
         else:
-            v_top = float(np.max(seg.mrsp_v_mps[np.isfinite(seg.mrsp_v_mps)], initial=0.0))
-            v_top = min(v_top, float(timer.top_speed(seg)))
-            c_lo = min_cap_fraction * v_top
+            if not np.isfinite(t_mid):
+                rows.pop((1, -c_mid))
+                t_mid = t_lo
             t_cap_lo = cruise(c_lo)
-            cap_best = c_lo if t_cap_lo <= target_s else _illinois(cruise, c_lo, t_cap_lo, v_top, t_min, target_s,
+            c_hi = v_top
+            cap_best = c_lo if t_cap_lo <= target_s else _illinois(cruise, c_lo, t_cap_lo, c_hi, t_min, target_s,
                                                                    tol_s, max_iter)
-    cx = sorted(coasts, key=lambda x: (coasts[x], -x))
-    cv = sorted((c for c in caps if caps[c] > t_lo and np.isfinite(caps[c])), key=lambda c: caps[c])
-    plan = SectionPlan(np.array([coasts[x] for x in cx]), np.array(cx), np.array([caps[c] for c in cv]),
-                       np.array(cv))
+    # keep each family where it is slower than the faster ones: the variants ascend in time family by family
+    out, t_floor = [], -np.inf
+    for fam in (0, 1, 2):
+        vs = sorted((v for k, v in rows.items() if k[0] == fam and np.isfinite(v[0])), key=lambda v: v[0])
+        vs = [v for v in vs if v[0] >= t_floor] if fam else vs
+        out += [(fam, *v) for v in vs]
+        if vs:
+            t_floor = max(t_floor, vs[-1][0])
+    a = np.array([v[1:] for v in out])
+    plan = SectionPlan(a[:, 0], a[:, 1], a[:, 2], np.array([v[0] for v in out]))
     return x_best, cap_best, plan
 
 
