@@ -127,8 +127,8 @@ class SectionPlan:
             a0, a1 = float(a[j - 1]), float(a[j])
             if not np.isfinite(a1):
                 return a1
-            if not np.isfinite(a0):  # minimum time is coasting from the stop itself
-                a0 = float(self.coast_s_m[j]) if a is self.coast_s_m else a1
+            if not np.isfinite(a0):  # next to minimum time: the latest coasting point tabulated
+                a0 = a1
             return a0 + w * (a1 - a0)
         return lerp(self.coast_s_m), lerp(self.cap_mps)
 
