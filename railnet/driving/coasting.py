@@ -168,7 +168,7 @@ def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3
     """Coasting point and cruise cap (segment coordinate) that meet ``target_s`` on one section, and its plan.
 
     A target at or below the minimum running time: minimum-time running. Otherwise the supplement is spent,
-    in order of energy saved per second: coasting (root finding on the coasting point between the end of
+    in this order: coasting (root finding on the coasting point between the end of
     acceleration and the stop); then a lower cruise speed with coasting from where it is reached (caps down
     to ``coast_cap_fraction`` of the section's top speed); then a lower cruise speed alone, down to
     ``min_cap_fraction`` (coasting from a low speed could stall short of the stop). The plan tabulates every
