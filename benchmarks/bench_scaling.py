@@ -1,0 +1,124 @@
+"""Benchmark: network solve cost per snapshot against the number of trains on the line.
+
+Two networks: the bundled Direttissima (topologies/direttissima.yaml, double track, 18 substations) and a synthetic
+200 km four-track line (substations every 15 km, paralleling posts every 5 km, built here from a dict). Trains are
+spread evenly over the tracks, each moving 40-80 m per step (dt about 1 s) with a demand that drifts between steps:
+40 % cruising (0.5-2.5 MW), 20 % accelerating (3-6 MW), 25 % regenerating (0.5-3 MW), 15 % coasting (idle).
+Each figure is the mean wall time of a warm-started ``PowerNetwork.solve`` over a sequence of steps (best of
+three sequences). Run: ``python benchmarks/bench_scaling.py`` (``--profile`` adds a cProfile of the 200-train run).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+COUNTS = (25, 50, 100, 200, 450)
+
+
+def synthetic_4track(length_km: float = 200.0, sub_every_km: float = 15.0, post_every_km: float = 5.0):
+    """A 200 km four-track line: substations (3700 V, 0.06 ohm) every 15 km feeding all four tracks, paralleling
+    posts every 5 km between them, 0.03 ohm/km loop resistance per track."""
+    from railnet.model.line import Line, Topology
+
+    tracks = ["1", "2", "3", "4"]
+    sub_km = np.arange(0.0, length_km + 1e-9, sub_every_km)
+    if sub_km[-1] < length_km:
+        sub_km = np.append(sub_km, length_km)
+    subs = [{"id": f"SS{i + 1}", "km": float(k), "voltage_v": 3700, "resistance_ohm": 0.06}
+            for i, k in enumerate(sub_km)]
+    posts = [{"km": float(k), "resistance_ohm": 0.001} for k in np.arange(post_every_km, length_km, post_every_km)
+             if np.min(np.abs(sub_km - k)) > 1e-6]
+    data = {"name": "synthetic-4track", "length_km": length_km, "tracks": [{"id": t} for t in tracks],
+            "electrical": {"contact_line_ohm_per_km": 0.03, "substations": subs, "paralleling_posts": posts}}
+    return Topology(Line.model_validate(data), "bench_scaling")
+
+
+def direttissima():
+    from railnet.model.loader import load_topology
+
+    return load_topology(ROOT / "topologies" / "direttissima.yaml")
+
+
+def sequence(topology, n_trains: int, n_steps: int, seed: int = 3) -> list[tuple[np.ndarray, ...]]:
+    """``n_steps`` snapshots (track index, position [m], demand [W]) of ``n_trains`` moving trains."""
+    rng = np.random.default_rng(seed)
+    n_tr = len(topology.track_ids)
+    ti = np.arange(n_trains) % n_tr
+    x = np.sort(rng.uniform(0.0, topology.length_m, n_trains))
+    speed = rng.uniform(40.0, 80.0, n_trains) * np.where(ti % 2 == 0, 1.0, -1.0)
+    mode = rng.choice(4, n_trains, p=[0.4, 0.2, 0.25, 0.15])
+    lo = np.array([0.5e6, 3e6, -3e6, 0.0])[mode]
+    hi = np.array([2.5e6, 6e6, -0.5e6, 0.0])[mode]
+    p = rng.uniform(lo, hi)
+    out = []
+    for _ in range(n_steps):
+        x = np.mod(x + speed, topology.length_m)
+        p = np.clip(p * rng.uniform(0.97, 1.03, n_trains), np.minimum(lo, hi), np.maximum(lo, hi))
+        out.append((ti, x.copy(), p.copy()))
+    return out
+
+
+def time_solves(topology, n_trains: int, n_steps: int = 40) -> dict[str, Any]:
+    from railnet.power import PowerNetwork
+
+    net = PowerNetwork(topology)
+    seq = sequence(topology, n_trains, n_steps)
+    st = net.solve(*seq[0])
+    best = np.inf
+    its = curtailed = 0
+    vmin = np.inf
+    for _ in range(3):
+        net.reset()
+        its = curtailed = 0
+        t0 = time.perf_counter()
+        for ti, x, p in seq:
+            st = net.solve(ti, x, p)
+            its += st.iterations
+            curtailed += st.curtailed
+            vmin = min(vmin, float(st.voltage_v[st.connected].min()))
+        best = min(best, (time.perf_counter() - t0) / len(seq))
+    return {"ms_per_solve": best * 1e3, "newton_iterations_per_solve": its / len(seq),
+            "curtailed_snapshots": curtailed, "min_train_v": vmin, "fixed_nodes": net.n_nodes}
+
+
+def run_bench(counts: tuple[int, ...] = COUNTS) -> dict[str, dict[int, dict[str, Any]]]:
+    """Per network and train count: ms per solve, Newton iterations, curtailed snapshots, lowest voltage."""
+    return {name: {n: time_solves(t, n) for n in counts}
+            for name, t in (("direttissima", direttissima()), ("synthetic_4track", synthetic_4track()))}
+
+
+def main() -> None:
+    res = run_bench()
+    for name, rows in res.items():
+        base = rows[COUNTS[0]]["ms_per_solve"]
+        print(f"{name} ({rows[COUNTS[0]]['fixed_nodes']} fixed nodes)")
+        print(f"  {'trains':>6s} {'ms/solve':>9s} {'x 25':>6s} {'iter':>5s} {'curt':>4s} {'min V':>7s}")
+        for n, r in rows.items():
+            print(f"  {n:6d} {r['ms_per_solve']:9.3f} {r['ms_per_solve'] / base:6.2f} "
+                  f"{r['newton_iterations_per_solve']:5.1f} {r['curtailed_snapshots']:4d} {r['min_train_v']:7.0f}")
+    if "--profile" in sys.argv:
+        import cProfile
+        import pstats
+
+        from railnet.power import PowerNetwork
+
+        t = synthetic_4track()
+        net = PowerNetwork(t)
+        seq = sequence(t, 200, 40)
+        net.solve(*seq[0])
+        pr = cProfile.Profile()
+        pr.enable()
+        for s in seq:
+            net.solve(*s)
+        pr.disable()
+        pstats.Stats(pr).sort_stats("tottime").print_stats(8)
+
+
+if __name__ == "__main__":
+    main()
