@@ -138,6 +138,8 @@ class Matrices:
     edge_a: np.ndarray  # resistive edges (merged nodes), for losses and checks
     edge_b: np.ndarray
     edge_g: np.ndarray  # [S]
+    edge_contact: np.ndarray  # bool: the edge is a contact-line segment (the solver splits these at trains)
+    node_position_m: np.ndarray  # chainage of each electrical node [m] (the nodal solver's ordering key)
     sub_ids: list[str]
     sub_node: np.ndarray
     sub_emf_v: np.ndarray
@@ -175,16 +177,17 @@ def assemble(g: nx.MultiGraph) -> Matrices:
             if a != b:
                 parent[max(a, b)] = min(a, b)
         else:
-            res.append((idx[u], idx[v], r))
+            res.append((idx[u], idx[v], r, d["kind"] == "contact_line"))
     roots = sorted({find(i) for i in range(len(keys))})
     merged = {r: j for j, r in enumerate(roots)}
     m_of = np.array([merged[find(i)] for i in range(len(keys))])
     nm = len(roots)
-    ea = np.array([m_of[a] for a, _, _ in res], dtype=np.int64)
-    eb = np.array([m_of[b] for _, b, _ in res], dtype=np.int64)
-    eg = np.array([1.0 / r for _, _, r in res])
+    ea = np.array([m_of[e[0]] for e in res], dtype=np.int64)
+    eb = np.array([m_of[e[1]] for e in res], dtype=np.int64)
+    eg = np.array([1.0 / e[2] for e in res])
+    ec = np.array([e[3] for e in res], dtype=bool)
     keep = ea != eb  # a resistor between merged points carries no current
-    ea, eb, eg = ea[keep], eb[keep], eg[keep]
+    ea, eb, eg, ec = ea[keep], eb[keep], eg[keep], ec[keep]
 
     subs = [(k, d) for k, d in g.nodes(data=True) if d["kind"] == "busbar"]
     sub_m = np.array([m_of[idx[k]] for k, _ in subs], dtype=np.int64)
@@ -202,7 +205,12 @@ def assemble(g: nx.MultiGraph) -> Matrices:
 
     ea, eb = live_idx[ea], live_idx[eb]
     ok = (ea >= 0) & (eb >= 0)
-    ea, eb, eg = ea[ok], eb[ok], eg[ok]
+    ea, eb, eg, ec = ea[ok], eb[ok], eg[ok], ec[ok]
+    pos = np.full(n, np.inf)
+    for k in keys:
+        i = node_of[k]
+        if i >= 0:
+            pos[i] = min(pos[i], float(g.nodes[k]["position_m"]))
     sub_node = live_idx[sub_m]
     sub_r = np.array([d["resistance_ohm"] for _, d in subs], dtype=float)
     diag = np.zeros(n)
@@ -225,7 +233,7 @@ def assemble(g: nx.MultiGraph) -> Matrices:
         return np.array([default if d[name] is None else float(d[name]) for _, d in subs])
 
     return Matrices(
-        node_of=node_of, n=n, G=G, edge_a=ea, edge_b=eb, edge_g=eg,
+        node_of=node_of, n=n, G=G, edge_a=ea, edge_b=eb, edge_g=eg, edge_contact=ec, node_position_m=pos,
         sub_ids=[d["id"] for _, d in subs], sub_node=sub_node,
         sub_emf_v=np.array([d["voltage_v"] for _, d in subs], dtype=float), sub_r_ohm=sub_r,
         sub_reversible=np.array([bool(d["reversible"]) for _, d in subs]),
