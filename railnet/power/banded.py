@@ -1,9 +1,9 @@
 """Banded LU factorisation with partial pivoting (compiled), for the nodal systems of the network solve.
 
-Storage as LAPACK's gbtrf: A[i, c] lives at ``ab[kl + ku + i - c, c]`` in an array of ``2 kl + ku + 1`` rows
-(the top ``kl`` rows hold the fill-in row interchanges create). Cost: factorisation O(n kl (kl + ku)), solve
-O(n (2 kl + ku)); with the nodes ordered along the line the bandwidths stay near the number of tracks, so both are
-linear in the number of nodes.
+Storage as LAPACK's gbtrf, transposed so that a column is contiguous: A[i, c] lives at ``ab[c, kl + ku + i - c]``
+in an array of ``2 kl + ku + 1`` columns (the first ``kl`` hold the fill-in that row interchanges create).
+Cost: factorisation O(n kl (kl + ku)), solve O(n (2 kl + ku)); with the nodes ordered along the line the
+bandwidths stay near the number of tracks, so both are linear in the number of nodes.
 """
 
 from __future__ import annotations
@@ -15,13 +15,13 @@ from numba import njit
 @njit(cache=True)
 def band_alloc(n, kl, ku):  # pragma: no cover - compiled
     """A zero band matrix of order n with kl sub- and ku super-diagonals (plus kl rows of fill-in)."""
-    return np.zeros((2 * kl + ku + 1, n))
+    return np.zeros((n, 2 * kl + ku + 1))
 
 
 @njit(cache=True, inline="always")
 def band_add(ab, kl, ku, i, c, v):  # pragma: no cover - compiled
     """A[i, c] += v."""
-    ab[kl + ku + i - c, c] += v
+    ab[c, kl + ku + i - c] += v
 
 
 @njit(cache=True)
@@ -31,47 +31,47 @@ def band_lu(ab, kl, ku, piv):  # pragma: no cover - compiled
     Returns (ok, negative): ok False on an exactly zero pivot; ``negative`` counts row swaps plus negative pivots,
     so det A > 0 exactly when it is even.
     """
-    n = ab.shape[1]
+    n = ab.shape[0]
     kv = kl + ku
     ju = 0
     neg = 0
     for j in range(n):
         km = min(kl, n - 1 - j)
         jp = 0
-        big = abs(ab[kv, j])
+        big = abs(ab[j, kv])
         for i in range(1, km + 1):
-            v = abs(ab[kv + i, j])
+            v = abs(ab[j, kv + i])
             if v > big:
                 big = v
                 jp = i
         piv[j] = j + jp
-        if ab[kv + jp, j] == 0.0:
+        if ab[j, kv + jp] == 0.0:
             return False, neg
         ju = max(ju, min(j + ku + jp, n - 1))
         if jp != 0:
             neg += 1
             r = j + jp
             for c in range(j, ju + 1):
-                tmp = ab[kv + j - c, c]
-                ab[kv + j - c, c] = ab[kv + r - c, c]
-                ab[kv + r - c, c] = tmp
-        d = ab[kv, j]
+                tmp = ab[c, kv + j - c]
+                ab[c, kv + j - c] = ab[c, kv + r - c]
+                ab[c, kv + r - c] = tmp
+        d = ab[j, kv]
         if d < 0.0:
             neg += 1
         for i in range(1, km + 1):
-            ab[kv + i, j] /= d
+            ab[j, kv + i] /= d
         for c in range(j + 1, ju + 1):
-            a = ab[kv + j - c, c]
+            a = ab[c, kv + j - c]
             if a != 0.0:
                 for i in range(1, km + 1):
-                    ab[kv + j + i - c, c] -= ab[kv + i, j] * a
+                    ab[c, kv + j + i - c] -= ab[j, kv + i] * a
     return True, neg
 
 
 @njit(cache=True)
 def band_solve(ab, kl, ku, piv, b):  # pragma: no cover - compiled
     """Solve A x = b in place with the factors of :func:`band_lu`."""
-    n = ab.shape[1]
+    n = ab.shape[0]
     kv = kl + ku
     for j in range(n):
         r = piv[j]
@@ -82,10 +82,10 @@ def band_solve(ab, kl, ku, piv, b):  # pragma: no cover - compiled
         bj = b[j]
         if bj != 0.0:
             for i in range(1, min(kl, n - 1 - j) + 1):
-                b[j + i] -= ab[kv + i, j] * bj
+                b[j + i] -= ab[j, kv + i] * bj
     for j in range(n - 1, -1, -1):
-        b[j] /= ab[kv, j]
+        b[j] /= ab[j, kv]
         bj = b[j]
         if bj != 0.0:
             for i in range(max(0, j - kv), j):
-                b[i] -= ab[kv + i - j, j] * bj
+                b[i] -= ab[j, kv + i - j] * bj

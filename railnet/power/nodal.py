@@ -67,12 +67,18 @@ from railnet.power.laws import (
 )
 
 MERGE_M = 1e-6  # trains closer than this on one segment share a node [m] (< 1e-10 ohm between them)
+G_REFINE_S = 1e5  # a conductance above this (a train millimetres from a node) makes G solves refine once [S]
+
+# the snapshot's nodal system, a tuple built by _assemble (items named by these indices)
+(NOD_GAB, NOD_GPIV, NOD_RANK, NOD_BY_RANK, NOD_PCNT, NOD_PAT, NOD_PNODE, NOD_RHS0, NOD_DIMS, NOD_EA, NOD_EB, NOD_EG,
+ NOD_GSUB) = range(13)
+DIM_KG, DIM_N, DIM_TRAIN_NODES, DIM_REFINE = 0, 1, 2, 3
 
 
 @njit(cache=True)
 def _g_solve_raw(nod, rhs):  # pragma: no cover - compiled
     """V = G^-1 rhs (node numbering), with G's banded factors in chainage order."""
-    gab, gpiv, rank, kg = nod[0], nod[1], nod[2], nod[9][0]
+    gab, gpiv, rank, kg = nod[NOD_GAB], nod[NOD_GPIV], nod[NOD_RANK], nod[NOD_DIMS][DIM_KG]
     N = len(rank)
     x = np.empty(N)
     for i in range(N):
@@ -88,7 +94,7 @@ def _g_solve_raw(nod, rhs):  # pragma: no cover - compiled
 def _g_mv(nod, V):  # pragma: no cover - compiled
     """G V from the snapshot's edge list (conductance x voltage difference: exact for short pieces) and the
     substations' Norton conductances."""
-    ea, eb, eg, gsub = nod[10], nod[11], nod[12], nod[13]
+    ea, eb, eg, gsub = nod[NOD_EA], nod[NOD_EB], nod[NOD_EG], nod[NOD_GSUB]
     y = np.empty(len(V))
     for i in range(len(V)):
         y[i] = gsub[i] * V[i]
@@ -107,6 +113,8 @@ def _g_solve(nod, rhs):  # pragma: no cover - compiled
     ~1e7 S beside the substations' ~10 S; the residual, computed from voltage differences, restores the digits
     elimination loses there."""
     V = _g_solve_raw(nod, rhs)
+    if nod[NOD_DIMS][DIM_REFINE] == 0:
+        return V
     r = rhs - _g_mv(nod, V)
     return V + _g_solve_raw(nod, r)
 
@@ -116,8 +124,8 @@ def _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj
     """Port residual F = u(s) - V[node] with V = G^-1 (b + E j(s)) (in place, with the laws' derivatives);
     returns (max |F| or NaN, V)."""
     port_laws(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, u, j, du, dj)
-    pnode = nod[6]
-    rhs = nod[7].copy()
+    pnode = nod[NOD_PNODE]
+    rhs = nod[NOD_RHS0].copy()
     m = len(s)
     for p in range(m):
         rhs[pnode[p]] += j[p]
@@ -134,14 +142,61 @@ def _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj
 
 
 @njit(cache=True)
+def _newton_matrix(nod, active, du, dj, F, aug_node, aug_port):  # pragma: no cover - compiled
+    """The banded Newton matrix [[G, -E dj], [-E', du]] over the nodes and the active ports (each right after its
+    node, in chainage order), and its right-hand side [0, -F]. Fills aug_node / aug_port (row of each)."""
+    by_rank, pcnt, pat, pnode = nod[NOD_BY_RANK], nod[NOD_PCNT], nod[NOD_PAT], nod[NOD_PNODE]
+    ea, eb, eg, gsub = nod[NOD_EA], nod[NOD_EB], nod[NOD_EG], nod[NOD_GSUB]
+    N = len(by_rank)
+    c = 0
+    for r in range(N):
+        i = by_rank[r]
+        aug_node[i] = c
+        c += 1
+        for k in range(pcnt[i], pcnt[i + 1]):
+            p = pat[k]
+            if active[p]:
+                aug_port[p] = c
+                c += 1
+    kj = 0
+    for e in range(len(ea)):
+        kj = max(kj, abs(aug_node[ea[e]] - aug_node[eb[e]]))
+    for p in range(len(active)):
+        if active[p]:
+            kj = max(kj, aug_port[p] - aug_node[pnode[p]])
+    J = band_alloc(c, kj, kj)
+    x = np.zeros(c)
+    for e in range(len(ea)):
+        a = aug_node[ea[e]]
+        b = aug_node[eb[e]]
+        v = eg[e]
+        band_add(J, kj, kj, a, a, v)
+        band_add(J, kj, kj, b, b, v)
+        band_add(J, kj, kj, a, b, -v)
+        band_add(J, kj, kj, b, a, -v)
+    for i in range(N):
+        if gsub[i] != 0.0:
+            band_add(J, kj, kj, aug_node[i], aug_node[i], gsub[i])
+    for p in range(len(active)):
+        if active[p]:
+            ip = aug_port[p]
+            iv = aug_node[pnode[p]]
+            band_add(J, kj, kj, iv, ip, -dj[p])
+            band_add(J, kj, kj, ip, iv, -1.0)
+            band_add(J, kj, kj, ip, ip, du[p])
+            x[ip] = -F[p]
+    return J, x
+
+
+@njit(cache=True)
 def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pragma: no cover - compiled
     """Damped Newton on the nodal system from port parameters s0 (traction scaled by ``scale``):
     (converged, s, iterations). Converged needs the residual below tol and det > 0 (the physical branch)."""
     m = len(s0)
     tol = opt_f[OPT_TOL]
     max_iter = int(opt_f[OPT_MAX_ITER])
-    J0, aug_node, aug_port, pnode, kj = nod[3], nod[4], nod[5], nod[6], nod[9][1]
-    na = J0.shape[1]
+    pnode = nod[NOD_PNODE]
+    N = nod[NOD_DIMS][DIM_N]
     Ps = P.copy()
     if scale != 1.0:
         for p in range(mt):
@@ -155,29 +210,27 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     dj = np.empty(m)
     s_new = np.empty(m)
     full = np.empty(m)
-    piv = np.empty(na, np.int64)
-    x = np.empty(na)
+    active = np.empty(m, np.bool_)
+    aug_node = np.empty(N, np.int64)
+    aug_port = np.full(m, -1, np.int64)
     nF = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)[0] if m else 0.0
     sign_ok = True
     it = 0
     while nF >= tol and it < max_iter:
         it += 1
-        J = J0.copy()
-        x[:] = 0.0
         for p in range(m):
-            ip = aug_port[p]
-            iv = aug_node[pnode[p]]
-            band_add(J, kj, kj, iv, ip, -dj[p])
-            band_add(J, kj, kj, ip, iv, -1.0)
-            band_add(J, kj, kj, ip, ip, du[p])
-            x[ip] = -F[p]
+            active[p] = dj[p] != 0.0 or du[p] != 1.0
+        J, x = _newton_matrix(nod, active, du, dj, F, aug_node, aug_port)
+        kj = (J.shape[1] - 1) // 3
+        piv = np.empty(len(x), np.int64)
         ok, neg = band_lu(J, kj, kj, piv)
         if not ok:
             return False, s, it
         band_solve(J, kj, kj, piv, x)
         sign_ok = neg % 2 == 0
         for p in range(m):
-            full[p] = x[aug_port[p]]
+            # a port whose law is locally the network's own (du = 1, dj = 0) is outside the matrix: ds = dV - F
+            full[p] = x[aug_port[p]] if active[p] else x[aug_node[pnode[p]]] - F[p]
             if not np.isfinite(full[p]):
                 return False, s, it
         alpha = 1.0
@@ -210,9 +263,9 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
 @njit(cache=True)
 def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, sub_f, rhs_fixed,
               pa, pt, pseg, m):  # pragma: no cover - compiled
-    """The snapshot's nodal system: port nodes, edges, chainage ordering and banded G (factorised) and Newton
-    template: (gab, gpiv, rank, J0, aug_node, aug_port, pnode, rhs0, train node chainages, (kg, kj, N, n_train_nodes),
-    edge a, edge b, edge conductance, substation conductance per node)."""
+    """The snapshot's nodal system (a tuple, items named by the NOD_* indices): G's banded factors in chainage
+    order (gab, gpiv, rank of each node, node of each rank), the ports of each node (CSR pcnt, pat), the node of
+    each port, the right-hand side b (+ injections), sizes (DIM_*), the edge list and the substation conductances."""
     # ---- train nodes: ports on segments sorted by (segment, fraction); a new node unless at an end / merged
     pnode = np.empty(m, np.int64)
     on = np.empty(m, np.int64)
@@ -296,66 +349,47 @@ def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, s
         else:
             rank[n + iorder[ti]] = r
             ti += 1
-    # ports right after their node in the Newton system
-    cnt = np.zeros(N + 1, np.int64)
-    for p in range(m):
-        cnt[pnode[p] + 1] += 1
-    for i in range(N):
-        cnt[i + 1] += cnt[i]
-    at = np.empty(m, np.int64)
-    fill = cnt[:N].copy()
-    for p in range(m):
-        at[fill[pnode[p]]] = p
-        fill[pnode[p]] += 1
     by_rank = np.empty(N, np.int64)
     for i in range(N):
         by_rank[rank[i]] = i
-    aug_node = np.empty(N, np.int64)
-    aug_port = np.empty(m, np.int64)
-    c = 0
-    for r in range(N):
-        i = by_rank[r]
-        aug_node[i] = c
-        c += 1
-        for k in range(cnt[i], cnt[i + 1]):
-            aug_port[at[k]] = c
-            c += 1
-    # ---- bandwidths and banded matrices
+    # ports per node (CSR): the Newton matrix puts each active port right after its node
+    pcnt = np.zeros(N + 1, np.int64)
+    for p in range(m):
+        pcnt[pnode[p] + 1] += 1
+    for i in range(N):
+        pcnt[i + 1] += pcnt[i]
+    pat = np.empty(m, np.int64)
+    fill = pcnt[:N].copy()
+    for p in range(m):
+        pat[fill[pnode[p]]] = p
+        fill[pnode[p]] += 1
+    # ---- G: banded in chainage order, factorised once per snapshot
     kg = 0
-    kj = 0
+    gmax = 0.0
     for e in range(ne):
         kg = max(kg, abs(rank[ea[e]] - rank[eb[e]]))
-        kj = max(kj, abs(aug_node[ea[e]] - aug_node[eb[e]]))
-    for p in range(m):
-        kj = max(kj, aug_port[p] - aug_node[pnode[p]])
+        gmax = max(gmax, eg[e])
     gab = band_alloc(N, kg, kg)
-    J0 = band_alloc(N + m, kj, kj)
     for e in range(ne):
-        a = ea[e]
-        b = eb[e]
+        a = rank[ea[e]]
+        b = rank[eb[e]]
         v = eg[e]
-        band_add(gab, kg, kg, rank[a], rank[a], v)
-        band_add(gab, kg, kg, rank[b], rank[b], v)
-        band_add(gab, kg, kg, rank[a], rank[b], -v)
-        band_add(gab, kg, kg, rank[b], rank[a], -v)
-        band_add(J0, kj, kj, aug_node[a], aug_node[a], v)
-        band_add(J0, kj, kj, aug_node[b], aug_node[b], v)
-        band_add(J0, kj, kj, aug_node[a], aug_node[b], -v)
-        band_add(J0, kj, kj, aug_node[b], aug_node[a], -v)
+        band_add(gab, kg, kg, a, a, v)
+        band_add(gab, kg, kg, b, b, v)
+        band_add(gab, kg, kg, a, b, -v)
+        band_add(gab, kg, kg, b, a, -v)
+    gsub = np.zeros(N)
     for k in range(len(sub_node)):
-        i = sub_node[k]
-        v = 1.0 / sub_f[k, SUB_R]
-        band_add(gab, kg, kg, rank[i], rank[i], v)
-        band_add(J0, kj, kj, aug_node[i], aug_node[i], v)
+        gsub[sub_node[k]] += 1.0 / sub_f[k, SUB_R]
+    for i in range(N):
+        if gsub[i] != 0.0:
+            band_add(gab, kg, kg, rank[i], rank[i], gsub[i])
     gpiv = np.empty(N, np.int64)
     band_lu(gab, kg, kg, gpiv)
     rhs0 = np.zeros(N)
     rhs0[:n] = rhs_fixed
-    bw = np.array([kg, kj, N, ni])
-    gsub = np.zeros(N)
-    for k in range(len(sub_node)):
-        gsub[sub_node[k]] += 1.0 / sub_f[k, SUB_R]
-    return (gab, gpiv, rank, J0, aug_node, aug_port, pnode, rhs0, in_pos[:ni], bw, ea, eb, eg, gsub)
+    dims = np.array([kg, N, ni, 1 if gmax > G_REFINE_S else 0])
+    return gab, gpiv, rank, by_rank, pcnt, pat, pnode, rhs0, dims, ea, eb, eg, gsub
 
 
 @njit(cache=True)
@@ -486,8 +520,8 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
             rhs_fixed[i] += inj[i]
     nod = _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, sub_f,
                                 rhs_fixed, pa, pt, pseg, m)
-    pnode = nod[6]
-    rhs0 = nod[7]
+    pnode = nod[NOD_PNODE]
+    rhs0 = nod[NOD_RHS0]
     V_nl = _g_solve(nod, rhs0)
     # ---------------------------------------------------------------- no-load and warm-start port voltages
     u0 = np.empty(m)
