@@ -70,8 +70,7 @@ MERGE_M = 1e-6  # trains closer than this on one segment share a node [m] (< 1e-
 G_REFINE_S = 1e5  # a conductance above this (a train millimetres from a node) makes G solves refine once [S]
 
 # the snapshot's nodal system, a tuple built by _assemble (items named by these indices)
-(NOD_GAB, NOD_GPIV, NOD_RANK, NOD_BY_RANK, NOD_PCNT, NOD_PAT, NOD_PNODE, NOD_RHS0, NOD_DIMS, NOD_EA, NOD_EB, NOD_EG,
- NOD_GSUB) = range(13)
+NOD_GAB, NOD_GPIV, NOD_G, NOD_RANK, NOD_PNODE, NOD_RHS0, NOD_DIMS, NOD_EA, NOD_EB, NOD_EG, NOD_GSUB = range(11)
 DIM_KG, DIM_N, DIM_TRAIN_NODES, DIM_REFINE = 0, 1, 2, 3
 
 
@@ -142,53 +141,6 @@ def _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj
 
 
 @njit(cache=True)
-def _newton_matrix(nod, active, du, dj, F, aug_node, aug_port):  # pragma: no cover - compiled
-    """The banded Newton matrix [[G, -E dj], [-E', du]] over the nodes and the active ports (each right after its
-    node, in chainage order), and its right-hand side [0, -F]. Fills aug_node / aug_port (row of each)."""
-    by_rank, pcnt, pat, pnode = nod[NOD_BY_RANK], nod[NOD_PCNT], nod[NOD_PAT], nod[NOD_PNODE]
-    ea, eb, eg, gsub = nod[NOD_EA], nod[NOD_EB], nod[NOD_EG], nod[NOD_GSUB]
-    N = len(by_rank)
-    c = 0
-    for r in range(N):
-        i = by_rank[r]
-        aug_node[i] = c
-        c += 1
-        for k in range(pcnt[i], pcnt[i + 1]):
-            p = pat[k]
-            if active[p]:
-                aug_port[p] = c
-                c += 1
-    kj = 0
-    for e in range(len(ea)):
-        kj = max(kj, abs(aug_node[ea[e]] - aug_node[eb[e]]))
-    for p in range(len(active)):
-        if active[p]:
-            kj = max(kj, aug_port[p] - aug_node[pnode[p]])
-    J = band_alloc(c, kj, kj)
-    x = np.zeros(c)
-    for e in range(len(ea)):
-        a = aug_node[ea[e]]
-        b = aug_node[eb[e]]
-        v = eg[e]
-        band_add(J, kj, kj, a, a, v)
-        band_add(J, kj, kj, b, b, v)
-        band_add(J, kj, kj, a, b, -v)
-        band_add(J, kj, kj, b, a, -v)
-    for i in range(N):
-        if gsub[i] != 0.0:
-            band_add(J, kj, kj, aug_node[i], aug_node[i], gsub[i])
-    for p in range(len(active)):
-        if active[p]:
-            ip = aug_port[p]
-            iv = aug_node[pnode[p]]
-            band_add(J, kj, kj, iv, ip, -dj[p])
-            band_add(J, kj, kj, ip, iv, -1.0)
-            band_add(J, kj, kj, ip, ip, du[p])
-            x[ip] = -F[p]
-    return J, x
-
-
-@njit(cache=True)
 def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pragma: no cover - compiled
     """Damped Newton on the nodal system from port parameters s0 (traction scaled by ``scale``):
     (converged, s, iterations). Converged needs the residual below tol and det > 0 (the physical branch)."""
@@ -210,27 +162,29 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     dj = np.empty(m)
     s_new = np.empty(m)
     full = np.empty(m)
-    active = np.empty(m, np.bool_)
-    aug_node = np.empty(N, np.int64)
-    aug_port = np.full(m, -1, np.int64)
+    g_band, rank, kg = nod[NOD_G], nod[NOD_RANK], nod[NOD_DIMS][DIM_KG]
+    piv = np.empty(N, np.int64)
+    x = np.empty(N)
     nF = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)[0] if m else 0.0
     sign_ok = True
     it = 0
     while nF >= tol and it < max_iter:
         it += 1
+        # ports eliminated into their nodes: ds = (dV[node] - F) / du, so (G - E (dj/du) E') dV = -E (dj F / du)
+        J = g_band.copy()
+        x[:] = 0.0
         for p in range(m):
-            active[p] = dj[p] != 0.0 or du[p] != 1.0
-        J, x = _newton_matrix(nod, active, du, dj, F, aug_node, aug_port)
-        kj = (J.shape[1] - 1) // 3
-        piv = np.empty(len(x), np.int64)
-        ok, neg = band_lu(J, kj, kj, piv)
+            if dj[p] != 0.0:
+                r = rank[pnode[p]]
+                band_add(J, kg, kg, r, r, -dj[p] / du[p])
+                x[r] -= dj[p] * F[p] / du[p]
+        ok, neg = band_lu(J, kg, kg, piv)
         if not ok:
             return False, s, it
-        band_solve(J, kj, kj, piv, x)
-        sign_ok = neg % 2 == 0
+        band_solve(J, kg, kg, piv, x)
+        sign_ok = neg % 2 == 0  # det(this) x prod(du) = det G x det(port Jacobian), with du > 0 and det G > 0
         for p in range(m):
-            # a port whose law is locally the network's own (du = 1, dj = 0) is outside the matrix: ds = dV - F
-            full[p] = x[aug_port[p]] if active[p] else x[aug_node[pnode[p]]] - F[p]
+            full[p] = (x[rank[pnode[p]]] - F[p]) / du[p]
             if not np.isfinite(full[p]):
                 return False, s, it
         alpha = 1.0
@@ -263,9 +217,9 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
 @njit(cache=True)
 def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, sub_f, rhs_fixed,
               pa, pt, pseg, m):  # pragma: no cover - compiled
-    """The snapshot's nodal system (a tuple, items named by the NOD_* indices): G's banded factors in chainage
-    order (gab, gpiv, rank of each node, node of each rank), the ports of each node (CSR pcnt, pat), the node of
-    each port, the right-hand side b (+ injections), sizes (DIM_*), the edge list and the substation conductances."""
+    """The snapshot's nodal system (a tuple, items named by the NOD_* indices): G's banded factors and G itself in
+    chainage order (gab, gpiv, g_band; rank of each node), the node of each port, the right-hand side b
+    (+ injections), sizes (DIM_*), the edge list and the substations' conductance per node."""
     # ---- train nodes: ports on segments sorted by (segment, fraction); a new node unless at an end / merged
     pnode = np.empty(m, np.int64)
     on = np.empty(m, np.int64)
@@ -349,20 +303,6 @@ def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, s
         else:
             rank[n + iorder[ti]] = r
             ti += 1
-    by_rank = np.empty(N, np.int64)
-    for i in range(N):
-        by_rank[rank[i]] = i
-    # ports per node (CSR): the Newton matrix puts each active port right after its node
-    pcnt = np.zeros(N + 1, np.int64)
-    for p in range(m):
-        pcnt[pnode[p] + 1] += 1
-    for i in range(N):
-        pcnt[i + 1] += pcnt[i]
-    pat = np.empty(m, np.int64)
-    fill = pcnt[:N].copy()
-    for p in range(m):
-        pat[fill[pnode[p]]] = p
-        fill[pnode[p]] += 1
     # ---- G: banded in chainage order, factorised once per snapshot
     kg = 0
     gmax = 0.0
@@ -384,12 +324,13 @@ def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, s
     for i in range(N):
         if gsub[i] != 0.0:
             band_add(gab, kg, kg, rank[i], rank[i], gsub[i])
+    g_band = gab.copy()
     gpiv = np.empty(N, np.int64)
     band_lu(gab, kg, kg, gpiv)
     rhs0 = np.zeros(N)
     rhs0[:n] = rhs_fixed
     dims = np.array([kg, N, ni, 1 if gmax > G_REFINE_S else 0])
-    return gab, gpiv, rank, by_rank, pcnt, pat, pnode, rhs0, dims, ea, eb, eg, gsub
+    return gab, gpiv, g_band, rank, pnode, rhs0, dims, ea, eb, eg, gsub
 
 
 @njit(cache=True)
