@@ -4,12 +4,18 @@ Two networks: the bundled Direttissima (topologies/direttissima.yaml, double tra
 200 km four-track line (substations every 15 km, paralleling posts every 5 km, built here from a dict). Trains are
 spread evenly over the tracks, each moving 40-80 m per step (dt about 1 s) with a demand that drifts between steps:
 40 % cruising (0.5-2.5 MW), 20 % accelerating (3-6 MW), 25 % regenerating (0.5-3 MW), 15 % coasting (idle).
-Each figure is the mean wall time of a warm-started ``PowerNetwork.solve`` over a sequence of steps (best of
-three sequences). Run: ``python benchmarks/bench_scaling.py`` (``--profile`` adds a cProfile of the 200-train run).
+Each figure is the mean over a sequence of steps of the wall time of a warm-started ``PowerNetwork.solve``, each
+step timed five times from the same warm start and the best kept. Run: ``python benchmarks/bench_scaling.py``
+(``--profile`` adds a cProfile of the 200-train run;
+``--against DIR`` also times the railnet package found in DIR, e.g. an older commit unpacked with
+``git archive 7bb989f railnet | tar -x -C DIR``, in a subprocess on the same inputs, and prints both).
 """
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -64,25 +70,29 @@ def sequence(topology, n_trains: int, n_steps: int, seed: int = 3) -> list[tuple
     return out
 
 
-def time_solves(topology, n_trains: int, n_steps: int = 40) -> dict[str, Any]:
+def time_solves(topology, n_trains: int, n_steps: int = 40, repeat: int = 5) -> dict[str, Any]:
     from railnet.power import PowerNetwork
 
     net = PowerNetwork(topology)
     seq = sequence(topology, n_trains, n_steps)
-    st = net.solve(*seq[0])
-    best = np.inf
+    net.solve(*seq[0])  # compile / load the cache
+    net.reset()
     its = curtailed = 0
     vmin = np.inf
-    for _ in range(3):
-        net.reset()
-        its = curtailed = 0
-        t0 = time.perf_counter()
-        for ti, x, p in seq:
+    times = []
+    for ti, x, p in seq:  # each step timed from the same warm start, best of `repeat` (robust on a busy machine)
+        v_prev = net._V.copy()
+        best = np.inf
+        for _ in range(repeat):
+            net._V = v_prev.copy()
+            t0 = time.perf_counter()
             st = net.solve(ti, x, p)
-            its += st.iterations
-            curtailed += st.curtailed
-            vmin = min(vmin, float(st.voltage_v[st.connected].min()))
-        best = min(best, (time.perf_counter() - t0) / len(seq))
+            best = min(best, time.perf_counter() - t0)
+        times.append(best)
+        its += st.iterations
+        curtailed += st.curtailed
+        vmin = min(vmin, float(st.voltage_v[st.connected].min()))
+    best = float(np.mean(times))
     return {"ms_per_solve": best * 1e3, "newton_iterations_per_solve": its / len(seq),
             "curtailed_snapshots": curtailed, "min_train_v": vmin, "fixed_nodes": net.n_nodes}
 
@@ -93,15 +103,32 @@ def run_bench(counts: tuple[int, ...] = COUNTS) -> dict[str, dict[int, dict[str,
             for name, t in (("direttissima", direttissima()), ("synthetic_4track", synthetic_4track()))}
 
 
+def _against(path: str) -> dict:
+    """run_bench() with the railnet package of ``path`` (a subprocess, so both versions can be compared)."""
+    env = {**os.environ, "PYTHONPATH": path}
+    proc = subprocess.run([sys.executable, __file__, "--json"], env=env, capture_output=True, text=True, check=True,
+                          cwd=path)
+    return {name: {int(n): r for n, r in rows.items()} for name, rows in json.loads(proc.stdout).items()}
+
+
 def main() -> None:
+    if "--json" in sys.argv:
+        print(json.dumps(run_bench()))
+        return
+    other = _against(sys.argv[sys.argv.index("--against") + 1]) if "--against" in sys.argv else None
     res = run_bench()
     for name, rows in res.items():
         base = rows[COUNTS[0]]["ms_per_solve"]
         print(f"{name} ({rows[COUNTS[0]]['fixed_nodes']} fixed nodes)")
-        print(f"  {'trains':>6s} {'ms/solve':>9s} {'x 25':>6s} {'iter':>5s} {'curt':>4s} {'min V':>7s}")
+        print(f"  {'trains':>6s} {'ms/solve':>9s} {'x 25':>6s} {'iter':>5s} {'curt':>4s} {'min V':>7s}"
+              + (f" {'other ms':>9s} {'x 25':>6s} {'other/this':>10s}" if other else ""))
         for n, r in rows.items():
-            print(f"  {n:6d} {r['ms_per_solve']:9.3f} {r['ms_per_solve'] / base:6.2f} "
-                  f"{r['newton_iterations_per_solve']:5.1f} {r['curtailed_snapshots']:4d} {r['min_train_v']:7.0f}")
+            line = (f"  {n:6d} {r['ms_per_solve']:9.3f} {r['ms_per_solve'] / base:6.2f} "
+                    f"{r['newton_iterations_per_solve']:5.1f} {r['curtailed_snapshots']:4d} {r['min_train_v']:7.0f}")
+            if other:
+                o = other[name][n]["ms_per_solve"]
+                line += f" {o:9.3f} {o / other[name][COUNTS[0]]['ms_per_solve']:6.2f} {o / r['ms_per_solve']:10.2f}"
+            print(line)
     if "--profile" in sys.argv:
         import cProfile
         import pstats

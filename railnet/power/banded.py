@@ -89,3 +89,76 @@ def band_solve(ab, kl, ku, piv, b):  # pragma: no cover - compiled
         if bj != 0.0:
             for i in range(max(0, j - kv), j):
                 b[i] -= ab[j, kv + i - j] * bj
+
+
+# ---- symmetric band matrices: lower band stored by column, A[c + d, c] at ``sb[c, d]`` (d = 0..k)
+
+
+@njit(cache=True)
+def sym_alloc(n, k):  # pragma: no cover - compiled
+    """A zero symmetric band matrix of order n and half-bandwidth k."""
+    return np.zeros((n, k + 1))
+
+
+@njit(cache=True, inline="always")
+def sym_add(sb, i, c, v):  # pragma: no cover - compiled
+    """A[i, c] += v and A[c, i] += v for i != c (one call per symmetric pair); A[i, i] += v."""
+    if i >= c:
+        sb[c, i - c] += v
+    else:
+        sb[i, c - i] += v
+
+
+@njit(cache=True)
+def ldl(sb):  # pragma: no cover - compiled
+    """L D L' in place without pivoting (unit L below the diagonal, D on it); False as soon as a pivot is not
+    positive, i.e. exactly when A is not positive definite (then ``sb`` is spoiled: factorise a copy)."""
+    n, w = sb.shape
+    k = w - 1
+    for j in range(n):
+        d = sb[j, 0]
+        if not d > 0.0:
+            return False
+        km = min(k, n - 1 - j)
+        for c in range(1, km + 1):
+            lc = sb[j, c] / d
+            if lc != 0.0:
+                for r in range(c, km + 1):
+                    sb[j + c, r - c] -= sb[j, r] * lc
+        for i in range(1, km + 1):
+            sb[j, i] /= d
+    return True
+
+
+@njit(cache=True)
+def ldl_solve(sb, b):  # pragma: no cover - compiled
+    """Solve A x = b in place with the factors of :func:`ldl`."""
+    n, w = sb.shape
+    k = w - 1
+    for j in range(n):
+        bj = b[j]
+        if bj != 0.0:
+            for i in range(1, min(k, n - 1 - j) + 1):
+                b[j + i] -= sb[j, i] * bj
+    for j in range(n):
+        b[j] /= sb[j, 0]
+    for j in range(n - 1, -1, -1):
+        acc = b[j]
+        for i in range(1, min(k, n - 1 - j) + 1):
+            acc -= sb[j, i] * b[j + i]
+        b[j] = acc
+
+
+@njit(cache=True)
+def sym_to_band(sb):  # pragma: no cover - compiled
+    """The general band form (for :func:`band_lu`) of a symmetric band matrix: (ab, kl = ku = k)."""
+    n, w = sb.shape
+    k = w - 1
+    ab = band_alloc(n, k, k)
+    for c in range(n):
+        for d in range(min(k, n - 1 - c) + 1):
+            v = sb[c, d]
+            band_add(ab, k, k, c + d, c, v)
+            if d > 0:
+                band_add(ab, k, k, c, c + d, v)
+    return ab, k

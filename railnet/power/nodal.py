@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from railnet.power.banded import band_add, band_alloc, band_lu, band_solve
+from railnet.power.banded import band_lu, band_solve, ldl, ldl_solve, sym_add, sym_alloc, sym_to_band
 from railnet.power.laws import (
     BIG,
     CONV_N,
@@ -70,19 +70,19 @@ MERGE_M = 1e-6  # trains closer than this on one segment share a node [m] (< 1e-
 G_REFINE_S = 1e5  # a conductance above this (a train millimetres from a node) makes G solves refine once [S]
 
 # the snapshot's nodal system, a tuple built by _assemble (items named by these indices)
-NOD_GAB, NOD_GPIV, NOD_G, NOD_RANK, NOD_PNODE, NOD_RHS0, NOD_DIMS, NOD_EA, NOD_EB, NOD_EG, NOD_GSUB = range(11)
+NOD_GFAC, NOD_G, NOD_RANK, NOD_PNODE, NOD_RHS0, NOD_DIMS, NOD_EA, NOD_EB, NOD_EG, NOD_GSUB = range(10)
 DIM_KG, DIM_N, DIM_TRAIN_NODES, DIM_REFINE = 0, 1, 2, 3
 
 
 @njit(cache=True)
 def _g_solve_raw(nod, rhs):  # pragma: no cover - compiled
-    """V = G^-1 rhs (node numbering), with G's banded factors in chainage order."""
-    gab, gpiv, rank, kg = nod[NOD_GAB], nod[NOD_GPIV], nod[NOD_RANK], nod[NOD_DIMS][DIM_KG]
+    """V = G^-1 rhs (node numbering), with G's banded L D L' factors in chainage order."""
+    rank = nod[NOD_RANK]
     N = len(rank)
     x = np.empty(N)
     for i in range(N):
         x[rank[i]] = rhs[i]
-    band_solve(gab, kg, kg, gpiv, x)
+    ldl_solve(nod[NOD_GFAC], x)
     V = np.empty(N)
     for i in range(N):
         V[i] = x[rank[i]]
@@ -108,14 +108,21 @@ def _g_mv(nod, V):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _g_solve(nod, rhs):  # pragma: no cover - compiled
-    """V = G^-1 rhs with one step of iterative refinement. A train a few mm from a node adds a conductance of
-    ~1e7 S beside the substations' ~10 S; the residual, computed from voltage differences, restores the digits
-    elimination loses there."""
+    """V = G^-1 rhs, refined where a train sits millimetres from a node: that adds a conductance of ~1e7 S
+    beside the substations' ~10 S; the residual, computed from voltage differences, restores the digits
+    elimination loses there (iterative refinement until the correction is below 1e-10 V, at most 4 steps)."""
     V = _g_solve_raw(nod, rhs)
     if nod[NOD_DIMS][DIM_REFINE] == 0:
         return V
-    r = rhs - _g_mv(nod, V)
-    return V + _g_solve_raw(nod, r)
+    for _ in range(4):
+        dV = _g_solve_raw(nod, rhs - _g_mv(nod, V))
+        big = 0.0
+        for i in range(len(V)):
+            V[i] += dV[i]
+            big = max(big, abs(dV[i]))
+        if big < 1e-10:
+            break
+    return V
 
 
 @njit(cache=True)
@@ -162,7 +169,7 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     dj = np.empty(m)
     s_new = np.empty(m)
     full = np.empty(m)
-    g_band, rank, kg = nod[NOD_G], nod[NOD_RANK], nod[NOD_DIMS][DIM_KG]
+    g_sym, rank = nod[NOD_G], nod[NOD_RANK]
     piv = np.empty(N, np.int64)
     x = np.empty(N)
     nF = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)[0] if m else 0.0
@@ -171,18 +178,28 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     while nF >= tol and it < max_iter:
         it += 1
         # ports eliminated into their nodes: ds = (dV[node] - F) / du, so (G - E (dj/du) E') dV = -E (dj F / du)
-        J = g_band.copy()
+        J = g_sym.copy()
         x[:] = 0.0
         for p in range(m):
             if dj[p] != 0.0:
                 r = rank[pnode[p]]
-                band_add(J, kg, kg, r, r, -dj[p] / du[p])
+                sym_add(J, r, r, -dj[p] / du[p])
                 x[r] -= dj[p] * F[p] / du[p]
-        ok, neg = band_lu(J, kg, kg, piv)
-        if not ok:
-            return False, s, it
-        band_solve(J, kg, kg, piv, x)
-        sign_ok = neg % 2 == 0  # det(this) x prod(du) = det G x det(port Jacobian), with du > 0 and det G > 0
+        if ldl(J):  # positive definite: det > 0
+            ldl_solve(J, x)
+            sign_ok = True
+        else:  # indefinite (near voltage collapse, or beyond it): pivoted LU, det's sign from it
+            J = g_sym.copy()
+            for p in range(m):
+                if dj[p] != 0.0:
+                    r = rank[pnode[p]]
+                    sym_add(J, r, r, -dj[p] / du[p])
+            ab, k = sym_to_band(J)
+            ok, neg = band_lu(ab, k, k, piv)
+            if not ok:
+                return False, s, it
+            band_solve(ab, k, k, piv, x)
+            sign_ok = neg % 2 == 0  # det(this) x prod(du) = det G x det(port Jacobian), with du > 0, det G > 0
         for p in range(m):
             full[p] = (x[rank[pnode[p]]] - F[p]) / du[p]
             if not np.isfinite(full[p]):
@@ -217,8 +234,8 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
 @njit(cache=True)
 def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, sub_f, rhs_fixed,
               pa, pt, pseg, m):  # pragma: no cover - compiled
-    """The snapshot's nodal system (a tuple, items named by the NOD_* indices): G's banded factors and G itself in
-    chainage order (gab, gpiv, g_band; rank of each node), the node of each port, the right-hand side b
+    """The snapshot's nodal system (a tuple, items named by the NOD_* indices): G's symmetric banded L D L'
+    factors and G itself in chainage order (rank of each node), the node of each port, the right-hand side b
     (+ injections), sizes (DIM_*), the edge list and the substations' conductance per node."""
     # ---- train nodes: ports on segments sorted by (segment, fraction); a new node unless at an end / merged
     pnode = np.empty(m, np.int64)
@@ -309,28 +326,26 @@ def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, s
     for e in range(ne):
         kg = max(kg, abs(rank[ea[e]] - rank[eb[e]]))
         gmax = max(gmax, eg[e])
-    gab = band_alloc(N, kg, kg)
+    g_sym = sym_alloc(N, kg)
     for e in range(ne):
         a = rank[ea[e]]
         b = rank[eb[e]]
         v = eg[e]
-        band_add(gab, kg, kg, a, a, v)
-        band_add(gab, kg, kg, b, b, v)
-        band_add(gab, kg, kg, a, b, -v)
-        band_add(gab, kg, kg, b, a, -v)
+        sym_add(g_sym, a, a, v)
+        sym_add(g_sym, b, b, v)
+        sym_add(g_sym, a, b, -v)
     gsub = np.zeros(N)
     for k in range(len(sub_node)):
         gsub[sub_node[k]] += 1.0 / sub_f[k, SUB_R]
     for i in range(N):
         if gsub[i] != 0.0:
-            band_add(gab, kg, kg, rank[i], rank[i], gsub[i])
-    g_band = gab.copy()
-    gpiv = np.empty(N, np.int64)
-    band_lu(gab, kg, kg, gpiv)
+            sym_add(g_sym, rank[i], rank[i], gsub[i])
+    g_fac = g_sym.copy()
+    ldl(g_fac)  # G is positive definite: every live node reaches a substation
     rhs0 = np.zeros(N)
     rhs0[:n] = rhs_fixed
     dims = np.array([kg, N, ni, 1 if gmax > G_REFINE_S else 0])
-    return gab, gpiv, g_band, rank, pnode, rhs0, dims, ea, eb, eg, gsub
+    return g_fac, g_sym, rank, pnode, rhs0, dims, ea, eb, eg, gsub
 
 
 @njit(cache=True)
