@@ -478,12 +478,9 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
                                 rhs_fixed, pa, pt, pseg, m)
     pnode = nod[NOD_PNODE]
     rhs0 = nod[NOD_RHS0]
-    V_nl = _g_solve(nod, rhs0)
     # ---------------------------------------------------------------- no-load and warm-start port voltages
-    u0 = np.empty(m)
     s_init = np.empty(m)
     for p in range(m):
-        u0[p] = V_nl[pnode[p]]
         s_init[p] = (1.0 - pt[p]) * Vw[pa[p]] + pt[p] * Vw[pb[p]]
     cap = 0.0  # a line where nothing conducts floats: start it no higher than the highest source or clamp
     for k in range(ns):
@@ -502,9 +499,14 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
         s_init[p] = min(s_init[p], cap)
     # ---------------------------------------------------------------- Newton attempts
     total_it = 0
+    u0 = np.empty(0)  # no-load port voltages, computed if the warm start fails
     conv, s, it = _newton(1.0, s_init, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
     total_it += it
     if not conv:  # cold start from no load
+        V_nl = _g_solve(nod, rhs0)
+        u0 = np.empty(m)
+        for p in range(m):
+            u0[p] = V_nl[pnode[p]]
         s_c = u0.copy()
         for p in range(mt):
             if P[p] < 0.0:
@@ -562,16 +564,12 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
         js[k] = js_k
         limited[k] = lim_k
         conducting[k] = con_k
-    rhs = rhs0.copy()
-    for p in range(m):
-        rhs[pnode[p]] += jp[p]
-    V = V + _g_solve(nod, rhs - _g_mv(nod, V))  # a further refinement: KCL exact to round-off
     finite = True
     for i in range(len(V)):
         if not np.isfinite(V[i]):
             finite = False
     if not finite:
-        V = V_nl.copy()
+        V = _g_solve(nod, rhs0)
         conv = False
     # ---------------------------------------------------------------- per-load outputs
     volt = np.zeros(nl)
