@@ -8,16 +8,18 @@ unknowns are the node voltages V and the port parameters s; equations are Kirchh
 G V = b + E j(s) (G: conductances and the substations' Norton conductances, b: their Norton currents, E: port
 incidence), and at every port u(s) - V[node] = 0.
 
-Ordering. Nodes are numbered along the line by chainage (all tracks interleaved; fixed nodes sorted once, train
-nodes merged in per snapshot), each port right after its node, so G and the Newton matrix are banded with
-bandwidth about the number of tracks (plus a feeder's reach). Both are factorised by banded LU
-(railnet.power.banded): linear in the nodes.
+Ordering. Nodes are numbered along the line by chainage (all tracks interleaved; fixed nodes sorted once per
+network, train nodes merged in per snapshot), so G is banded; its half-bandwidth is the number of nodes of the other
+tracks within one contact-line piece (or a feeder's reach): 3-9 on the Direttissima from 1 to 450 trains.
 
-Newton. Because the equations are linear in V, the Newton step in s equals that of the port system it replaced
-(u(s) - V(j(s)) = 0 with V eliminated), and so do the residual, the backtracking line search and the physical-root
-test: det of the Newton matrix = det G (> 0) x det of the port Jacobian. Each iteration factorises the banded
-Newton matrix [[G, -E dj], [-E', du]]; each residual evaluation is one solve with G's factors (factorised once per
-snapshot).
+Newton. Because the equations are linear in V, the Newton step in s equals that of the port system this solver
+replaced (u(s) - V(j(s)) = 0 with V eliminated), and so do the residual (F = u(s) - V[node], one solve with G's
+factors, factorised once per snapshot), the backtracking line search and the physical-root test. Each port is
+eliminated into its node (ds = (dV[node] - F) / du, du > 0), so the Newton matrix is G - E diag(dj/du) E': G's
+pattern with modified diagonal entries. It is factorised as a symmetric banded L D L' (railnet.power.banded) when
+positive definite, which is then the sign test (det > 0); otherwise by pivoted banded LU, whose pivots give the
+determinant's sign (det of this matrix x prod(du) = det G x det of the port Jacobian). Cost per iteration: linear in
+the nodes (N k^2 for half-bandwidth k).
 """
 
 from __future__ import annotations
