@@ -8,7 +8,8 @@ Each figure is the mean over a sequence of steps of the wall time of a warm-star
 step timed five times from the same warm start and the best kept. Run: ``python benchmarks/bench_scaling.py``
 (``--profile`` adds a cProfile of the 200-train run;
 ``--against DIR`` also times the railnet package found in DIR, e.g. an older commit unpacked with
-``git archive 7bb989f railnet | tar -x -C DIR``, in a subprocess on the same inputs, and prints both).
+``git archive 7bb989f railnet | tar -x -C DIR``, in a subprocess on the same inputs, and prints both; ``--engine``
+adds the whole engine step with 25 and 200 trains, ``engine_step_ms``; its "ms/solve" column is then ms per step).
 """
 
 from __future__ import annotations
@@ -97,26 +98,67 @@ def time_solves(topology, n_trains: int, n_steps: int = 40, repeat: int = 5) -> 
             "curtailed_snapshots": curtailed, "min_train_v": vmin, "fixed_nodes": net.n_nodes}
 
 
-def run_bench(counts: tuple[int, ...] = COUNTS) -> dict[str, dict[int, dict[str, Any]]]:
-    """Per network and train count: ms per solve, Newton iterations, curtailed snapshots, lowest voltage."""
-    return {name: {n: time_solves(t, n) for n in counts}
-            for name, t in (("direttissima", direttissima()), ("synthetic_4track", synthetic_4track()))}
+def run_bench(counts: tuple[int, ...] = COUNTS, engine: bool = False) -> dict[str, dict[int, dict[str, Any]]]:
+    """Per network and train count: ms per solve, Newton iterations, curtailed snapshots, lowest voltage; with
+    ``engine`` also the whole engine step (``engine_step_ms``) for 25 and 200 trains."""
+    out = {name: {n: time_solves(t, n) for n in counts}
+           for name, t in (("direttissima", direttissima()), ("synthetic_4track", synthetic_4track()))}
+    if engine:
+        out["engine_direttissima"] = {n: {"ms_per_solve": engine_step_ms(n), "newton_iterations_per_solve": 0.0,
+                                          "curtailed_snapshots": 0, "min_train_v": 0.0, "fixed_nodes": 0}
+                                      for n in (25, 200)}
+    return out
+
+
+def engine_step_ms(n_trains: int, until_s: float = 240.0, dt_s: float = 1.0) -> float:
+    """Whole engine step [ms] on the Direttissima with the network on: ``n_trains`` ETR 1000 (at 2 MW, so that the
+    substations are not overloaded) start at once spread over both tracks and run to 200 km/h. The marginal cost:
+    (wall time to ``until_s`` - wall time to half of it) / steps in between, so set-up and output do not count."""
+    import tempfile
+
+    import yaml
+
+    import railnet
+    from railnet.model.loader import load_scenario
+
+    length_km = direttissima().line.length_km
+    runs = []
+    for i in range(n_trains):
+        up = i % 2 == 0
+        km = (i // 2 + 0.5) * (length_km - 20.0) / ((n_trains + 1) // 2) + (5.0 if up else 15.0)
+        brake = min(km + 150.0, length_km - 2.0) if up else max(km - 150.0, 2.0)
+        runs.append({"id": f"T{i}", "vehicle": "t", "track": "1" if up else "2",
+                     "profile": {"kind": "mission", "start_km": round(km, 3), "target_speed_kmh": 200.0,
+                                 "direction": "increasing" if up else "decreasing", "brake_at_km": round(brake, 3)}})
+    walls = []
+    with tempfile.TemporaryDirectory() as d:
+        for end_s in (until_s / 2, until_s / 2, until_s):  # the first run compiles / loads the caches
+            scen = {"name": f"bench-{n_trains}", "topology": "direttissima", "dt_s": dt_s, "until_s": end_s,
+                    "vehicles": {"t": {"file": "etr1000", "traction_power_kw": 2000}}, "runs": runs}
+            path = Path(d) / "s.yaml"
+            path.write_text(yaml.safe_dump(scen))
+            sc = load_scenario(path)
+            t0 = time.perf_counter()
+            railnet.simulate(sc)
+            walls.append(time.perf_counter() - t0)
+    return (walls[2] - walls[1]) / (until_s / 2 / dt_s) * 1e3
 
 
 def _against(path: str) -> dict:
     """run_bench() with the railnet package of ``path`` (a subprocess, so both versions can be compared)."""
     env = {**os.environ, "PYTHONPATH": path}
-    proc = subprocess.run([sys.executable, __file__, "--json"], env=env, capture_output=True, text=True, check=True,
+    args = [sys.executable, __file__, "--json"] + (["--engine"] if "--engine" in sys.argv else [])
+    proc = subprocess.run(args, env=env, capture_output=True, text=True, check=True,
                           cwd=path)
     return {name: {int(n): r for n, r in rows.items()} for name, rows in json.loads(proc.stdout).items()}
 
 
 def main() -> None:
     if "--json" in sys.argv:
-        print(json.dumps(run_bench()))
+        print(json.dumps(run_bench(engine="--engine" in sys.argv)))
         return
     other = _against(sys.argv[sys.argv.index("--against") + 1]) if "--against" in sys.argv else None
-    res = run_bench()
+    res = run_bench(engine="--engine" in sys.argv)
     for name, rows in res.items():
         base = rows[COUNTS[0]]["ms_per_solve"]
         print(f"{name} ({rows[COUNTS[0]]['fixed_nodes']} fixed nodes)")
