@@ -8,7 +8,7 @@ Each figure is the mean over a sequence of steps of the wall time of a warm-star
 step timed five times from the same warm start and the best kept. Run: ``python benchmarks/bench_scaling.py``
 (``--profile`` adds a cProfile of the 200-train run;
 ``--against DIR`` also times the railnet package found in DIR, e.g. an older commit unpacked with
-``git archive 7bb989f railnet | tar -x -C DIR``, in a subprocess on the same inputs, and prints both; ``--engine``
+``git archive 7bb989f | tar -x -C DIR``, in a subprocess on the same inputs, and prints both; ``--engine``
 adds the whole engine step with 25 and 200 trains, ``engine_step_ms``; its "ms/solve" column is then ms per step).
 """
 
@@ -148,8 +148,9 @@ def _against(path: str) -> dict:
     """run_bench() with the railnet package of ``path`` (a subprocess, so both versions can be compared)."""
     env = {**os.environ, "PYTHONPATH": path}
     args = [sys.executable, __file__, "--json"] + (["--engine"] if "--engine" in sys.argv else [])
-    proc = subprocess.run(args, env=env, capture_output=True, text=True, check=True,
-                          cwd=path)
+    proc = subprocess.run(args, env=env, capture_output=True, text=True, check=False, cwd=path)
+    if proc.returncode != 0:
+        raise SystemExit(f"--against {path} failed:\n{proc.stderr[-2000:]}")
     return {name: {int(n): r for n, r in rows.items()} for name, rows in json.loads(proc.stdout).items()}
 
 

@@ -34,6 +34,7 @@ if TYPE_CHECKING:
 
     from railnet.model.line import Topology
 
+
 @dataclass(frozen=True)
 class PowerOptions:
     """Solver and on-board settings. Voltages in V.
