@@ -104,7 +104,8 @@ class SignallingControl:
                                               stops_s_m=np.asarray(r.stop_s_m), gradients=_gradients_in_s(topo, r),
                                               **kw))
             self.sup = Supervisor(trains, ids, spec.supervision.config())
-            self.drv = DriverModel([spec.driver.spec(i) for i in ids])
+            self.drv = DriverModel([spec.driver.spec(i, q.service_deceleration_mps2)
+                                    for i, q in zip(ids, vehicles, strict=True)])
         except ValueError as exc:
             raise InputError.single(file, "signalling", str(exc)) from None
         self.last: SignalCommand | None = None

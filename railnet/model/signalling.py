@@ -25,7 +25,8 @@ Scenario::
     signalling:
       enabled: true
       supervision: {eb_release: standstill, supervise_stops: false, release_speed_kmh: null}
-      driver: {reaction_s: 1.0, late: false, stop_deceleration_mps2: 0.5, late_trains: [...]}
+      driver: {reaction_s: 1.0, late: false, stop_deceleration_mps2: null, late_trains: [...]}  # null: the
+                                                                        # vehicle's service deceleration
       constraints:
         - {kind: red_signal, signal: "1/S005", from_s: 600, until_s: 900}
         - {kind: speed_restriction, track: "1", from_km: 40, to_km: 42, speed_kmh: 60, from_s: 0}
@@ -240,13 +241,17 @@ class DriverOptions(Strict):
     reaction_s: NonNeg = 1.0
     late: bool = False
     late_trains: list[str] = Field(default_factory=list, description="run ids whose driver reacts late")
-    stop_deceleration_mps2: Pos = 0.5
+    stop_deceleration_mps2: Pos | None = Field(
+        default=None, description="the driver's braking deceleration to targets [m/s2]; default: the vehicle's "
+                                  "service deceleration (what the block layout and the mission driver assume)")
     margin_kmh: NonNeg = 0.0
     stop_margin_m: NonNeg = 2.0
 
-    def spec(self, run_id: str) -> DriverSpec:
+    def spec(self, run_id: str, service_deceleration_mps2: float = 0.5) -> DriverSpec:
+        """The driver of run ``run_id``; ``service_deceleration_mps2`` is his vehicle's (the default braking)."""
+        d = self.stop_deceleration_mps2 if self.stop_deceleration_mps2 is not None else service_deceleration_mps2
         return DriverSpec(reaction_s=self.reaction_s, late=self.late or run_id in self.late_trains,
-                          stop_deceleration_mps2=self.stop_deceleration_mps2, margin_mps=self.margin_kmh * KMH,
+                          stop_deceleration_mps2=d, margin_mps=self.margin_kmh * KMH,
                           stop_margin_m=self.stop_margin_m)
 
 
