@@ -32,12 +32,15 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from numba import njit
 
 System = Literal["conventional", "etcs_l2", "etcs_l3"]
 SYSTEMS: tuple[str, ...] = ("conventional", "etcs_l2", "etcs_l3")
 CONVENTIONAL, ETCS_L2, ETCS_L3 = 0, 1, 2
 RED, YELLOW, GREEN = 0, 1, 2
 ASPECT_NAMES = ("red", "yellow", "green")
+_STATE = ("_last_board_a", "_passed_a", "_spad_a", "_entry_lay", "_entry_own", "_entry_held")
+_NONE = np.iinfo(np.int64).max  # "not seen yet" in the per-train state arrays
 
 
 class BlockError(ValueError):
@@ -186,8 +189,10 @@ class BlockState:
 
     Distances are measured from each train's front in its running direction: ``eoa_ahead_m`` / ``svl_ahead_m``
     (inf: no limit). ``head_u_m`` is the front in the line coordinate (u = direction * chainage); speed restrictions
-    are (from_u, to_u, speed_mps) in that coordinate. Convert to a running coordinate s with
-    s_x = s_front + (u_x - head_u_m).
+    are (from_u, to_u, speed_mps) in that coordinate (``tsr_version`` changes whenever they do). Convert to a running
+    coordinate s with s_x = s_front + (u_x - head_u_m). ``info_ahead_m`` is the distance to the next point where
+    the authority can extend: the sighting point of the next signal in conventional sections, 0 under ETCS (the
+    RBC can extend the authority at any moment).
     """
 
     eoa_ahead_m: np.ndarray
@@ -195,14 +200,26 @@ class BlockState:
     system: np.ndarray            # CONVENTIONAL / ETCS_L2 / ETCS_L3 at the front
     emergency: np.ndarray         # an EB is commanded (unconditional emergency stop or SPAD)
     head_u_m: np.ndarray
-    next_signal: list[str | None]
     next_aspect: np.ndarray       # aspect of the next signal ahead (-1: none)
     speed_restrictions: list[list[tuple[float, float, float]]] = field(default_factory=list)
+    info_ahead_m: np.ndarray | None = None
+    next_index: np.ndarray | None = None      # board index of the next signal in its layout (-1: none)
+    next_layout: np.ndarray | None = None
+    layouts: list = field(default_factory=list)
+    tsr_version: int = 0
 
     @property
     def etcs(self) -> np.ndarray:
         """True where ETCS supervises the train (Level 2 or 3 section)."""
         return self.system != CONVENTIONAL
+
+    @property
+    def next_signal(self) -> list[str | None]:
+        """Id of the next signal (or block marker) ahead of every train (None: none)."""
+        if self.next_index is None or self.next_layout is None:
+            return [None] * len(self.eoa_ahead_m)
+        return [None if k < 0 else self.layouts[li]["ids"][k]
+                for k, li in zip(self.next_index, self.next_layout, strict=True)]
 
 
 def braking_distance_m(v_mps: np.ndarray | float, decel_mps2: np.ndarray | float) -> np.ndarray:
@@ -250,11 +267,22 @@ class BlockSystem:
                 raise BlockError("constraints: until_s must be > from_s")
         self._prep = {k: self._prepare(lay) for k, lay in self.layouts.items()}
         self._aspects: dict[tuple[str, int], np.ndarray] = {}
-        self._last_board: dict[str, int] = {}
-        self._passed_aspect: dict[str, int] = {}
         self._spad: dict[str, bool] = {}
-        self._entry: dict[str, tuple[tuple, bool]] = {}
         self.events: list[BlockEvent] = []
+        self._prep_list = list(self._prep.values())
+        for key, P in self._prep.items():
+            P["reds"] = [(P["index"][c.signal_id], c) for c in self.constraints
+                         if isinstance(c, RedSignal) and self._signal_owner[c.signal_id] == key
+                         and c.signal_id in P["index"]]
+        self._tsr_key: tuple | None = None
+        self._tsr_cache: list[list[tuple[float, float, float]]] = []
+        self._tsr_version = 0
+        self._ids_ref = None
+        self._track_ref = None
+        self._ids_list: list = []
+        self._track_list: list = []
+        self._row: dict[str, int] = {}
+        self._passed_a = np.zeros(0, dtype=np.int64)
 
     # ---- layout preparation -----------------------------------------------------------------------------------------
     @staticmethod
@@ -293,11 +321,53 @@ class BlockSystem:
         l3_block = np.array([system_at(0.5 * (a + b)) == ETCS_L3 for a, b in zip(boards_u, ends, strict=True)],
                             dtype=bool)
         tc = np.unique(np.concatenate([boards_u, d * np.asarray(lay.track_circuit_m, dtype=float)]))
+        nb = len(boards_u)
+        # track circuits before the first board belong to no block (-1)
+        blk_of_tc = (np.clip(np.searchsorted(boards_u, tc, side="right") - 1, 0, max(nb - 1, 0)) if nb
+                     else np.zeros(len(tc), dtype=np.int64))
+        blk_of_tc = np.where(tc < (boards_u[0] if nb else np.inf), -1, blk_of_tc).astype(np.int64)
         return dict(boards=boards_u, ends=ends, ids=ids, virtual=virtual_a, l3=l3_block, tc=tc,
-                    system_at=system_at, u_start=u_start, u_end=u_end,
+                    tc_ends=np.concatenate([tc[1:], [u_end]]), blk_of_tc=blk_of_tc,
+                    sec_lo=sec_lo.astype(float), sec_hi=sec_hi.astype(float), sec_sys=sec_sys.astype(np.int64),
+                    held0=np.zeros(nb, dtype=np.bool_), dir=d,
+                    system_at=system_at, u_start=u_start, u_end=float(u_end),
                     index={sid: k for k, sid in enumerate(ids)})
 
     # ---- one update -------------------------------------------------------------------------------------------------
+    def _bind(self, ids: Sequence[str], track: Sequence[str]) -> None:
+        """Per-train index arrays for a list of trains (kept while the same trains are passed); the state of a
+        train already known carries over."""
+        old = {tid: k for tid, k in self._row.items()}
+        state = [getattr(self, a, None) for a in _STATE]
+        self._ids_ref, self._track_ref = ids, track
+        self._ids_list, self._track_list = list(ids), list(track)
+        n = len(ids)
+        self._row = {str(t): k for k, t in enumerate(ids)}
+        keys = list(self._prep)
+        self._track_code = np.array([next((k for k, key in enumerate(keys) if key[0] == tr), -1) for tr in track])
+        self._track_names = np.array([str(tr) for tr in track], dtype=object)
+        self._last_board_a = np.full(n, _NONE, dtype=np.int64)
+        self._passed_a = np.full(n, GREEN, dtype=np.int64)
+        self._spad_a = np.zeros(n, dtype=np.bool_)
+        self._entry_lay = np.full(n, -1, dtype=np.int64)
+        self._entry_own = np.full(n, _NONE, dtype=np.int64)
+        self._entry_held = np.zeros(n, dtype=np.bool_)
+        for tid, k_new in self._row.items():
+            k_old = old.get(tid)
+            if k_old is not None and state[0] is not None:
+                for a, arr in zip(_STATE, state, strict=True):
+                    getattr(self, a)[k_new] = arr[k_old]
+            elif tid in self._spad:  # a reset/SPAD set before the first update
+                self._spad_a[k_new] = self._spad[tid]
+        self._emg_masks = []
+        for c in self.constraints:
+            if isinstance(c, EmergencyStop):
+                tr_ok = np.ones(n, dtype=bool) if c.track is None else self._track_names == c.track
+                id_ok = (np.ones(n, dtype=bool) if c.train_ids is None
+                         else np.array([str(t) in c.train_ids for t in ids], dtype=bool))
+                self._emg_masks.append((c, tr_ok & id_ok))
+        self._tsr_key = None
+
     def update(self, t_s: float, ids: Sequence[str], track: Sequence[str], direction: np.ndarray,
                head_m: np.ndarray, length_m: np.ndarray, v_mps: np.ndarray,
                brake_decel_mps2: np.ndarray | None = None, present: np.ndarray | None = None) -> BlockState:
@@ -306,9 +376,15 @@ class BlockSystem:
         ``head_m`` front chainage [m]; ``direction`` +1/-1; ``length_m`` [m]; ``v_mps`` [m/s];
         ``brake_decel_mps2``: the deceleration a leader is sure to reach (soft wall; default 1 m/s2);
         ``present``: trains on the network (absent ones neither occupy nor get authorities).
+        Per layout one compiled call covers every train (no per-train Python loop).
         """
         n = len(ids)
-        direction = np.asarray(direction, dtype=int)
+        if ids is not self._ids_ref or track is not self._track_ref:
+            if list(ids) == self._ids_list and list(track) == self._track_list:
+                self._ids_ref, self._track_ref = ids, track
+            else:
+                self._bind(ids, track)
+        direction = np.asarray(direction, dtype=np.int64)
         head_m = np.asarray(head_m, dtype=float)
         length_m = np.asarray(length_m, dtype=float)
         v = np.asarray(v_mps, dtype=float)
@@ -317,113 +393,58 @@ class BlockSystem:
         head_u = direction * head_m
         eoa = np.full(n, np.inf)
         svl = np.full(n, np.inf)
-        system = np.full(n, CONVENTIONAL)
+        info = np.zeros(n)
+        system = np.full(n, CONVENTIONAL, dtype=np.int64)
         emergency = np.zeros(n, dtype=bool)
-        next_sig: list[str | None] = [None] * n
-        next_asp = np.full(n, -1)
-        red_held = {c.signal_id for c in self.constraints if isinstance(c, RedSignal) and _active(c, t_s)}
-        # physical extents (chainage) of the present trains
+        next_idx = np.full(n, -1, dtype=np.int64)
+        next_lay = np.full(n, -1, dtype=np.int64)
+        next_asp = np.full(n, -1, dtype=np.int64)
+        spad_new = np.zeros(n, dtype=np.int64)  # layout index + 1 of a new SPAD
         lo_m = np.where(direction > 0, head_m - length_m, head_m)
         hi_m = np.where(direction > 0, head_m, head_m + length_m)
-        for key, P in self._prep.items():
+        soft = self.mb.wall == "soft"
+        for li, (key, P) in enumerate(self._prep.items()):
             lay = self.layouts[key]
-            d = lay.direction
-            on_track = pres & np.array([tr == lay.track for tr in track], dtype=bool)
-            # occupancy of track circuits, then of blocks, counted per train
-            ext_lo = np.minimum(d * lo_m, d * hi_m)
-            ext_hi = np.maximum(d * lo_m, d * hi_m)
-            boards = P["boards"]
-            nb = len(boards)
-            occ_by = np.zeros((n, nb), dtype=bool)
-            if nb:
-                # a block [b, e) is occupied by train j when [tail, head] meets it (track circuits subdivide it)
-                tc = P["tc"]
-                tc_ends = np.concatenate([tc[1:], [P["u_end"]]])
-                tc_occ = on_track[:, None] & (ext_lo[:, None] < tc_ends[None, :]) & (
-                    ext_hi[:, None] > tc[None, :] + 1e-6)
-                blk_of_tc = np.clip(np.searchsorted(boards, tc, side="right") - 1, 0, nb - 1)
-                before = tc < boards[0]
-                for j in range(n):
-                    if on_track[j]:
-                        hit = tc_occ[j] & ~before
-                        occ_by[j, np.unique(blk_of_tc[hit])] = True
-            count = occ_by.sum(axis=0)
-            held = np.array([sid in red_held for sid in P["ids"]], dtype=bool)
-            unavailable = (count > 0) | held
-            unavailable_blocks = unavailable & ~P["l3"]
-            aspects = self._aspect(unavailable)
+            held = P["held0"].copy()
+            for k_b, c in P["reds"]:
+                if _active(c, t_s):
+                    held[k_b] = True
+            on_track = pres & (self._track_names == lay.track)
+            aspects = _layout_step(
+                li, lay.direction, P["boards"], P["l3"], P["tc"], P["tc_ends"], P["blk_of_tc"], P["sec_lo"],
+                P["sec_hi"], P["sec_sys"], P["u_end"], lay.overlap_m, lay.sighting_m, self.mb.margin_m, soft,
+                held, on_track, direction, head_u, lo_m, hi_m, v, dec, self._last_board_a, self._passed_a,
+                self._spad_a, self._entry_lay, self._entry_own, self._entry_held, eoa, svl, info, system,
+                emergency, next_idx, next_lay, next_asp, spad_new)
             prev = self._aspects.get(key)
             if prev is not None:
-                for k in np.nonzero(prev != aspects)[0]:
-                    if not P["virtual"][k]:
-                        self.events.append(BlockEvent(float(t_s), "aspect", P["ids"][k], float(d * boards[k]),
-                                                      f"{ASPECT_NAMES[prev[k]]} -> {ASPECT_NAMES[aspects[k]]}"))
+                changed = np.flatnonzero((prev != aspects) & ~P["virtual"])
+                for k in changed:  # events only
+                    self.events.append(BlockEvent(float(t_s), "aspect", P["ids"][k],
+                                                  float(lay.direction * P["boards"][k]),
+                                                  f"{ASPECT_NAMES[prev[k]]} -> {ASPECT_NAMES[aspects[k]]}"))
             self._aspects[key] = aspects
-            mine = np.nonzero(on_track & (direction == d))[0]
-            for i in mine:
-                u = head_u[i]
-                tid = str(ids[i])
-                sy = P["system_at"](u)
-                system[i] = sy
-                k0 = int(np.searchsorted(boards, u - 1e-6, side="left"))  # first board at or ahead of the front
-                if k0 < nb:
-                    next_sig[i] = P["ids"][k0]
-                    next_asp[i] = aspects[k0]
-                # nearest obstacle ahead (any other train on the track)
-                others = on_track.copy()
-                others[i] = False
-                ahead = others & (ext_lo > u - 1e-6)
-                j_lead = int(np.argmin(np.where(ahead, ext_lo, np.inf))) if ahead.any() else -1
-                lead_u = ext_lo[j_lead] if j_lead >= 0 else np.inf
-                # block authority: first unavailable (non-L3) block at or ahead of the front
-                bad = np.nonzero(unavailable_blocks[k0:])[0]
-                e_blk = boards[k0 + bad[0]] if len(bad) else np.inf
-                # the front's own block is unavailable to it (occupied by another train, or held at red after
-                # the train entered it): no authority beyond the block start (behind the front: a trip if moving)
-                own = k0 - 1
-                entry = self._entry.get(tid)
-                if entry is None or entry[0] != (key, own):
-                    entry = ((key, own), own >= 0 and bool(held[own]))  # held when the front entered it
-                    self._entry[tid] = entry
-                # shared with a train AHEAD in the same block (a follower entering behind takes nothing away)
-                shared = own >= 0 and not P["l3"][own] and bool(np.any(occ_by[:, own] & ahead))
-                entered_held = bool(entry[1]) and not P["l3"][own]
-                lead_in_l3 = np.isfinite(lead_u) and P["system_at"](lead_u) == ETCS_L3
-                if sy == ETCS_L3 or (sy == ETCS_L2 and lead_in_l3 and lead_u < e_blk):
-                    e_mb = lead_u - self.mb.margin_m
-                    if self.mb.wall == "soft" and j_lead >= 0 and direction[j_lead] == d:
-                        e_mb += float(braking_distance_m(v[j_lead], dec[j_lead]))
-                    if e_mb < e_blk:
-                        e, sv = e_mb, e_mb
-                    else:
-                        e, sv = e_blk, e_blk + lay.overlap_m
-                elif sy == ETCS_L2:
-                    e, sv = (boards[own], boards[own]) if shared or entered_held else (e_blk, e_blk + lay.overlap_m)
-                else:
-                    e, sv = self._conventional(P, aspects, unavailable, count, held, occ_by[i], k0, u, tid, lay,
-                                               t_s, emergency, i, shared)
-                eoa[i] = e - u if np.isfinite(e) else np.inf
-                svl[i] = sv - u if np.isfinite(sv) else np.inf
+        for i in np.flatnonzero(spad_new):  # events only
+            P = self._prep_list[spad_new[i] - 1]
+            k = int(self._last_board_a[i]) - 1
+            self.events.append(BlockEvent(float(t_s), "spad", str(ids[i]), float(P["dir"] * P["boards"][k]),
+                                          f"passed signal {P['ids'][k]} at red"))
         # emergency stops
-        for c in self.constraints:
-            if not isinstance(c, EmergencyStop) or not _active(c, t_s):
+        for c, mask in self._emg_masks:
+            if not _active(c, t_s):
                 continue
-            for i in range(n):
-                if not pres[i] or (c.track is not None and track[i] != c.track) or (
-                        c.train_ids is not None and str(ids[i]) not in c.train_ids):
-                    continue
-                if c.location_m is None:
-                    hit = True
-                else:
-                    dist = direction[i] * (c.location_m - head_m[i])
-                    hit = dist < 0
-                    if not hit:
-                        eoa[i] = min(eoa[i], dist)
-                        svl[i] = min(svl[i], dist)
-                if hit and not emergency[i]:
-                    emergency[i] = True
+            m = pres & mask
+            if c.location_m is None:
+                emergency |= m
+            else:
+                dist = direction * (c.location_m - head_m)
+                emergency |= m & (dist < 0)
+                before = m & (dist >= 0)
+                eoa = np.where(before, np.minimum(eoa, dist), eoa)
+                svl = np.where(before, np.minimum(svl, dist), svl)
         srs = self._restrictions(t_s, track, direction, n)
-        return BlockState(eoa, svl, system, emergency, head_u, next_sig, next_asp, srs)
+        return BlockState(eoa, svl, system, emergency, head_u, next_asp, srs, info, next_idx, next_lay,
+                          self._prep_list, self._tsr_version)
 
     @staticmethod
     def _aspect(unavailable: np.ndarray) -> np.ndarray:
@@ -431,61 +452,29 @@ class BlockSystem:
         nxt_red = np.concatenate([red[1:], [False]])
         return np.where(red, RED, np.where(nxt_red, YELLOW, GREEN))
 
-    def _conventional(self, P: dict, aspects: np.ndarray, unavailable: np.ndarray, count: np.ndarray,
-                      held: np.ndarray, occ_self: np.ndarray, k0: int, u: float, tid: str, lay: TrackLayout,
-                      t_s: float, emergency: np.ndarray, i: int, shared: bool) -> tuple[float, float]:
-        """Authority a driver reads from the signals: the last signal passed, and the next one once sighted."""
-        boards = P["boards"]
-        nb = len(boards)
-
-        def board(k: int) -> float:
-            return float(boards[k]) if k < nb else np.inf
-
-        def seen_aspect(k: int) -> int:
-            # the aspect signal k showed this train: its own occupation of block k does not count
-            red = bool(held[k]) or count[k] - int(occ_self[k]) > 0
-            nxt = k + 1 < nb and bool(unavailable[k + 1])
-            return RED if red else (YELLOW if nxt else GREEN)
-
-        last = self._last_board.get(tid)
-        if last is None or k0 < last:  # first sight of this train: it knows the signal behind it
-            self._passed_aspect[tid] = seen_aspect(k0 - 1) if k0 > 0 else GREEN
-            self._spad[tid] = False
-        elif k0 > last:
-            asp = seen_aspect(k0 - 1)
-            self._passed_aspect[tid] = asp
-            if asp == RED and not self._spad.get(tid, False):
-                self._spad[tid] = True
-                self.events.append(BlockEvent(float(t_s), "spad", tid, float(lay.direction * boards[k0 - 1]),
-                                              f"passed signal {P['ids'][k0 - 1]} at red"))
-        self._last_board[tid] = k0
-        if self._spad.get(tid, False):
-            emergency[i] = True
-        if shared:
-            return float(boards[k0 - 1]), float(boards[k0 - 1])
-        if k0 < nb and u >= boards[k0] - lay.sighting_m:
-            a = aspects[k0]
-            e = board(k0) if a == RED else (board(k0 + 1) if a == YELLOW else board(k0 + 2))
-        else:
-            a = self._passed_aspect.get(tid, GREEN)
-            e = board(k0) if a in (RED, YELLOW) else board(k0 + 1)
-        return e, e
-
     def clear_spad(self, train_id: str) -> None:
         """Reset a train's SPAD trip (after its standstill, when the driver is authorised to restart)."""
         self._spad[str(train_id)] = False
+        row = getattr(self, "_row", {}).get(str(train_id))
+        if row is not None:
+            self._spad_a[row] = False
 
     def _restrictions(self, t_s: float, track: Sequence[str], direction: np.ndarray, n: int
                       ) -> list[list[tuple[float, float, float]]]:
+        """Active TSRs per train, rebuilt only when the set of active restrictions changes."""
+        key = tuple(k for k, c in enumerate(self.constraints) if isinstance(c, SpeedRestriction) and _active(c, t_s))
+        if key == self._tsr_key and len(self._tsr_cache) == n:
+            return self._tsr_cache
         out: list[list[tuple[float, float, float]]] = [[] for _ in range(n)]
-        for c in self.constraints:
-            if not isinstance(c, SpeedRestriction) or not _active(c, t_s):
-                continue
-            for i in range(n):
+        for k in key:
+            c = self.constraints[k]
+            for i in np.flatnonzero(self._track_names == c.track):
                 d = int(direction[i])
-                if track[i] == c.track and (c.direction is None or c.direction == d):
+                if c.direction is None or c.direction == d:
                     a, b = sorted((d * c.from_m, d * c.to_m))
                     out[i].append((a, b, c.speed_mps))
+        self._tsr_key, self._tsr_cache = key, out
+        self._tsr_version += 1
         return out
 
     def aspects(self, track: str, direction: int) -> dict[str, str]:
@@ -501,3 +490,160 @@ class BlockSystem:
         key = self._signal_owner[signal_id]
         lay = self.layouts[key]
         return lay.track, lay.direction, float(lay.signal_m[lay.signal_ids.index(signal_id)])
+
+
+@njit(cache=True)
+def _system_at(sec_lo, sec_hi, sec_sys, u):  # pragma: no cover - compiled
+    k = np.searchsorted(sec_lo, u, side="right") - 1
+    if k >= 0 and u < sec_hi[k]:
+        return sec_sys[k]
+    return CONVENTIONAL
+
+
+@njit(cache=True)
+def _layout_step(li, d, boards, l3, tc, tc_ends, blk_of_tc, sec_lo, sec_hi, sec_sys, u_end, overlap, sighting,
+                 margin, soft, held, on_track, direction, head_u, lo_m, hi_m, v, dec, last_board, passed, spad,
+                 entry_lay, entry_own, entry_held, eoa, svl, info, system, emergency, next_idx, next_lay, next_asp,
+                 spad_new):  # pragma: no cover - compiled
+    """Occupancy, aspects and authorities of every train running on one layout; returns the aspects.
+
+    Blocks occupied by a train: the contiguous range of track circuits its extent [tail, head] meets. Per-train
+    state (last board passed, aspect passed, SPAD, block entry) is updated in place.
+    """
+    n = head_u.shape[0]
+    nb = boards.shape[0]
+    ext_lo = np.empty(n)
+    b_lo = np.full(n, 1, dtype=np.int64)
+    b_hi = np.full(n, 0, dtype=np.int64)
+    diff = np.zeros(nb + 1, dtype=np.int64)
+    m = 0
+    for j in range(n):
+        a, b = d * lo_m[j], d * hi_m[j]
+        lo, hi = min(a, b), max(a, b)
+        ext_lo[j] = lo
+        if not on_track[j]:
+            continue
+        m += 1
+        if nb == 0:
+            continue
+        c0 = np.searchsorted(tc_ends, lo, side="right")
+        c1 = np.searchsorted(tc, hi - 1e-6, side="left") - 1
+        while c0 <= c1 and blk_of_tc[c0] < 0:
+            c0 += 1
+        if c0 <= c1:
+            b_lo[j], b_hi[j] = blk_of_tc[c0], blk_of_tc[c1]
+            diff[b_lo[j]] += 1
+            diff[b_hi[j] + 1] -= 1
+    count = np.cumsum(diff)[:nb]
+    unavailable = (count > 0) | held
+    aspects = np.empty(nb, dtype=np.int64)
+    next_unav = np.full(nb + 1, -1, dtype=np.int64)
+    for k in range(nb - 1, -1, -1):
+        if unavailable[k]:
+            aspects[k] = RED
+        elif k + 1 < nb and unavailable[k + 1]:
+            aspects[k] = YELLOW
+        else:
+            aspects[k] = GREEN
+        next_unav[k] = k if (unavailable[k] and not l3[k]) else next_unav[k + 1]
+    # trains on the track ordered by their rear end (the nearest obstacle ahead of a front)
+    idx = np.empty(m, dtype=np.int64)
+    q = 0
+    for j in range(n):
+        if on_track[j]:
+            idx[q] = j
+            q += 1
+    order = idx[np.argsort(ext_lo[idx], kind="mergesort")]
+    sorted_lo = ext_lo[order]
+    for i in range(n):
+        if not on_track[i] or direction[i] != d:
+            continue
+        u = head_u[i]
+        sy = _system_at(sec_lo, sec_hi, sec_sys, u)
+        system[i] = sy
+        k0 = np.searchsorted(boards, u - 1e-6, side="left")
+        if k0 < nb:
+            next_idx[i] = k0
+            next_lay[i] = li
+            next_asp[i] = aspects[k0]
+        p = np.searchsorted(sorted_lo, u - 1e-6, side="right")
+        while p < m and order[p] == i:
+            p += 1
+        j_lead = order[p] if p < m else -1
+        lead_u = ext_lo[j_lead] if j_lead >= 0 else np.inf
+        e_blk = np.inf
+        if k0 < nb and next_unav[k0] >= 0:
+            e_blk = boards[next_unav[k0]]
+        own = k0 - 1
+        if entry_lay[i] != li or entry_own[i] != own:
+            entry_lay[i] = li
+            entry_own[i] = own
+            entry_held[i] = own >= 0 and held[own]
+        shared = own >= 0 and not l3[own] and j_lead >= 0 and b_lo[j_lead] <= own <= b_hi[j_lead]
+        entered_held = entry_held[i] and own >= 0 and not l3[own]
+        lead_in_l3 = j_lead >= 0 and _system_at(sec_lo, sec_hi, sec_sys, lead_u) == ETCS_L3
+        inf_i = 0.0
+        if sy == ETCS_L3 or (sy == ETCS_L2 and lead_in_l3 and lead_u < e_blk):
+            e_mb = lead_u - margin
+            if soft and j_lead >= 0 and direction[j_lead] == d:
+                e_mb += v[j_lead] * v[j_lead] / (2.0 * dec[j_lead])
+            if e_mb < e_blk:
+                e, sv = e_mb, e_mb
+            else:
+                e, sv = e_blk, e_blk + overlap
+        elif sy == ETCS_L2:
+            if shared or entered_held:
+                e, sv = boards[own], boards[own]
+            else:
+                e, sv = e_blk, e_blk + overlap
+        else:
+            last = last_board[i]
+            if last == _NONE or k0 < last:  # first sight of this train: it knows the signal behind it
+                passed[i] = _seen(k0 - 1, held, count, unavailable, b_lo[i], b_hi[i]) if k0 > 0 else GREEN
+                spad[i] = False
+            elif k0 > last:
+                asp = _seen(k0 - 1, held, count, unavailable, b_lo[i], b_hi[i])
+                passed[i] = asp
+                if asp == RED and not spad[i]:
+                    spad[i] = True
+                    spad_new[i] = li + 1
+            last_board[i] = k0
+            if spad[i]:
+                emergency[i] = True
+            if shared:
+                e = boards[k0 - 1]
+            elif k0 < nb and u >= boards[k0] - sighting:
+                a = aspects[k0]
+                e = _board(boards, k0) if a == RED else (_board(boards, k0 + 1) if a == YELLOW
+                                                          else _board(boards, k0 + 2))
+            else:
+                a = passed[i]
+                e = _board(boards, k0) if a != GREEN else _board(boards, k0 + 1)
+            sv = e
+            # the next sighting point ahead: where the driver may see the authority extend
+            if k0 < nb and u < boards[k0] - sighting:
+                inf_i = boards[k0] - sighting - u
+            elif k0 + 1 < nb:
+                inf_i = max(boards[k0 + 1] - sighting - u, 0.0)
+            else:
+                inf_i = np.inf
+        info[i] = inf_i
+        eoa[i] = e - u if np.isfinite(e) else np.inf
+        svl[i] = sv - u if np.isfinite(sv) else np.inf
+    return aspects
+
+
+@njit(cache=True)
+def _board(boards, k):  # pragma: no cover - compiled
+    return boards[k] if k < boards.shape[0] else np.inf
+
+
+@njit(cache=True)
+def _seen(k, held, count, unavailable, own_lo, own_hi):  # pragma: no cover - compiled
+    """The aspect signal ``k`` showed a train: its own occupation of block ``k`` does not count."""
+    mine = 1 if own_lo <= k <= own_hi else 0
+    if held[k] or count[k] - mine > 0:
+        return RED
+    if k + 1 < held.shape[0] and unavailable[k + 1]:
+        return YELLOW
+    return GREEN
