@@ -109,6 +109,8 @@ class SignallingControl:
         except ValueError as exc:
             raise InputError.single(file, "signalling", str(exc)) from None
         self.last: SignalCommand | None = None
+        self._tsr_version = -1
+        self._off = np.array([r.direction * r.start_chainage_m for r in routes], dtype=float)  # u - s per train
 
     def apply(self, t_s: float, s_m: np.ndarray, v_mps: np.ndarray, head_m: np.ndarray, direction: np.ndarray,
               present: np.ndarray, on_track: np.ndarray, next_stop: np.ndarray, a_mission: np.ndarray, dt_s: float
@@ -121,18 +123,23 @@ class SignallingControl:
         eoa, svl = np.full(n, np.inf), np.full(n, np.inf)
         etcs = np.ones(n, dtype=bool)
         emergency = np.zeros(n, dtype=bool)
+        info = None
         if self.blocks is not None:
-            st = self.blocks.update(t_s, self.ids, self.tracks, direction.astype(int), head_m, self.length_m, v_mps,
+            st = self.blocks.update(t_s, self.ids, self.tracks, direction, head_m, self.length_m, v_mps,
                                     self.eb_decel, on_track)
             eoa = np.where(present, s_m + st.eoa_ahead_m, np.inf)
             svl = np.where(present, s_m + st.svl_ahead_m, np.inf)
-            etcs, emergency = st.etcs, st.emergency
-            for i in range(n):
-                off = st.head_u_m[i] - s_m[i]
-                self.sup.set_speed_restrictions(i, [(a - off, b - off, v) for a, b, v in st.speed_restrictions[i]])
+            etcs, emergency, info = st.etcs, st.emergency, st.info_ahead_m
+            if st.tsr_version != self._tsr_version:  # only when the active restrictions change
+                self._tsr_version = st.tsr_version
+                for i in range(n):
+                    off = self._off[i]
+                    self.sup.set_speed_restrictions(i, [(a - off, b - off, v) for a, b, v in st.speed_restrictions[i]],
+                                                    pack=False)
+                self.sup.repack()
         state = self.sup.update(t_s, s_m, v_mps, eoa, svl, next_stop, active=etcs & present,
                                 emergency=emergency & present, lookahead_s=dt_s, report_position_m=head_m)
-        drv = self.drv.command(t_s, s_m, v_mps, a_mission, dt_s, state, eoa)
+        drv = self.drv.command(t_s, s_m, v_mps, a_mission, dt_s, state, eoa, info)
         a, req, emg = brake_commands(drv.a_cmd_mps2, state)
         changed = present & ((a < a_mission - 1e-9) | ~np.isnan(req) | emg)
         self.last = SignalCommand(a, req, emg, changed)

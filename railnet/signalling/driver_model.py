@@ -5,9 +5,13 @@ Vectorised over trains, SI units, positions in each train's running coordinate `
 acceleration the timetable/mission driver asks for (``railnet.driving.driver.command`` in the engine); this model
 lowers it where the signalling profile is more restrictive:
 
-- signalling limit = min(Permitted - margin, own stopping curve to the EOA at ``stop_deceleration_mps2`` ending
-  ``stop_margin_m`` before the EOA); it is followed by aiming at the limit one step ahead:
-  a_sig = (limit(s + v dt) - v) / dt;
+- signalling limit = min(Permitted - margin, own stopping curve to the EOA at ``stop_deceleration_mps2`` (by
+  default the vehicle's service deceleration) ending ``stop_margin_m`` before the EOA); it is followed by aiming at
+  the limit one step ahead: a_sig = (limit(s + v dt) - v) / dt, i.e. the effort that holds the limit (balancing
+  resistance and gradient) once there, the partial brake that follows a braking curve;
+- no acceleration beyond the speed of the own stopping curve at the next information point (the sighting point of
+  the next signal under conventional signalling): an authority that extends block by block gives a steady speed,
+  not traction and braking in every block;
 - a *normal* driver reacts ``reaction_s`` after the first cue (the Indication status, the signalling profile
   becoming binding, or his own stopping point for the EOA coming within reaction distance) and then follows the
   lower of the mission command and a_sig until the cue clears;
@@ -82,8 +86,15 @@ class DriverModel:
         self.alert = np.zeros(n, dtype=bool)
 
     def command(self, t_s: float, s_m: np.ndarray, v_mps: np.ndarray, mission_a_mps2: np.ndarray, dt_s: float,
-                supervision: SupervisionState | None = None, eoa_m: np.ndarray | None = None) -> DriverCommand:
-        """Commands at time ``t_s`` for a step of ``dt_s`` [s]; without supervision and EOA the mission passes."""
+                supervision: SupervisionState | None = None, eoa_m: np.ndarray | None = None,
+                info_ahead_m: np.ndarray | None = None) -> DriverCommand:
+        """Commands at time ``t_s`` for a step of ``dt_s`` [s]; without supervision and EOA the mission passes.
+
+        ``info_ahead_m``: distance to the next point where the authority may extend (the next signal's sighting
+        point under conventional signalling; 0 or None under ETCS): the driver does not accelerate beyond the speed
+        from which he could still stop at the EOA from there, so that a step-wise extending authority gives a
+        steady speed instead of accelerating and braking again in every block.
+        """
         n = self.n
         s = np.asarray(s_m, dtype=float)
         v = np.asarray(v_mps, dtype=float)
@@ -112,6 +123,10 @@ class DriverModel:
             interv = np.zeros(n, dtype=int)
         with np.errstate(invalid="ignore"):
             a_sig = np.where(np.isfinite(lim_ahead), (lim_ahead - v) / tau, np.inf)
+            if info_ahead_m is not None:
+                lim_info = stopping_speed(stop_at - s - np.asarray(info_ahead_m, dtype=float) - v * tau, self.decel)
+                a_info = np.where(np.isfinite(stop_at), np.maximum((lim_info - v) / tau, 0.0), np.inf)
+                a_sig = np.minimum(a_sig, a_info)
         need = a_sig < a_mis - 1e-9
         cue_normal = need | own_cue | (act & (status >= INDICATION))
         cue_late = np.where(act, (status >= WARNING) | (interv > 0), need & (v > lim_now + 1e-9))

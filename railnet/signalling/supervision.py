@@ -39,9 +39,6 @@ from railnet.signalling.subset026 import (
     NationalValues,
     Target,
     TrainData,
-    dv_ebi,
-    dv_sbi,
-    dv_warning,
 )
 
 # zones
@@ -280,8 +277,30 @@ class SupervisionState:
     active: np.ndarray                # supervision active (ETCS section)
 
 
+def _train_key(st: SupervisedTrain, grid_step: float, top: float) -> tuple:
+    """What a train's curve tables depend on (trains with the same key share tables)."""
+    return (st.train, st.gradients, st.national, st.fixed, st.national_model, st.rfi, st.rfi_ep, grid_step, top)
+
+
+def _fixed_row(f: FixedValues) -> list[float]:
+    return [f.dv_ebi_min_mps, f.dv_ebi_max_mps, f.v_ebi_min_mps, f.v_ebi_max_mps,
+            f.dv_sbi_min_mps, f.dv_sbi_max_mps, f.v_sbi_min_mps, f.v_sbi_max_mps,
+            f.dv_warning_min_mps, f.dv_warning_max_mps, f.v_warning_min_mps, f.v_warning_max_mps]
+
+
+# kinds of a target in the compiled supervision (TSM memory)
+_K_NONE, _K_SR, _K_EOA = 0, 1, 2
+# intervention reasons (event texts)
+_R_NONE, _R_ESTOP, _R_EOA, _R_EBI, _R_SBI = range(5)
+
+
 class Supervisor:
-    """Supervision of N trains; call :meth:`update` once per step (or phase) with the trains' state."""
+    """Supervision of N trains; call :meth:`update` once per step (or phase) with the trains' state.
+
+    Curve tables are built only when a target appears or changes (a new EOA/SvL, the next stop, an MRSP change)
+    and are shared between trains with the same train data and route; each step is one compiled call over all
+    trains (limits, zones, interventions, statuses), events are then written for the trains whose state changed.
+    """
 
     def __init__(self, trains: Sequence[SupervisedTrain], ids: Sequence[str],
                  config: SupervisionConfig | None = None):
@@ -295,24 +314,48 @@ class Supervisor:
         self._mrsp: list[tuple[np.ndarray, np.ndarray]] = []
         self._tsr: list[tuple[tuple[float, float, float], ...]] = [() for _ in range(n)]
         self._static_targets: list[list[tuple[float, float]]] = []
-        for st in self.trains:
+        keys: dict[tuple, int] = {}
+        self._tkey = np.zeros(n, dtype=np.int64)
+        for i, st in enumerate(self.trains):
             top = max(st.train.max_speed_mps, float(np.max(st.limits_v_mps[np.isfinite(st.limits_v_mps)],
                                                            initial=0.0))) + 20.0
             step = self.cfg.grid_step_mps
             self._grid.append(np.arange(0.0, top + step, step))
-        for i in range(n):
-            self._rebuild_mrsp(i)
-        self._cache: list[dict[tuple, CurveTable]] = [{} for _ in range(n)]
-        self.intervention = np.zeros(n, dtype=int)
-        self.trip = np.zeros(n, dtype=bool)
-        self.status = np.full(n, -1)
-        self.zone = np.full(n, -1)
+            self._tkey[i] = keys.setdefault(_train_key(st, step, top), len(keys))
+        self._nv = max((len(g) for g in self._grid), default=1)
+        self._tables: dict[tuple, CurveTable] = {}
+        self.intervention = np.zeros(n, dtype=np.int64)
+        self.trip = np.zeros(n, dtype=np.bool_)
+        self.status = np.full(n, -1, dtype=np.int64)
+        self.zone = np.full(n, -1, dtype=np.int64)
         self.events: list[SupervisionEvent] = []
-        self._tsm_target: list[tuple | None] = [None] * n
+        self._tsm_kind = np.zeros(n, dtype=np.int64)
+        self._tsm_x = np.zeros(n)
+        self._fixed = np.array([_fixed_row(st.fixed) for st in self.trains], dtype=float).reshape(n, 12)
+        self._sbc = np.array([st.train.service_brake_command for st in self.trains], dtype=np.bool_)
+        ns = max((len(st.stops_s_m) for st in self.trains), default=0)
+        self._stops = np.full((n, max(ns, 1)), np.inf)
+        for i, st in enumerate(self.trains):
+            self._stops[i, :len(st.stops_s_m)] = st.stops_s_m
+        self._n_stops = np.array([len(st.stops_s_m) for st in self.trains], dtype=np.int64)
+        # per-train slots of the EOA and next-stop tables (rewritten when the target changes)
+        nv = self._nv
+        self._eoa_d, self._eoa_v = np.full((n, 6, nv), np.inf), np.zeros((n, nv))
+        self._eoa_nv, self._eoa_rel = np.ones(n, dtype=np.int64), np.zeros(n)
+        self._eoa_key = np.full((n, 2), np.nan)
+        self._stop_d, self._stop_v = np.full((n, 6, nv), np.inf), np.zeros((n, nv))
+        self._stop_nv, self._stop_rel = np.ones(n, dtype=np.int64), np.zeros(n)
+        self._stop_key = np.full(n, -1, dtype=np.int64)
+        for i in range(n):
+            self._rebuild_mrsp(i, pack=False)
+        self._pack()
 
     # ---- dynamic restrictions ---------------------------------------------------------------------------------------
-    def set_speed_restrictions(self, i: int, restrictions: Sequence[tuple[float, float, float]]) -> None:
-        """Temporary speed restrictions of train ``i``: (from_s, to_s, speed_mps) in its running coordinate."""
+    def set_speed_restrictions(self, i: int, restrictions: Sequence[tuple[float, float, float]],
+                               pack: bool = True) -> None:
+        """Temporary speed restrictions of train ``i``: (from_s, to_s, speed_mps) in its running coordinate.
+
+        ``pack=False`` defers re-packing the compiled arrays (call :meth:`repack` after a batch of changes)."""
         r = tuple(sorted((float(a), float(b), float(v)) for a, b, v in restrictions))
         for a, b, v in r:
             if not b > a:
@@ -321,9 +364,13 @@ class Supervisor:
                 raise SupervisionError(f"speed restriction at {a} m: speed must be > 0")
         if r != self._tsr[i]:
             self._tsr[i] = r
-            self._rebuild_mrsp(i)
+            self._rebuild_mrsp(i, pack)
 
-    def _rebuild_mrsp(self, i: int) -> None:
+    def repack(self) -> None:
+        """Re-pack the MRSPs and targets after ``set_speed_restrictions(..., pack=False)`` calls."""
+        self._pack()
+
+    def _rebuild_mrsp(self, i: int, pack: bool = True) -> None:
         st = self.trains[i]
         lo = np.concatenate([st.limits_lo_m, [r[0] for r in self._tsr[i]]])
         hi = np.concatenate([st.limits_hi_m, [r[1] for r in self._tsr[i]]])
@@ -339,6 +386,34 @@ class Supervisor:
             self._static_targets[i] = targets
         else:
             self._static_targets.append(targets)
+        if pack:
+            self._pack()
+
+    def _pack(self) -> None:
+        """Padded arrays of every train's MRSP and speed-decrease targets with their (shared) tables."""
+        n, nv = self.n, self._nv
+        m = max((len(b) for b, _ in self._mrsp), default=1)
+        self._mb, self._mv = np.full((n, m), np.inf), np.full((n, m), np.inf)
+        for i, (b, v) in enumerate(self._mrsp):
+            self._mb[i, :len(b)], self._mv[i, :len(v)] = b, v
+        t = max((len(x) for x in self._static_targets), default=0)
+        self._sx, self._sv = np.full((n, max(t, 1)), np.inf), np.zeros((n, max(t, 1)))
+        self._stab = np.zeros((n, max(t, 1)), dtype=np.int64)
+        tabs: dict[int, int] = {}
+        rows: list[CurveTable] = []
+        for i, tg in enumerate(self._static_targets):
+            for k, (x, tv) in enumerate(tg):
+                tab = self.table(i, "speed_restriction", x, tv)
+                self._sx[i, k], self._sv[i, k] = x, tv
+                self._stab[i, k] = tabs.setdefault(id(tab), len(rows))
+                if self._stab[i, k] == len(rows):
+                    rows.append(tab)
+        k_t = max(len(rows), 1)
+        self._sd, self._svg = np.full((k_t, 6, nv), np.inf), np.zeros((k_t, nv))
+        self._snv = np.ones(k_t, dtype=np.int64)
+        for k, tab in enumerate(rows):
+            w = len(tab.v_grid)
+            self._sd[k, :, :w], self._svg[k, :w], self._snv[k] = tab.dist, tab.v_grid, w
 
     def mrsp(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """(breakpoints [m], speeds [m/s]) of train ``i``'s current MRSP."""
@@ -347,13 +422,14 @@ class Supervisor:
     # ---- curve tables -----------------------------------------------------------------------------------------------
     def table(self, i: int, kind: str, location_m: float, speed_mps: float = 0.0, svl_m: float | None = None
               ) -> CurveTable:
-        """The (cached) curve table of train ``i`` towards a target; ``kind`` eoa_svl | speed_restriction."""
-        key = (kind, round(location_m, 3), round(speed_mps, 6), None if svl_m is None else round(svl_m, 3))
-        cache = self._cache[i]
-        tab = cache.get(key)
+        """The (cached, shared between trains of the same data and route) curve table of train ``i`` towards a
+        target; ``kind`` eoa_svl | speed_restriction."""
+        key = (int(self._tkey[i]), kind, round(location_m, 3), round(speed_mps, 6),
+               None if svl_m is None else round(svl_m, 3))
+        tab = self._tables.get(key)
         if tab is None:
-            if len(cache) > 256:
-                cache.clear()
+            if len(self._tables) > 4096:
+                self._tables.clear()
             cfg = self.cfg
             rel = cfg.release_speed_mps if kind == "eoa_svl" else None
             tgt = Target(location_m=location_m + _SHIFT_M, speed_mps=speed_mps,
@@ -367,8 +443,31 @@ class Supervisor:
                 raise SupervisionError(f"train {self.ids[i]}: {exc}") from None
             if kind == "eoa_svl":
                 tab.release_mps = min(tab.release_mps, cfg.max_release_speed_mps) if rel is None else rel
-            cache[key] = tab
+            self._tables[key] = tab
         return tab
+
+    def _slot(self, i: int, tab: CurveTable, d: np.ndarray, vg: np.ndarray, nvs: np.ndarray, rel: np.ndarray
+              ) -> None:
+        w = len(tab.v_grid)
+        d[i, :, :w], d[i, :, w:] = tab.dist, np.inf
+        vg[i, :w], vg[i, w:], nvs[i], rel[i] = tab.v_grid, tab.v_grid[-1], w, tab.release_mps
+
+    def _refresh_targets(self, s: np.ndarray, eoa: np.ndarray, svl: np.ndarray, nxt: np.ndarray,
+                         act: np.ndarray) -> None:
+        """Load the tables of EOAs and next stops that changed since the last step (Python only for those)."""
+        key = np.column_stack([np.round(eoa, 3), np.round(svl, 3)])
+        need = act & np.isfinite(eoa) & (eoa > s) & np.any(key != self._eoa_key, axis=1)
+        for i in np.flatnonzero(need):
+            self._slot(i, self.table(i, "eoa_svl", float(eoa[i]), 0.0, float(svl[i])), self._eoa_d, self._eoa_v,
+                       self._eoa_nv, self._eoa_rel)
+            self._eoa_key[i] = key[i]
+        if self.cfg.supervise_stops:
+            need = act & (nxt < self._n_stops) & (nxt != self._stop_key)
+            for i in np.flatnonzero(need):
+                x = float(self._stops[i, nxt[i]])
+                self._slot(i, self.table(i, "eoa_svl", x, 0.0, x + self.cfg.stop_overrun_m), self._stop_d,
+                           self._stop_v, self._stop_nv, self._stop_rel)
+                self._stop_key[i] = nxt[i]
 
     # ---- one update -------------------------------------------------------------------------------------------------
     def update(self, t_s: float, s_m: np.ndarray, v_mps: np.ndarray, eoa_m: np.ndarray | None = None,
@@ -387,92 +486,59 @@ class Supervisor:
         v = np.asarray(v_mps, dtype=float)
         eoa = np.full(n, np.inf) if eoa_m is None else np.asarray(eoa_m, dtype=float)
         svl = eoa if svl_m is None else np.maximum(np.asarray(svl_m, dtype=float), eoa)
-        nxt = np.zeros(n, dtype=int) if next_stop is None else np.asarray(next_stop, dtype=int)
+        nxt = np.zeros(n, dtype=np.int64) if next_stop is None else np.asarray(next_stop, dtype=np.int64)
         act = np.ones(n, dtype=bool) if active is None else np.asarray(active, dtype=bool)
         emg = np.zeros(n, dtype=bool) if emergency is None else np.asarray(emergency, dtype=bool)
-        pos = s if report_position_m is None else np.asarray(report_position_m, dtype=float)
-        out = {k: np.full(n, np.inf) for k in ("mrsp", "ind", "perm", "warn", "sbi", "ebi", "ahead", "ts", "tv")}
-        zone = np.full(n, CSM)
-        status = np.full(n, NORMAL)
-        for i in range(n):
-            if not act[i]:
-                zone[i] = CSM
-                continue
-            self._supervise(i, s[i], v[i], eoa[i], svl[i], nxt[i], lookahead_s, out, zone)
-        # interventions
-        new = self.intervention.copy()
-        reason = [""] * n
-        for i in range(n):
-            vi = v[i]
-            if not act[i]:
-                # outside ETCS: only an emergency brake already commanded stays until standstill
-                new[i] = EMERGENCY_BRAKE if (self.intervention[i] == EMERGENCY_BRAKE and vi > 0) or emg[i] \
-                    else NO_BRAKE
-                if emg[i] and self.intervention[i] != EMERGENCY_BRAKE:
-                    reason[i] = "emergency stop"
-                if new[i] == NO_BRAKE:
-                    self.trip[i] = False
-                continue
-            trip_now = self.cfg.eoa_trip and s[i] > eoa[i] + self.cfg.trip_tolerance_m and vi > 0
-            if trip_now and not self.trip[i]:
-                self.trip[i] = True
-                self._emit(t_s, i, "trip", pos[i], vi, "EOA", "front passed the end of authority")
-            if emg[i] or self.trip[i] or vi > out["ebi"][i] + 1e-9:
-                if self.intervention[i] != EMERGENCY_BRAKE:
-                    reason[i] = "emergency stop" if emg[i] else ("EOA" if self.trip[i] else self._curve(zone[i], "EBI"))
-                new[i] = EMERGENCY_BRAKE
-            elif self.intervention[i] == EMERGENCY_BRAKE:
-                release = vi <= 1e-9 or (self.cfg.eb_release == "permitted" and vi <= out["perm"][i])
-                new[i] = EMERGENCY_BRAKE if not release else NO_BRAKE
-                if release:
-                    self.trip[i] = False
-            elif vi > out["sbi"][i] + 1e-9:
-                sbc = self.trains[i].train.service_brake_command
-                new[i] = SERVICE_BRAKE if sbc else EMERGENCY_BRAKE
-                if self.intervention[i] != new[i]:
-                    reason[i] = self._curve(zone[i], "SBI")
-            elif self.intervention[i] == SERVICE_BRAKE:
-                new[i] = NO_BRAKE if vi <= out["perm"][i] else SERVICE_BRAKE
-            if vi <= 1e-9 and new[i] == EMERGENCY_BRAKE and not emg[i] and not (vi > out["ebi"][i]):
-                new[i] = NO_BRAKE  # at standstill the EB is revoked (3.13.10.2.x); a trip is reset by the release
-                self.trip[i] = False
-        for i in range(n):
-            if new[i] != self.intervention[i]:
-                if new[i] == NO_BRAKE:
-                    kind = "emergency_brake" if self.intervention[i] == EMERGENCY_BRAKE else "service_brake"
-                    self._emit(t_s, i, "release", pos[i], v[i], kind, "intervention revoked")
-                else:
-                    name = "emergency_brake" if new[i] == EMERGENCY_BRAKE else "service_brake"
-                    self._emit(t_s, i, name, pos[i], v[i], reason[i] or "-", "intervention")
+        self._refresh_targets(s, eoa, svl, nxt, act)
+        lim = np.empty((n, 9))
+        zone = np.empty(n, dtype=np.int64)
+        has_stop = act & (nxt < self._n_stops) if self.cfg.supervise_stops else np.zeros(n, dtype=np.bool_)
+        stop_x = self._stops[np.arange(n), np.minimum(nxt, self._stops.shape[1] - 1)]
+        _supervise_all(s, v, eoa, act, has_stop, stop_x, float(lookahead_s), self._mb, self._mv, self._fixed,
+                       self._sx, self._sv, self._stab, self._sd, self._svg, self._snv,
+                       self._eoa_d, self._eoa_v, self._eoa_nv, self._eoa_rel,
+                       self._stop_d, self._stop_v, self._stop_nv, self._stop_rel,
+                       self._tsm_kind, self._tsm_x, lim, zone)
+        old = self.intervention
+        new = old.copy()
+        status = np.empty(n, dtype=np.int64)
+        reason = np.zeros(n, dtype=np.int64)
+        trip_ev = np.zeros(n, dtype=np.bool_)
+        _interventions(s, v, eoa, act, emg, lim, zone, self._sbc, self.cfg.eoa_trip, self.cfg.trip_tolerance_m,
+                       self.cfg.eb_release == "permitted", self.trip, old, new, reason, trip_ev, status)
+        if trip_ev.any() or (new != old).any() or (zone != self.zone).any() or (status != self.status).any():
+            self._emit_changes(t_s, s if report_position_m is None else np.asarray(report_position_m, dtype=float),
+                               v, old, new, reason, trip_ev, zone, status)
         self.intervention = new
-        # statuses
-        for i in range(n):
-            vi = v[i]
-            if new[i] != NO_BRAKE:
-                st = INTERVENTION
-            elif not act[i]:
-                st = NORMAL
-            elif vi > out["warn"][i] + 1e-9:
-                st = WARNING
-            elif vi > out["perm"][i] + 1e-9:
-                st = OVERSPEED
-            elif zone[i] in (TSM, RSM):
-                st = INDICATION
+        self.status = status
+        self.zone = zone
+        return SupervisionState(lim[:, 0], lim[:, 5], lim[:, 4], lim[:, 3], lim[:, 2], lim[:, 1], lim[:, 6],
+                                zone, status, new.copy(), lim[:, 7], lim[:, 8], act.copy())
+
+    def _emit_changes(self, t_s, pos, v, old, new, reason, trip_ev, zone, status) -> None:
+        """Events of the trains whose trip, intervention, zone or status changed (Python only for those)."""
+        for i in np.flatnonzero(trip_ev):
+            self._emit(t_s, i, "trip", pos[i], v[i], "EOA", "front passed the end of authority")
+        for i in np.flatnonzero(new != old):
+            if new[i] == NO_BRAKE:
+                kind = "emergency_brake" if old[i] == EMERGENCY_BRAKE else "service_brake"
+                self._emit(t_s, i, "release", pos[i], v[i], kind, "intervention revoked")
             else:
-                st = NORMAL
-            status[i] = st
+                name = "emergency_brake" if new[i] == EMERGENCY_BRAKE else "service_brake"
+                r = reason[i]
+                txt = {_R_ESTOP: "emergency stop", _R_EOA: "EOA", _R_EBI: self._curve(zone[i], "EBI"),
+                       _R_SBI: self._curve(zone[i], "SBI")}.get(int(r), "-")
+                self._emit(t_s, i, name, pos[i], v[i], txt, "intervention")
+        for i in np.flatnonzero((zone != self.zone) | (status != self.status)):
+            st = status[i]
             if self.zone[i] != zone[i]:
-                self._emit(t_s, i, "zone", pos[i], vi, ZONE_NAMES[zone[i]],
+                self._emit(t_s, i, "zone", pos[i], v[i], ZONE_NAMES[zone[i]],
                            f"{ZONE_NAMES[self.zone[i]] if self.zone[i] >= 0 else '-'} -> {ZONE_NAMES[zone[i]]}")
             if self.status[i] != st:
                 curve = {WARNING: "Warning", OVERSPEED: "Permitted", INDICATION: "Indication",
-                         INTERVENTION: "SBI" if new[i] == SERVICE_BRAKE else "EBI"}.get(st, "-")
-                self._emit(t_s, i, "status", pos[i], vi, self._curve(zone[i], curve) if st != NORMAL else "-",
+                         INTERVENTION: "SBI" if new[i] == SERVICE_BRAKE else "EBI"}.get(int(st), "-")
+                self._emit(t_s, i, "status", pos[i], v[i], self._curve(zone[i], curve) if st != NORMAL else "-",
                            f"{STATUS_NAMES[self.status[i]] if self.status[i] >= 0 else '-'} -> {STATUS_NAMES[st]}")
-        self.status = status
-        self.zone = zone
-        return SupervisionState(out["mrsp"], out["ind"], out["perm"], out["warn"], out["sbi"], out["ebi"],
-                                out["ahead"], zone, status, new.copy(), out["ts"], out["tv"], act.copy())
 
     @staticmethod
     def _curve(zone: int, curve: str) -> str:
@@ -481,58 +547,185 @@ class Supervisor:
     def _emit(self, t: float, i: int, event: str, pos: float, v: float, curve: str, detail: str) -> None:
         self.events.append(SupervisionEvent(float(t), self.ids[i], event, float(pos), float(v), curve, detail))
 
-    def _supervise(self, i: int, s: float, v: float, eoa: float, svl: float, nxt: int, lookahead_s: float,
-                   out: dict[str, np.ndarray], zone: np.ndarray) -> None:
-        st = self.trains[i]
-        bps, vals = self._mrsp[i]
-        fixed = st.fixed
-        vm = _speed_at(bps, vals, s)
-        s_ahead = s + v * lookahead_s
-        lim = np.array([vm + float(dv_ebi(vm, fixed)), vm + float(dv_sbi(vm, fixed)),
-                        vm + float(dv_warning(vm, fixed)), vm, vm])
-        ahead = _speed_at(bps, vals, s_ahead)
-        z, best_perm, tgt, tsm_key = CSM, np.inf, (np.inf, np.inf), None
-        targets: list[tuple[str, float, float, float | None]] = [
-            ("speed_restriction", x, tv, None) for x, tv in self._static_targets[i] if x > s]
-        if np.isfinite(eoa):
-            if eoa <= s:  # at or past the EOA: permitted speed 0 (the trip is handled by the caller)
-                lim[:] = np.minimum(lim, 0.0)
-                ahead = 0.0
-                z, tgt = RSM, (eoa, 0.0)
+
+# ---- compiled per-step supervision ---------------------------------------------------------------------------------
+@njit(cache=True)
+def _ramp1(v, dv_min, dv_max, v_min, v_max):  # pragma: no cover - compiled
+    if v <= v_min:
+        return dv_min
+    c = (dv_max - dv_min) / (v_max - v_min) if v_max > v_min else 0.0
+    return min(dv_min + c * (v - v_min), dv_max)
+
+
+@njit(cache=True)
+def _speeds_into(d, vg, nv, distance, out):  # pragma: no cover - compiled
+    """Inverse of each row of a padded table at ``distance`` (as :func:`_table_speeds`)."""
+    for r in range(6):
+        j = -1
+        for k in range(nv):
+            if d[r, k] <= distance:
+                j = k
             else:
-                targets.append(("eoa_svl", eoa, 0.0, svl))
-        if self.cfg.supervise_stops and nxt < len(st.stops_s_m) and st.stops_s_m[nxt] > s:
-            x = float(st.stops_s_m[nxt])
-            targets.append(("eoa_svl", x, 0.0, x + self.cfg.stop_overrun_m))
-        for kind, x, tv, sv in targets:
-            tab = self.table(i, kind, x, tv, sv)
-            d = x - s
-            sp = tab.speeds(d)
-            if kind == "eoa_svl":
-                floor = tab.release_mps
-            else:  # a speed decrease is never supervised below the ceiling limits of its target speed
-                floor = np.array([tv + float(dv_ebi(tv, fixed)), tv + float(dv_sbi(tv, fixed)),
-                                  tv + float(dv_warning(tv, fixed)), tv, tv, tv])
-            sp = np.maximum(sp, floor)
-            lim = np.minimum(lim, sp[:5])
-            # permitted a look-ahead further on
-            sp_a = float(tab.speeds(d - v * lookahead_s)[_PERM]) if d - v * lookahead_s > 0 else 0.0
-            ahead = min(ahead, max(sp_a, float(np.max(floor)) if kind == "eoa_svl" else tv))
-            # zones: TSM/RSM once the front is past the indication location for the current speed, or while the
-            # target's permitted curve is below the ceiling (SUBSET-026 3.13.10.2); PIM from the pre-indication
-            if v > tv or kind == "eoa_svl":
-                dist = tab.distances(v)
-                if d <= dist[_IND] or self._tsm_target[i] == (kind, x):
-                    zk = RSM if kind == "eoa_svl" and sp[_PERM] <= float(np.max(floor)) + 1e-9 else TSM
-                    if sp[_PERM] < best_perm:
-                        best_perm, tgt, tsm_key = float(sp[_PERM]), (x, tv), (kind, x)
-                    z = max(z, zk) if z != PIM else zk
-                elif d <= dist[_PRE] and z == CSM:
-                    z = PIM
-                    tgt = (x, tv)
+                break
+        if j < 0:
+            out[r] = 0.0
+        elif j >= nv - 1:
+            out[r] = vg[nv - 1]
+        else:
+            d0, d1 = d[r, j], d[r, j + 1]
+            w = (distance - d0) / (d1 - d0) if d1 > d0 else 0.0
+            w = min(max(w, 0.0), 1.0)
+            out[r] = vg[j] + w * (vg[j + 1] - vg[j])
+
+
+@njit(cache=True)
+def _target(kind, x, tv, d, vg, nv, rel, s, v, la, fx, lim, st, sp, floor):  # pragma: no cover - compiled
+    """Fold one target into the limits ``lim`` and the zone state ``st`` = [zone, best_perm, ts, tv, tsm_kind,
+    tsm_x, ahead, tsm_prev_kind, tsm_prev_x] of one train (SUBSET-026 3.13.10, as ``Supervisor`` documents)."""
+    dist = x - s
+    _speeds_into(d, vg, nv, dist, sp)
+    if kind == _K_EOA:
+        for r in range(6):
+            floor[r] = rel
+    else:
+        floor[0] = tv + _ramp1(tv, fx[0], fx[1], fx[2], fx[3])
+        floor[1] = tv + _ramp1(tv, fx[4], fx[5], fx[6], fx[7])
+        floor[2] = tv + _ramp1(tv, fx[8], fx[9], fx[10], fx[11])
+        floor[3] = tv
+        floor[4] = tv
+        floor[5] = tv
+    fmax = floor[0]
+    for r in range(6):
+        sp[r] = max(sp[r], floor[r])
+        fmax = max(fmax, floor[r])
+    for r in range(5):
+        lim[r] = min(lim[r], sp[r])
+    da = dist - v * la
+    sp_a = 0.0
+    if da > 0:
+        _speeds_into(d, vg, nv, da, floor)  # floor is free now: reuse it as scratch
+        sp_a = floor[_PERM]
+    st[6] = min(st[6], max(sp_a, fmax) if kind == _K_EOA else max(sp_a, tv))
+    if v > tv or kind == _K_EOA:
+        d_ind = np.interp(v, vg[:nv], d[_IND, :nv])
+        d_pre = np.interp(v, vg[:nv], d[_PRE, :nv])
+        z = int(st[0])
+        if dist <= d_ind or (st[7] == kind and st[8] == x):
+            zk = RSM if kind == _K_EOA and sp[_PERM] <= fmax + 1e-9 else TSM
+            if sp[_PERM] < st[1]:
+                st[1], st[2], st[3], st[4], st[5] = sp[_PERM], x, tv, kind, x
+            st[0] = max(z, zk) if z != PIM else zk
+        elif dist <= d_pre and z == CSM:
+            st[0] = PIM
+            st[2], st[3] = x, tv
+
+
+@njit(cache=True)
+def _supervise_all(s, v, eoa, act, has_stop, stop_x, la, mb, mv, fixed, sx, sv, stab, sd, svg, snv,
+                   ed, ev, env, erel, pd, pv, pnv, prel, tsm_kind, tsm_x, out, zone):  # pragma: no cover - compiled
+    """Limits at the front of every train: out[i] = [mrsp, ebi, sbi, warning, permitted, indication, permitted
+    ahead, target location, target speed]; ``zone`` and the TSM memory are updated in place."""
+    n = s.shape[0]
+    lim = np.empty(5)
+    st = np.empty(9)
+    sp = np.empty(6)
+    floor = np.empty(6)
+    for i in range(n):
+        if not act[i]:
+            for c in range(9):
+                out[i, c] = np.inf
+            zone[i] = CSM
+            continue
+        si, vi = s[i], v[i]
+        fx = fixed[i]
+        k = np.searchsorted(mb[i], si, side="right") - 1
+        vm = mv[i, max(k, 0)]
+        k = np.searchsorted(mb[i], si + vi * la, side="right") - 1
+        ahead = mv[i, max(k, 0)]
+        lim[0] = vm + _ramp1(vm, fx[0], fx[1], fx[2], fx[3])
+        lim[1] = vm + _ramp1(vm, fx[4], fx[5], fx[6], fx[7])
+        lim[2] = vm + _ramp1(vm, fx[8], fx[9], fx[10], fx[11])
+        lim[3] = vm
+        lim[4] = vm
+        st[0], st[1], st[2], st[3], st[4], st[5], st[6] = CSM, np.inf, np.inf, np.inf, _K_NONE, 0.0, ahead
+        st[7], st[8] = tsm_kind[i], tsm_x[i]
+        for j in range(sx.shape[1]):
+            x = sx[i, j]
+            if not np.isfinite(x):
+                break
+            if x > si:
+                t = stab[i, j]
+                _target(_K_SR, x, sv[i, j], sd[t], svg[t], snv[t], 0.0, si, vi, la, fx, lim, st, sp, floor)
+        e = eoa[i]
+        if np.isfinite(e):
+            if e <= si:  # at or past the EOA: permitted speed 0 (the trip is handled by the interventions)
+                for c in range(5):
+                    lim[c] = min(lim[c], 0.0)
+                st[6] = 0.0
+                st[0], st[2], st[3] = RSM, e, 0.0
+            else:
+                _target(_K_EOA, e, 0.0, ed[i], ev[i], env[i], erel[i], si, vi, la, fx, lim, st, sp, floor)
+        if has_stop[i] and stop_x[i] > si:
+            _target(_K_EOA, stop_x[i], 0.0, pd[i], pv[i], pnv[i], prel[i], si, vi, la, fx, lim, st, sp, floor)
+        z = int(st[0])
         zone[i] = z
-        self._tsm_target[i] = tsm_key if z in (TSM, RSM) else None
-        out["mrsp"][i] = vm
-        out["ebi"][i], out["sbi"][i], out["warn"][i], out["perm"][i], out["ind"][i] = lim
-        out["ahead"][i] = ahead
-        out["ts"][i], out["tv"][i] = tgt
+        if z == TSM or z == RSM:
+            tsm_kind[i], tsm_x[i] = int(st[4]), st[5]
+        else:
+            tsm_kind[i], tsm_x[i] = _K_NONE, 0.0
+        out[i, 0] = vm
+        for c in range(5):
+            out[i, 1 + c] = lim[c]
+        out[i, 6] = st[6]
+        out[i, 7], out[i, 8] = st[2], st[3]
+
+
+@njit(cache=True)
+def _interventions(s, v, eoa, act, emg, lim, zone, sbc, eoa_trip, trip_tol, eb_release_permitted, trip, old, new,
+                   reason, trip_ev, status):  # pragma: no cover - compiled
+    """Service/emergency interventions, their revocation and the statuses of every train (in place)."""
+    for i in range(s.shape[0]):
+        vi = v[i]
+        ebi, sbi, warn, perm = lim[i, 1], lim[i, 2], lim[i, 3], lim[i, 4]
+        if not act[i]:
+            # outside ETCS: only an emergency brake already commanded stays until standstill
+            new[i] = EMERGENCY_BRAKE if (old[i] == EMERGENCY_BRAKE and vi > 0) or emg[i] else NO_BRAKE
+            if emg[i] and old[i] != EMERGENCY_BRAKE:
+                reason[i] = _R_ESTOP
+            if new[i] == NO_BRAKE:
+                trip[i] = False
+        else:
+            trip_now = eoa_trip and s[i] > eoa[i] + trip_tol and vi > 0
+            if trip_now and not trip[i]:
+                trip[i] = True
+                trip_ev[i] = True
+            if emg[i] or trip[i] or vi > ebi + 1e-9:
+                if old[i] != EMERGENCY_BRAKE:
+                    reason[i] = _R_ESTOP if emg[i] else (_R_EOA if trip[i] else _R_EBI)
+                new[i] = EMERGENCY_BRAKE
+            elif old[i] == EMERGENCY_BRAKE:
+                release = vi <= 1e-9 or (eb_release_permitted and vi <= perm)
+                new[i] = NO_BRAKE if release else EMERGENCY_BRAKE
+                if release:
+                    trip[i] = False
+            elif vi > sbi + 1e-9:
+                new[i] = SERVICE_BRAKE if sbc[i] else EMERGENCY_BRAKE
+                if old[i] != new[i]:
+                    reason[i] = _R_SBI
+            elif old[i] == SERVICE_BRAKE:
+                new[i] = NO_BRAKE if vi <= perm else SERVICE_BRAKE
+            if vi <= 1e-9 and new[i] == EMERGENCY_BRAKE and not emg[i] and not (vi > ebi):
+                new[i] = NO_BRAKE  # at standstill the EB is revoked (3.13.10.2.x); a trip is reset by the release
+                trip[i] = False
+        if new[i] != NO_BRAKE:
+            status[i] = INTERVENTION
+        elif not act[i]:
+            status[i] = NORMAL
+        elif vi > warn + 1e-9:
+            status[i] = WARNING
+        elif vi > perm + 1e-9:
+            status[i] = OVERSPEED
+        elif zone[i] == TSM or zone[i] == RSM:
+            status[i] = INDICATION
+        else:
+            status[i] = NORMAL
