@@ -346,6 +346,7 @@ class BlockSystem:
         keys = list(self._prep)
         self._track_code = np.array([next((k for k, key in enumerate(keys) if key[0] == tr), -1) for tr in track])
         self._track_names = np.array([str(tr) for tr in track], dtype=object)
+        self._on_layout = {key: self._track_names == key[0] for key in self._prep}
         self._last_board_a = np.full(n, _NONE, dtype=np.int64)
         self._passed_a = np.full(n, GREEN, dtype=np.int64)
         self._spad_a = np.zeros(n, dtype=np.bool_)
@@ -409,7 +410,7 @@ class BlockSystem:
             for k_b, c in P["reds"]:
                 if _active(c, t_s):
                     held[k_b] = True
-            on_track = pres & (self._track_names == lay.track)
+            on_track = pres & self._on_layout[key]
             aspects = _layout_step(
                 li, lay.direction, P["boards"], P["l3"], P["tc"], P["tc_ends"], P["blk_of_tc"], P["sec_lo"],
                 P["sec_hi"], P["sec_sys"], P["u_end"], lay.overlap_m, lay.sighting_m, self.mb.margin_m, soft,

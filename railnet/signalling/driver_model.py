@@ -29,6 +29,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from railnet.signalling.supervision import EMERGENCY_BRAKE, INDICATION, NORMAL, SERVICE_BRAKE, WARNING, SupervisionState
 
@@ -105,46 +106,73 @@ class DriverModel:
             self.engaged[:] = False
             return DriverCommand(a_mis.copy(), self.engaged.copy(), inf)
         eoa = inf if eoa_m is None else np.asarray(eoa_m, dtype=float)
-        stop_at = eoa - self.stop_margin
-        lim_now = stopping_speed(stop_at - s, self.decel)
-        lim_ahead = stopping_speed(stop_at - s - v * tau, self.decel)
-        own_cue = stopping_speed(stop_at - s - v * (tau + self.reaction_s), self.decel) < v
         if supervision is not None:
-            act = supervision.active
-            perm = np.where(act, np.maximum(supervision.permitted_mps - self.margin, 0.0), np.inf)
-            perm_a = np.where(act, np.maximum(supervision.permitted_ahead_mps - self.margin, 0.0), np.inf)
-            lim_now = np.minimum(lim_now, perm)
-            lim_ahead = np.minimum(lim_ahead, perm_a)
-            status = np.where(act, supervision.status, NORMAL)
-            interv = supervision.intervention
+            act, perm, perm_a = supervision.active, supervision.permitted_mps, supervision.permitted_ahead_mps
+            status, interv = supervision.status, supervision.intervention
         else:
             act = np.zeros(n, dtype=bool)
-            status = np.full(n, NORMAL)
-            interv = np.zeros(n, dtype=int)
-        with np.errstate(invalid="ignore"):
-            a_sig = np.where(np.isfinite(lim_ahead), (lim_ahead - v) / tau, np.inf)
-            if info_ahead_m is not None:
-                lim_info = stopping_speed(stop_at - s - np.asarray(info_ahead_m, dtype=float) - v * tau, self.decel)
-                a_info = np.where(np.isfinite(stop_at), np.maximum((lim_info - v) / tau, 0.0), np.inf)
-                a_sig = np.minimum(a_sig, a_info)
-        need = a_sig < a_mis - 1e-9
-        cue_normal = need | own_cue | (act & (status >= INDICATION))
-        cue_late = np.where(act, (status >= WARNING) | (interv > 0), need & (v > lim_now + 1e-9))
-        cue = np.where(self.late & ~self.alert, cue_late, cue_normal)
-        self.cue_since = np.where(cue, np.where(np.isnan(self.cue_since), t_s, self.cue_since), np.nan)
-        reacted = cue & (t_s - self.cue_since >= self.reaction_s - 1e-9)
-        # a late driver becomes alert once he has reacted to the Warning and then drives as a normal one
-        self.alert = self.alert | (self.late & reacted)
-        engaged = np.where(self.late, self.alert & cue_normal, cue_normal & (reacted | self.engaged))
+            perm = perm_a = inf
+            status = interv = np.zeros(n, dtype=np.int64)
+        info = np.full(n, np.nan) if info_ahead_m is None else np.asarray(info_ahead_m, dtype=float)
+        a_cmd, lim = np.empty(n), np.empty(n)
+        _drive(float(t_s), s, v, a_mis, tau, np.asarray(act, dtype=np.bool_), np.asarray(perm, dtype=float),
+               np.asarray(perm_a, dtype=float), np.asarray(status, dtype=np.int64), np.asarray(interv, dtype=np.int64),
+               eoa, info, self.reaction_s, self.late, self.decel, self.margin, self.stop_margin, self.cue_since,
+               self.engaged, self.alert, a_cmd, lim)
+        return DriverCommand(a_cmd, self.engaged.copy(), lim)
+
+
+@njit(cache=True)
+def _drive(t_s, s, v, a_mis, tau, act, perm, perm_a, status, interv, eoa, info, reaction, late, decel, margin,
+           stop_margin, cue_since, engaged, alert, a_cmd, lim_out):  # pragma: no cover - compiled
+    """The driver of every train (see the module docstring); reaction state updated in place."""
+    for i in range(s.shape[0]):
+        vi, d = v[i], decel[i]
+        stop_at = eoa[i] - stop_margin[i]
+        lim_now = np.sqrt(2.0 * d * max(stop_at - s[i], 0.0))
+        lim_ahead = np.sqrt(2.0 * d * max(stop_at - s[i] - vi * tau, 0.0))
+        own_cue = np.sqrt(2.0 * d * max(stop_at - s[i] - vi * (tau + reaction[i]), 0.0)) < vi
+        st = NORMAL
+        if act[i]:
+            lim_now = min(lim_now, max(perm[i] - margin[i], 0.0))
+            lim_ahead = min(lim_ahead, max(perm_a[i] - margin[i], 0.0))
+            st = status[i]
+        a_sig = (lim_ahead - vi) / tau if np.isfinite(lim_ahead) else np.inf
+        x = info[i]
+        if np.isfinite(stop_at) and x == x and x < stop_at - s[i]:
+            # new information (the next signal) arrives before the stopping point: no acceleration beyond the
+            # speed from which the driver could still stop there
+            lim_info = np.sqrt(2.0 * d * max(stop_at - s[i] - x - vi * tau, 0.0))
+            a_sig = min(a_sig, max((lim_info - vi) / tau, 0.0))
+        need = a_sig < a_mis[i] - 1e-9
+        cue_normal = need or own_cue or (act[i] and st >= INDICATION)
+        if act[i]:
+            cue_late = st >= WARNING or interv[i] > 0
+        else:
+            cue_late = need and vi > lim_now + 1e-9
+        cue = cue_late if (late[i] and not alert[i]) else cue_normal
+        if cue:
+            if np.isnan(cue_since[i]):
+                cue_since[i] = t_s
+        else:
+            cue_since[i] = np.nan
+        reacted = cue and (t_s - cue_since[i] >= reaction[i] - 1e-9)
+        al = alert[i] or (late[i] and reacted)
+        if late[i]:
+            eng = al and cue_normal
+        else:
+            eng = cue_normal and (reacted or engaged[i])
         # back to Normal supervision with nothing binding: the late driver is inattentive again
-        self.alert = self.alert & ~((status == NORMAL) & ~need & (interv == 0))
-        self.engaged = engaged
+        if st == NORMAL and not need and interv[i] == 0:
+            al = False
+        alert[i] = al
+        engaged[i] = eng
         # before reacting a driver does not brake, but he does not drive beyond the limit either (an inattentive
         # late driver only when starting: nobody starts against a stop aspect)
-        no_push = ~self.late | self.alert | (v < 0.1)
-        a_free = np.where(no_push, np.minimum(a_mis, np.maximum(a_sig, 0.0)), a_mis)
-        a_cmd = np.where(engaged, np.minimum(a_mis, a_sig), a_free)
-        return DriverCommand(a_cmd, engaged.copy(), lim_now)
+        no_push = (not late[i]) or al or vi < 0.1
+        a_free = min(a_mis[i], max(a_sig, 0.0)) if no_push else a_mis[i]
+        a_cmd[i] = min(a_mis[i], a_sig) if eng else a_free
+        lim_out[i] = lim_now
 
 
 def brake_commands(a_cmd_mps2: np.ndarray, supervision: SupervisionState | None

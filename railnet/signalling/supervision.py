@@ -455,12 +455,12 @@ class Supervisor:
     def _refresh_targets(self, s: np.ndarray, eoa: np.ndarray, svl: np.ndarray, nxt: np.ndarray,
                          act: np.ndarray) -> None:
         """Load the tables of EOAs and next stops that changed since the last step (Python only for those)."""
-        key = np.column_stack([np.round(eoa, 3), np.round(svl, 3)])
-        need = act & np.isfinite(eoa) & (eoa > s) & np.any(key != self._eoa_key, axis=1)
-        for i in np.flatnonzero(need):
-            self._slot(i, self.table(i, "eoa_svl", float(eoa[i]), 0.0, float(svl[i])), self._eoa_d, self._eoa_v,
-                       self._eoa_nv, self._eoa_rel)
-            self._eoa_key[i] = key[i]
+        need = _changed_eoa(s, eoa, svl, act, self._eoa_key)
+        if need.any():
+            for i in np.flatnonzero(need):
+                self._slot(i, self.table(i, "eoa_svl", float(eoa[i]), 0.0, float(svl[i])), self._eoa_d,
+                           self._eoa_v, self._eoa_nv, self._eoa_rel)
+                self._eoa_key[i] = (np.round(eoa[i], 3), np.round(svl[i], 3))
         if self.cfg.supervise_stops:
             need = act & (nxt < self._n_stops) & (nxt != self._stop_key)
             for i in np.flatnonzero(need):
@@ -550,6 +550,18 @@ class Supervisor:
 
 # ---- compiled per-step supervision ---------------------------------------------------------------------------------
 @njit(cache=True)
+def _changed_eoa(s, eoa, svl, act, key):  # pragma: no cover - compiled
+    """Trains whose EOA/SvL (to the mm, as the table cache keys them) differs from the one their slot holds."""
+    n = s.shape[0]
+    out = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        e = eoa[i]
+        if act[i] and np.isfinite(e) and e > s[i]:
+            out[i] = np.round(e, 3) != key[i, 0] or np.round(svl[i], 3) != key[i, 1]
+    return out
+
+
+@njit(cache=True)
 def _ramp1(v, dv_min, dv_max, v_min, v_max):  # pragma: no cover - compiled
     if v <= v_min:
         return dv_min
@@ -559,14 +571,10 @@ def _ramp1(v, dv_min, dv_max, v_min, v_max):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _speeds_into(d, vg, nv, distance, out):  # pragma: no cover - compiled
-    """Inverse of each row of a padded table at ``distance`` (as :func:`_table_speeds`)."""
+    """Inverse of each (non-decreasing) row of a padded table at ``distance`` (as :func:`_table_speeds`, by
+    bisection)."""
     for r in range(6):
-        j = -1
-        for k in range(nv):
-            if d[r, k] <= distance:
-                j = k
-            else:
-                break
+        j = np.searchsorted(d[r, :nv], distance, side="right") - 1
         if j < 0:
             out[r] = 0.0
         elif j >= nv - 1:
@@ -649,13 +657,14 @@ def _supervise_all(s, v, eoa, act, has_stop, stop_x, la, mb, mv, fixed, sx, sv, 
         lim[4] = vm
         st[0], st[1], st[2], st[3], st[4], st[5], st[6] = CSM, np.inf, np.inf, np.inf, _K_NONE, 0.0, ahead
         st[7], st[8] = tsm_kind[i], tsm_x[i]
-        for j in range(sx.shape[1]):
+        for j in range(np.searchsorted(sx[i], si, side="right"), sx.shape[1]):
             x = sx[i, j]
             if not np.isfinite(x):
                 break
-            if x > si:
-                t = stab[i, j]
-                _target(_K_SR, x, sv[i, j], sd[t], svg[t], snv[t], 0.0, si, vi, la, fx, lim, st, sp, floor)
+            t = stab[i, j]
+            if x - si - vi * la > sd[t, _PRE, snv[t] - 1]:
+                break  # beyond every curve of its table (and so are the targets after it): not binding, no zone
+            _target(_K_SR, x, sv[i, j], sd[t], svg[t], snv[t], 0.0, si, vi, la, fx, lim, st, sp, floor)
         e = eoa[i]
         if np.isfinite(e):
             if e <= si:  # at or past the EOA: permitted speed 0 (the trip is handled by the interventions)
