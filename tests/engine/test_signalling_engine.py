@@ -185,3 +185,63 @@ def test_bad_signalling_constraints_name_the_field(files, tmp_path):
     assert "signalling.constraints[1].track: unknown track '9'" in res.output
     assert "signalling.constraints[2].km" in res.output and "behind" in res.output
     assert not (tmp_path / "o").exists()
+
+
+def _direttissima(tmp_path, origin: str, signalling: dict | None, dt_s: float = 1.0):
+    """The bundled single ETR 1000 run, from ``origin`` to Roma Termini, with the given signalling options."""
+    import yaml
+
+    src = railnet.paths.timetables_dir() / "single" / "etr1000_direttissima.yaml"
+    data = yaml.safe_load(src.read_text())
+    data["dt_s"] = dt_s
+    data["runs"][0]["profile"]["from"] = origin
+    if signalling is not None:
+        data["signalling"] = signalling
+    path = tmp_path / f"dd_{len(list(tmp_path.iterdir()))}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return railnet.simulate(railnet.load_scenario(path))
+
+
+def brake_applications(res) -> int:
+    """Brake applications of a run: transitions of the total brake force from zero to positive."""
+    tr = res.trains
+    b = (tr["brake_electric_n"] + tr["brake_pneumatic_n"]).to_numpy() > 0.0
+    return int(b[0]) + int(np.sum(b[1:] & ~b[:-1]))
+
+
+def _check_clear_line(tmp_path, origin: str) -> None:
+    off = _direttissima(tmp_path, origin, None)
+    on = _direttissima(tmp_path, origin, {"enabled": True})
+    e_off, e_on = off.summary["energy_kwh"]["traction"], on.summary["energy_kwh"]["traction"]
+    assert abs(e_on - e_off) <= 0.01 * e_off, (e_on, e_off)
+    # the speed limits ahead require one braking each (and the stop): signalling adds none
+    assert brake_applications(on) <= brake_applications(off), (brake_applications(on), brake_applications(off))
+    assert not on.events["event"].isin(["service_brake", "emergency_brake", "trip"]).any()
+    t_on = on.summary["trains"]["FR_firenze_roma"]["running_time_s"]
+    t_off = off.summary["trains"]["FR_firenze_roma"]["running_time_s"]
+    assert abs(t_on - t_off) <= 0.005 * t_off
+
+
+def test_clear_line_under_etcs_drives_as_without_signalling(tmp_path):
+    """Orvieto -> Roma: the end of the ETCS L2 section and the 3-aspect blocks of km 156.6-261, a clear line."""
+    _check_clear_line(tmp_path, "Orvieto Nord")
+
+
+@pytest.mark.slow
+def test_clear_line_firenze_roma_under_etcs_drives_as_without_signalling(tmp_path):
+    _check_clear_line(tmp_path, "Firenze SMN")
+
+
+def test_soft_braking_driver_holds_a_steady_speed_in_short_blocks(tmp_path):
+    """A driver braking at 0.5 m/s2 cannot stop within a 2700 m block plus sighting from 250 km/h: he holds the
+    speed from which he can (about 197 km/h) instead of accelerating and braking in every block."""
+    off = _direttissima(tmp_path, "Orvieto Nord", None)
+    on = _direttissima(tmp_path, "Orvieto Nord", {"enabled": True, "driver": {"stop_deceleration_mps2": 0.5}})
+    tr = on.trains
+    conv = tr[(tr["position_m"] > 160000.0) & (tr["position_m"] < 240000.0)]
+    v_kmh = conv["speed_mps"].to_numpy() * 3.6
+    v_hold = np.sqrt(2 * 0.5 * (2700.0 + 300.0 - 2.0)) * 3.6
+    assert v_kmh.max() <= v_hold + 1.0 and v_kmh.min() >= v_hold - 3.0
+    # one braking from 250 km/h to that speed where the conventional blocks start, none in cruise
+    assert brake_applications(on) <= brake_applications(off) + 1
+    assert (conv["brake_pneumatic_n"] == 0).all()
