@@ -761,8 +761,19 @@ class BrakingCurves:
         triggered at the EOA still stops the train before the SvL (EBI distance to the EOA <= 0, 3.13.9.4)."""
         if self.target.release_speed_mps is not None:
             return float(self.target.release_speed_mps)
-        v = float(self._invert(self.ebi_distance, np.asarray(0.0)))
-        return min(v, self.train.max_speed_mps)
+        # the EBI distance rises with speed: narrow [0, v_cap] by 1024 four times (to ~1e-10 m/s, as a bisection
+        # would, in four vectorised evaluations)
+        lo, hi = 0.0, self.v_cap_mps
+        if float(self.ebi_distance(np.asarray(0.0))) > 0.0:
+            return 0.0
+        for _ in range(4):
+            xs = np.linspace(lo, hi, 1025)
+            k = int(np.argmax(self.ebi_distance(xs) > 0.0)) - 1  # last speed before the first one beyond
+            if k < 0:  # none beyond: the whole bracket stops before the SvL
+                lo = hi
+                break
+            lo, hi = float(xs[k]), float(xs[k + 1])
+        return min(lo, self.train.max_speed_mps)
 
     def table(self, speeds_mps: np.ndarray, curves: Sequence[str] = CURVE_LABELS) -> list[tuple[str, float, float]]:
         """Rows (curve, speed_mps, value) for every curve and speed."""

@@ -490,30 +490,21 @@ class Supervisor:
         act = np.ones(n, dtype=bool) if active is None else np.asarray(active, dtype=bool)
         emg = np.zeros(n, dtype=bool) if emergency is None else np.asarray(emergency, dtype=bool)
         self._refresh_targets(s, eoa, svl, nxt, act)
-        lim = np.empty((n, 9))
-        zone = np.empty(n, dtype=np.int64)
-        has_stop = act & (nxt < self._n_stops) if self.cfg.supervise_stops else np.zeros(n, dtype=np.bool_)
-        stop_x = self._stops[np.arange(n), np.minimum(nxt, self._stops.shape[1] - 1)]
-        _supervise_all(s, v, eoa, act, has_stop, stop_x, float(lookahead_s), self._mb, self._mv, self._fixed,
-                       self._sx, self._sv, self._stab, self._sd, self._svg, self._snv,
-                       self._eoa_d, self._eoa_v, self._eoa_nv, self._eoa_rel,
-                       self._stop_d, self._stop_v, self._stop_nv, self._stop_rel,
-                       self._tsm_kind, self._tsm_x, lim, zone)
         old = self.intervention
-        new = old.copy()
-        status = np.empty(n, dtype=np.int64)
-        reason = np.zeros(n, dtype=np.int64)
-        trip_ev = np.zeros(n, dtype=np.bool_)
-        _interventions(s, v, eoa, act, emg, lim, zone, self._sbc, self.cfg.eoa_trip, self.cfg.trip_tolerance_m,
-                       self.cfg.eb_release == "permitted", self.trip, old, new, reason, trip_ev, status)
-        if trip_ev.any() or (new != old).any() or (zone != self.zone).any() or (status != self.status).any():
+        lim, zone, new, status, reason, trip_ev, changed = _supervision_step(
+            s, v, eoa, nxt, act, emg, self.cfg.supervise_stops, self._stops, self._n_stops, float(lookahead_s),
+            self._mb, self._mv, self._fixed, self._sx, self._sv, self._stab, self._sd, self._svg, self._snv,
+            self._eoa_d, self._eoa_v, self._eoa_nv, self._eoa_rel, self._stop_d, self._stop_v, self._stop_nv,
+            self._stop_rel, self._tsm_kind, self._tsm_x, self._sbc, self.cfg.eoa_trip, self.cfg.trip_tolerance_m,
+            self.cfg.eb_release == "permitted", self.trip, old, self.zone, self.status)
+        if changed:
             self._emit_changes(t_s, s if report_position_m is None else np.asarray(report_position_m, dtype=float),
                                v, old, new, reason, trip_ev, zone, status)
         self.intervention = new
         self.status = status
         self.zone = zone
         return SupervisionState(lim[:, 0], lim[:, 5], lim[:, 4], lim[:, 3], lim[:, 2], lim[:, 1], lim[:, 6],
-                                zone, status, new.copy(), lim[:, 7], lim[:, 8], act.copy())
+                                zone, status, new, lim[:, 7], lim[:, 8], act.copy())
 
     def _emit_changes(self, t_s, pos, v, old, new, reason, trip_ev, zone, status) -> None:
         """Events of the trains whose trip, intervention, zone or status changed (Python only for those)."""
@@ -687,6 +678,38 @@ def _supervise_all(s, v, eoa, act, has_stop, stop_x, la, mb, mv, fixed, sx, sv, 
             out[i, 1 + c] = lim[c]
         out[i, 6] = st[6]
         out[i, 7], out[i, 8] = st[2], st[3]
+
+
+@njit(cache=True)
+def _supervision_step(s, v, eoa, nxt, act, emg, supervise_stops, stops, n_stops, la, mb, mv, fixed, sx, sv, stab, sd,
+                      svg, snv, ed, ev, env, erel, pd, pv, pnv, prel, tsm_kind, tsm_x, sbc, eoa_trip, trip_tol,
+                      eb_release_permitted, trip, old, zone_old, status_old):  # pragma: no cover - compiled
+    """One supervision step of every train: limits, zones, interventions, statuses, and whether any trip,
+    intervention, zone or status changed (then events are due)."""
+    n = s.shape[0]
+    has_stop = np.zeros(n, dtype=np.bool_)
+    stop_x = np.full(n, np.inf)
+    if supervise_stops:
+        for i in range(n):
+            if act[i] and nxt[i] < n_stops[i]:
+                has_stop[i] = True
+                stop_x[i] = stops[i, nxt[i]]
+    lim = np.empty((n, 9))
+    zone = np.empty(n, dtype=np.int64)
+    _supervise_all(s, v, eoa, act, has_stop, stop_x, la, mb, mv, fixed, sx, sv, stab, sd, svg, snv, ed, ev, env, erel,
+                   pd, pv, pnv, prel, tsm_kind, tsm_x, lim, zone)
+    new = old.copy()
+    status = np.empty(n, dtype=np.int64)
+    reason = np.zeros(n, dtype=np.int64)
+    trip_ev = np.zeros(n, dtype=np.bool_)
+    _interventions(s, v, eoa, act, emg, lim, zone, sbc, eoa_trip, trip_tol, eb_release_permitted, trip, old, new,
+                   reason, trip_ev, status)
+    changed = False
+    for i in range(n):
+        if trip_ev[i] or new[i] != old[i] or zone[i] != zone_old[i] or status[i] != status_old[i]:
+            changed = True
+            break
+    return lim, zone, new, status, reason, trip_ev, changed
 
 
 @njit(cache=True)
