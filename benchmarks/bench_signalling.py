@@ -43,15 +43,16 @@ def run_once(signalling: bool, every_min: float, hours: float, profile: bool = F
         path.write_text(yaml.safe_dump(peak_scenario(every_min, hours, signalling=signalling)))
         scn = railnet.load_scenario(path)
         prof = cProfile.Profile() if profile else None
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         if prof is not None:
             prof.enable()
         res = railnet.simulate(scn)
         if prof is not None:
             prof.disable()
-        wall = time.perf_counter() - t0
-    out = {"signalling": signalling, "wall_s": wall, "simulated_s": res.summary["simulated_s"],
-           "steps": res.summary["steps"], "real_time_factor": res.summary["simulated_s"] / wall,
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    sim = res.summary["simulated_s"]
+    out = {"signalling": signalling, "wall_s": wall, "cpu_s": cpu, "simulated_s": sim,
+           "steps": res.summary["steps"], "real_time_factor": sim / wall, "cpu_real_time_factor": sim / cpu,
            "traction_kwh": res.summary["energy_kwh"]["traction"]}
     if prof is not None:
         buf = io.StringIO()
@@ -69,8 +70,9 @@ def main() -> None:
     run_once(True, 30.0, 0.5)  # warm-up: numba caches, imports
     for sig in (False, True):
         r = run_once(sig, a.every_min, a.hours, profile=a.profile and sig)
-        print(f"signalling {'on ' if sig else 'off'}: {r['wall_s']:.1f} s wall for {r['simulated_s']:.0f} s "
-              f"simulated ({r['steps']} steps): {r['real_time_factor']:.0f}x real time, "
+        print(f"signalling {'on ' if sig else 'off'}: {r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU for "
+              f"{r['simulated_s']:.0f} s simulated ({r['steps']} steps): {r['real_time_factor']:.0f}x real time "
+              f"(wall), {r['cpu_real_time_factor']:.0f}x (CPU time: the figure to compare on a shared machine), "
               f"traction {r['traction_kwh']:.0f} kWh")
         if "profile" in r:
             print(r["profile"])

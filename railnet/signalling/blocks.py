@@ -266,14 +266,15 @@ class BlockSystem:
             if not c.until_s > c.from_s:
                 raise BlockError("constraints: until_s must be > from_s")
         self._prep = {k: self._prepare(lay) for k, lay in self.layouts.items()}
-        self._aspects: dict[tuple[str, int], np.ndarray] = {}
         self._spad: dict[str, bool] = {}
         self.events: list[BlockEvent] = []
         self._prep_list = list(self._prep.values())
+        self._aspects_all: np.ndarray | None = None
         for key, P in self._prep.items():
             P["reds"] = [(P["index"][c.signal_id], c) for c in self.constraints
                          if isinstance(c, RedSignal) and self._signal_owner[c.signal_id] == key
                          and c.signal_id in P["index"]]
+        self._all = self._concat()
         self._tsr_key: tuple | None = None
         self._tsr_cache: list[list[tuple[float, float, float]]] = []
         self._tsr_version = 0
@@ -333,6 +334,26 @@ class BlockSystem:
                     system_at=system_at, u_start=u_start, u_end=float(u_end),
                     index={sid: k for k, sid in enumerate(ids)})
 
+    def _concat(self) -> dict:
+        """Every layout's arrays end to end (offsets per layout) for the single compiled call of a step."""
+        P = self._prep_list
+        keys = list(self._prep)
+        off = lambda name: np.concatenate([[0], np.cumsum([len(p[name]) for p in P])]).astype(np.int64)  # noqa: E731
+        cat = lambda name, dt: (np.concatenate([p[name] for p in P]).astype(dt) if P  # noqa: E731
+                                else np.zeros(0, dtype=dt))
+        b_off = off("boards")
+        reds = [(int(b_off[li]) + k_b, c) for li, p in enumerate(P) for k_b, c in p["reds"]]
+        return dict(b_off=b_off, tc_off=off("tc"), sec_off=off("sec_lo"),
+                    dir=np.array([p["dir"] for p in P], dtype=np.int64),
+                    track=np.array([sorted({k[0] for k in keys}).index(k[0]) for k in keys], dtype=np.int64),
+                    u_end=np.array([p["u_end"] for p in P], dtype=float),
+                    overlap=np.array([self.layouts[k].overlap_m for k in keys], dtype=float),
+                    sighting=np.array([self.layouts[k].sighting_m for k in keys], dtype=float),
+                    boards=cat("boards", float), l3=cat("l3", np.bool_), virtual=cat("virtual", np.bool_),
+                    tc=cat("tc", float), tc_ends=cat("tc_ends", float), blk_of_tc=cat("blk_of_tc", np.int64),
+                    sec_lo=cat("sec_lo", float), sec_hi=cat("sec_hi", float), sec_sys=cat("sec_sys", np.int64),
+                    held0=np.zeros(int(b_off[-1]), dtype=np.bool_), reds=reds)
+
     # ---- one update -------------------------------------------------------------------------------------------------
     def _bind(self, ids: Sequence[str], track: Sequence[str]) -> None:
         """Per-train index arrays for a list of trains (kept while the same trains are passed); the state of a
@@ -344,9 +365,9 @@ class BlockSystem:
         n = len(ids)
         self._row = {str(t): k for k, t in enumerate(ids)}
         keys = list(self._prep)
-        self._track_code = np.array([next((k for k, key in enumerate(keys) if key[0] == tr), -1) for tr in track])
+        names = sorted({k[0] for k in keys})
+        self._track_code = np.array([names.index(str(tr)) if str(tr) in names else -1 for tr in track], dtype=np.int64)
         self._track_names = np.array([str(tr) for tr in track], dtype=object)
-        self._on_layout = {key: self._track_names == key[0] for key in self._prep}
         self._last_board_a = np.full(n, _NONE, dtype=np.int64)
         self._passed_a = np.full(n, GREEN, dtype=np.int64)
         self._spad_a = np.zeros(n, dtype=np.bool_)
@@ -391,40 +412,24 @@ class BlockSystem:
         v = np.asarray(v_mps, dtype=float)
         dec = np.ones(n) if brake_decel_mps2 is None else np.asarray(brake_decel_mps2, dtype=float)
         pres = np.ones(n, dtype=bool) if present is None else np.asarray(present, dtype=bool)
-        head_u = direction * head_m
-        eoa = np.full(n, np.inf)
-        svl = np.full(n, np.inf)
-        info = np.zeros(n)
-        system = np.full(n, CONVENTIONAL, dtype=np.int64)
-        emergency = np.zeros(n, dtype=bool)
-        next_idx = np.full(n, -1, dtype=np.int64)
-        next_lay = np.full(n, -1, dtype=np.int64)
-        next_asp = np.full(n, -1, dtype=np.int64)
-        spad_new = np.zeros(n, dtype=np.int64)  # layout index + 1 of a new SPAD
-        lo_m = np.where(direction > 0, head_m - length_m, head_m)
-        hi_m = np.where(direction > 0, head_m, head_m + length_m)
-        soft = self.mb.wall == "soft"
-        for li, (key, P) in enumerate(self._prep.items()):
-            lay = self.layouts[key]
-            held = P["held0"].copy()
-            for k_b, c in P["reds"]:
-                if _active(c, t_s):
-                    held[k_b] = True
-            on_track = pres & self._on_layout[key]
-            aspects = _layout_step(
-                li, lay.direction, P["boards"], P["l3"], P["tc"], P["tc_ends"], P["blk_of_tc"], P["sec_lo"],
-                P["sec_hi"], P["sec_sys"], P["u_end"], lay.overlap_m, lay.sighting_m, self.mb.margin_m, soft,
-                held, on_track, direction, head_u, lo_m, hi_m, v, dec, self._last_board_a, self._passed_a,
-                self._spad_a, self._entry_lay, self._entry_own, self._entry_held, eoa, svl, info, system,
-                emergency, next_idx, next_lay, next_asp, spad_new)
-            prev = self._aspects.get(key)
-            if prev is not None:
-                changed = np.flatnonzero((prev != aspects) & ~P["virtual"])
-                for k in changed:  # events only
-                    self.events.append(BlockEvent(float(t_s), "aspect", P["ids"][k],
-                                                  float(lay.direction * P["boards"][k]),
-                                                  f"{ASPECT_NAMES[prev[k]]} -> {ASPECT_NAMES[aspects[k]]}"))
-            self._aspects[key] = aspects
+        A = self._all
+        held = A["held0"].copy()
+        for k_b, c in A["reds"]:
+            if _active(c, t_s):
+                held[k_b] = True
+        (eoa, svl, info, system, emergency, next_idx, next_lay, next_asp, spad_new, aspects, head_u) = _block_step(
+            A["b_off"], A["tc_off"], A["sec_off"], A["dir"], A["track"], A["u_end"], A["overlap"], A["sighting"],
+            A["boards"], A["l3"], A["tc"], A["tc_ends"], A["blk_of_tc"], A["sec_lo"], A["sec_hi"], A["sec_sys"], held,
+            self.mb.margin_m, self.mb.wall == "soft", self._track_code, pres, direction, head_m, length_m, v, dec,
+            self._last_board_a, self._passed_a, self._spad_a, self._entry_lay, self._entry_own, self._entry_held)
+        prev = self._aspects_all
+        if prev is not None:
+            for k in np.flatnonzero((prev != aspects) & ~A["virtual"]):  # events only
+                li = int(np.searchsorted(A["b_off"], k, side="right")) - 1
+                P, kl = self._prep_list[li], k - A["b_off"][li]
+                self.events.append(BlockEvent(float(t_s), "aspect", P["ids"][kl], float(P["dir"] * P["boards"][kl]),
+                                              f"{ASPECT_NAMES[prev[k]]} -> {ASPECT_NAMES[aspects[k]]}"))
+        self._aspects_all = aspects
         for i in np.flatnonzero(spad_new):  # events only
             P = self._prep_list[spad_new[i] - 1]
             k = int(self._last_board_a[i]) - 1
@@ -481,9 +486,10 @@ class BlockSystem:
     def aspects(self, track: str, direction: int) -> dict[str, str]:
         """Current aspect of every (non-virtual) signal of a layout, by id."""
         P = self._prep[(track, direction)]
-        a = self._aspects.get((track, direction))
-        if a is None:
+        if self._aspects_all is None:
             return {}
+        li = list(self._prep).index((track, direction))
+        a = self._aspects_all[self._all["b_off"][li]:self._all["b_off"][li + 1]]
         return {sid: ASPECT_NAMES[a[k]] for k, sid in enumerate(P["ids"]) if not P["virtual"][k]}
 
     def signal_location(self, signal_id: str) -> tuple[str, int, float]:
@@ -491,6 +497,39 @@ class BlockSystem:
         key = self._signal_owner[signal_id]
         lay = self.layouts[key]
         return lay.track, lay.direction, float(lay.signal_m[lay.signal_ids.index(signal_id)])
+
+
+@njit(cache=True)
+def _block_step(b_off, tc_off, sec_off, lay_dir, lay_track, lay_uend, lay_overlap, lay_sighting, boards, l3, tc,
+                tc_ends, blk_of_tc, sec_lo, sec_hi, sec_sys, held, margin, soft, track_code, pres, direction, head_m,
+                length_m, v, dec, last_board, passed, spad, entry_lay, entry_own,
+                entry_held):  # pragma: no cover - compiled
+    """Every layout of one step (see :func:`_layout_step`); returns the per-train outputs and all aspects."""
+    n = head_m.shape[0]
+    eoa = np.full(n, np.inf)
+    svl = np.full(n, np.inf)
+    info = np.zeros(n)
+    system = np.full(n, CONVENTIONAL, dtype=np.int64)
+    emergency = np.zeros(n, dtype=np.bool_)
+    next_idx = np.full(n, -1, dtype=np.int64)
+    next_lay = np.full(n, -1, dtype=np.int64)
+    next_asp = np.full(n, -1, dtype=np.int64)
+    spad_new = np.zeros(n, dtype=np.int64)  # layout index + 1 of a new SPAD
+    aspects = np.empty(boards.shape[0], dtype=np.int64)
+    head_u = direction * head_m
+    lo_m = np.where(direction > 0, head_m - length_m, head_m)
+    hi_m = np.where(direction > 0, head_m, head_m + length_m)
+    for li in range(lay_dir.shape[0]):
+        b0, b1 = b_off[li], b_off[li + 1]
+        t0, t1 = tc_off[li], tc_off[li + 1]
+        s0, s1 = sec_off[li], sec_off[li + 1]
+        on_track = pres & (track_code == lay_track[li])
+        aspects[b0:b1] = _layout_step(
+            li, lay_dir[li], boards[b0:b1], l3[b0:b1], tc[t0:t1], tc_ends[t0:t1], blk_of_tc[t0:t1], sec_lo[s0:s1],
+            sec_hi[s0:s1], sec_sys[s0:s1], lay_uend[li], lay_overlap[li], lay_sighting[li], margin, soft,
+            held[b0:b1], on_track, direction, head_u, lo_m, hi_m, v, dec, last_board, passed, spad, entry_lay,
+            entry_own, entry_held, eoa, svl, info, system, emergency, next_idx, next_lay, next_asp, spad_new)
+    return eoa, svl, info, system, emergency, next_idx, next_lay, next_asp, spad_new, aspects, head_u
 
 
 @njit(cache=True)
