@@ -131,3 +131,26 @@ def test_bad_layouts_name_the_field(kw, field):
 def test_unknown_signal_in_constraint():
     with pytest.raises(BlockError, match="unknown signal"):
         BlockSystem([_lay()], constraints=[RedSignal("X9", 0.0)])
+
+
+def test_information_point_ahead():
+    """Conventional: the next point where the authority can extend is the next signal's sighting point; ETCS: now."""
+    lay = TrackLayout("1", 1, IDS, XS, 0.0, 6000.0, (Section(0.0, 3000.0, "conventional"),
+                                                       Section(3000.0, 6000.0, "etcs_l2")), sighting_m=200.0)
+    bs = BlockSystem([lay])
+    st = _update(bs, [1500.0, 3500.0])
+    assert st.info_ahead_m[0] == pytest.approx(2000.0 - 200.0 - 1500.0) and st.info_ahead_m[1] == 0.0
+    st = _update(bs, [1850.0, 3500.0])  # S2 sighted: the next information is S3's sighting point
+    assert st.info_ahead_m[0] == pytest.approx(3000.0 - 200.0 - 1850.0)
+    assert st.next_signal[0] == "S2" and st.next_signal[1] == "S4"
+
+
+def test_state_follows_a_train_when_the_train_list_changes():
+    """The per-train memory (last signal passed, SPAD) is keyed by train id, not by position in the list."""
+    lay = TrackLayout("1", 1, IDS, XS, 0.0, 6000.0, (Section(0.0, 6000.0, "conventional"),), sighting_m=200.0)
+    bs = BlockSystem([lay], constraints=[RedSignal("S3", 0.0)])
+    args = lambda heads: (np.full(len(heads), 1), np.asarray(heads, float), np.full(len(heads), 100.0),  # noqa: E731
+                          np.zeros(len(heads)), np.ones(len(heads)))
+    bs.update(0.0, ["a"], ["1"], *args([2990.0]))
+    st = bs.update(1.0, ["b", "a"], ["1", "1"], *args([500.0, 3010.0]))  # a passes S3 at red
+    assert st.emergency[1] and not st.emergency[0]

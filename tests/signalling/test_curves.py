@@ -147,3 +147,27 @@ def test_steep_downhill_raises() -> None:
                    t_brake_emergency_s=2.0, service_decel=SpeedSteps.constant(0.3), t_brake_service_s=3.0)
     with pytest.raises(CurveError):
         BrakingCurves(tr, NationalValues(), GradientProfile((0.0,), (-40.0,)), Target(1000.0))
+
+
+def test_release_speed_matches_a_bisection_of_the_ebi_curve():
+    from railnet.signalling.subset026 import (
+        BrakingCurves,
+        GradientProfile,
+        NationalValues,
+        SpeedSteps,
+        Target,
+        TrainData,
+    )
+
+    tr = TrainData(max_speed_mps=80.0, length_m=200.0, emergency_decel=SpeedSteps.constant(0.9),
+                   t_brake_emergency_s=2.0, service_decel=SpeedSteps.constant(0.8), t_brake_service_s=3.0)
+    speeds = []
+    for svl in (0.0, 50.0, 300.0):
+        bc = BrakingCurves(tr, NationalValues(), GradientProfile((0.0,), (-4.0,)),
+                           Target(5000.0, kind="eoa_svl", svl_location_m=5000.0 + svl, ebd_foot="zero"),
+                           v_cap_mps=120.0)
+        v = bc.release_speed_mps()
+        assert abs(v - float(bc._invert(bc.ebi_distance, np.asarray(0.0)))) < 1e-8
+        assert v == 0.0 or (bc.ebi_distance(v) <= 1e-9 and bc.ebi_distance(v + 1e-6) > 0.0)
+        speeds.append(v)
+    assert speeds[0] == 0.0 and 0.0 < speeds[1] < speeds[2]

@@ -69,3 +69,18 @@ def test_mission_below_permitted_is_followed_exactly_with_signalling_on():
 def test_bad_driver_data(kw):
     with pytest.raises(DriverError):
         DriverSpec(**kw)
+
+
+def test_no_acceleration_beyond_the_stopping_speed_at_the_next_information_point():
+    """EOA 3000 m ahead, the next signal sighted in 300 m: at 0.5 m/s2 the driver may only reach the speed from which
+    he can stop within the remaining 2700 m; above it he holds, he does not brake (the own curve is not binding)."""
+    d = DriverModel([DriverSpec(reaction_s=0.0, stop_deceleration_mps2=0.5, stop_margin_m=0.0)])
+    v_cap = np.sqrt(2 * 0.5 * 2700.0)
+    s, eoa, info = np.array([0.0]), np.array([3000.0]), np.array([300.0])
+    below = d.command(0.0, s, np.array([v_cap - 5.0]), np.array([0.6]), 0.5, None, eoa, info).a_cmd_mps2[0]
+    assert 0.0 < below <= 0.6
+    above = d.command(0.5, s, np.array([v_cap + 1.0]), np.array([0.6]), 0.5, None, eoa, info).a_cmd_mps2[0]
+    assert above == 0.0
+    # without the information point (ETCS) he may accelerate up to his stopping curve
+    free = d.command(1.0, s, np.array([v_cap + 1.0]), np.array([0.6]), 0.5, None, eoa, None).a_cmd_mps2[0]
+    assert free == 0.6
