@@ -120,11 +120,10 @@ class SignallingControl:
         ``present``: trains being driven (supervised); ``on_track``: every train occupying track (dwelling too).
         """
         n = len(s_m)
-        eoa, svl = np.full(n, np.inf), np.full(n, np.inf)
-        etcs = np.ones(n, dtype=bool)
-        emergency = np.zeros(n, dtype=bool)
-        info = None
-        if self.blocks is not None:
+        if self.blocks is None:
+            eoa = svl = np.full(n, np.inf)
+            etcs, emergency, info = np.ones(n, dtype=bool), np.zeros(n, dtype=bool), None
+        else:
             st = self.blocks.update(t_s, self.ids, self.tracks, direction, head_m, self.length_m, v_mps,
                                     self.eb_decel, on_track)
             eoa = np.where(present, s_m + st.eoa_ahead_m, np.inf)
