@@ -63,7 +63,11 @@ def test_roma_urban_pattern_with_signalling(tmp_path):
     p = tmp_path / "roma.yaml"
     p.write_text(yaml.safe_dump(scn, sort_keys=False))
     res = simulate(load_scenario(p))
-    _check_slice(res, 20.0)
+    # followers 4 min behind meet the signals of the train dwelling ahead: knock-on delays, within 2 min
+    _check_slice(res, 120.0)
+    st = res.stops
+    first = st[st.service_id.isin(["U_0800", "UR_0800"]) & st.actual_arrival_s.notna()]
+    assert (first.delay_s.abs() < 5.0).all()
     assert res.summary["punctuality"]["terminus"]["reached"] == 6
 
 
