@@ -340,7 +340,9 @@ class Engine:
             return
         cmd[:, C_ACMD] = np.where(ch, np.minimum(cmd[:, C_ACMD], c.a_cmd_mps2), cmd[:, C_ACMD])
         cmd[:, C_REQ] = np.where(ch & ~np.isnan(c.brake_request), c.brake_request, cmd[:, C_REQ])
-        cmd[:, C_COAST] = np.where(ch, 0.0, cmd[:, C_COAST])
+        # coasting (timetable supplement) goes on while the driver only holds or limits traction (a >= 0)
+        stop_coast = ch & ((c.a_cmd_mps2 < 0.0) | ~np.isnan(c.brake_request) | c.emergency)
+        cmd[:, C_COAST] = np.where(stop_coast, 0.0, cmd[:, C_COAST])
         f = self.fleet
         refresh_forces(f.P, f.trac_row, f.trac_tv, f.trac_tf, f.trac_tn, f.eb_row, f.eb_tv, f.eb_tf, f.eb_tn, self.v,
                        self.work["grade"], self.work["curve"], cmd, self.status, remaining, c.emergency & ch, ch,
