@@ -70,7 +70,8 @@ def _context() -> multiprocessing.context.BaseContext:
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return multiprocessing.get_context("spawn")  # Windows
     ctx = multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload(["railnet.sweep"])  # heeded when the fork server starts (first pool)
+    # heeded when the fork server starts (first pool of this process); the engine because most cases simulate
+    ctx.set_forkserver_preload(["railnet.sweep", "railnet.engine.simulate"])
     return ctx
 
 
