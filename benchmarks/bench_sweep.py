@@ -3,12 +3,12 @@
 Case: the bundled single-train scenario timetables/single/etr1000_direttissima.yaml (ETR 1000, Firenze - Roma on
 the Direttissima's DC network), the first ``--until-s`` seconds (default 600 s at dt 0.5 s), with the ETR 1000's
 traction power varied between 6.0 and 9.8 MW across cases; each case returns the train's traction energy and
-distance run. No cache: every case is computed. One in-process warm-up case first (loads or compiles the numba
-kernels). Each worker count runs N and then 2N cases: ``wall_s_*`` is the 2N run, as a user pays it (a new pool
-each call: workers start and load the kernels from numba's cache); ``cases_per_s_*`` is the steady rate,
-N / (wall(2N) - wall(N)), which leaves the pool start out. Run:
-``python benchmarks/bench_sweep.py [--cases 8] [--until-s 600]``; prints JSON. The figures depend on how busy the
-machine is: the load average is printed beside them.
+distance run. No cache: every case is computed. Warm-up first: one in-process case (loads or compiles the numba
+kernels) and one 2-case pool run (starts the fork server, once per process). Each worker count then runs N and 2N
+cases: ``wall_s_*`` is the 2N run, as a user pays it (a new pool each call: its workers start and load the kernels
+from numba's cache); ``cases_per_s_*`` is the steady rate N / (wall(2N) - wall(N)), which leaves the pool start
+out. Run: ``python benchmarks/bench_sweep.py [--cases 8] [--until-s 600]``; prints JSON.
+The figures depend on how busy the machine is: the load average is printed beside them.
 """
 
 from __future__ import annotations
@@ -54,6 +54,7 @@ def cases(n: int, until_s: float) -> list[dict[str, Any]]:
 def run_bench(n_cases: int = 8, until_s: float = 600.0) -> dict[str, Any]:
     todo = cases(2 * n_cases, until_s)
     etr1000_run(todo[0])  # warm-up: numba kernels loaded (or compiled) in this process
+    run_cases(etr1000_run, todo[:2], workers=2, progress=False)  # starts the fork server (once per process)
     out: dict[str, Any] = {"cases_n": n_cases, "until_s": until_s, "cpus": len(os.sched_getaffinity(0)),
                            "load_average_1min_before": round(os.getloadavg()[0], 2)}
     results = {}

@@ -10,6 +10,7 @@ import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import ExitStack
 from typing import Any
 
@@ -116,5 +117,7 @@ def run_dask(fn: Callable, pending: Pending, keys: Sequence[str], *, scheduler: 
 def _result(fut: Any, index: int, case: Any) -> Any:
     try:
         return fut.result()
+    except BrokenProcessPool as exc:
+        raise SweepError(f"a worker process died ({exc}); finished cases are cached, rerun to resume") from exc
     except Exception as exc:
         raise CaseFailed(index, case, exc) from exc
