@@ -30,6 +30,9 @@ class Case:
     def __getitem__(self, name: str) -> Any:
         return self.params[name]
 
+    def get(self, name: str, default: Any = None) -> Any:
+        return self.params.get(name, default)
+
 
 def case_function(version: str) -> Callable[[Callable], Callable]:
     """Decorator stamping a case function with a version string; change it when the function's results change."""

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from railnet.sweep import CaseFailed, ResultCache, SweepError, run_cases
+from railnet.sweep import Case, CaseFailed, ResultCache, SweepError, run_cases
 from sweep.casefns import counted, work
 
 
@@ -117,3 +117,11 @@ def test_dask_local_starts_worker_processes_and_resumes(tmp_path: Path):
     local = run_cases(work, cases, dask_local=True, workers=1, cache_dir=cache, progress=False)
     assert _same(local[:2], first) and _same(local[2], work(cases[2]))
     assert counted(counter) == ["-1.0", "0.0", "1.0", "1.0"]  # the third computed once on dask, once here
+
+
+def test_case_objects_and_quiet_progress(tmp_path: Path, capsys: pytest.CaptureFixture):
+    cases, _ = _cases(tmp_path, n=3)
+    typed = [Case({k: v for k, v in c.items()}, ()) for c in cases]
+    assert _same(run_cases(work, typed, workers=2, cache_dir=tmp_path / "c"), _direct(cases))
+    out = capsys.readouterr()
+    assert out.out == "" and out.err == ""  # progress=True but not a terminal: nothing printed
