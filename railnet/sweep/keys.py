@@ -13,6 +13,7 @@ from typing import Any
 from railnet.errors import InputError
 
 KEY_SCHEMA = "railnet.sweep/1"  # bump if the key layout below changes
+CASE_SOURCE = "sweep case"  # the "file" of a bad parameter (run_cases adds the case index to the path)
 
 
 @dataclass(frozen=True)
@@ -67,7 +68,7 @@ def _canonical(value: Any, where: str) -> Any:
         return int(value)
     if isinstance(value, float):
         if not math.isfinite(value):
-            raise InputError.single("case", where, f"parameter must be finite, got {value}")
+            raise InputError.single(CASE_SOURCE, where, f"parameter must be finite, got {value}")
         return {"f": value.hex()}  # exact: 0.1 and 0.1000000000000001 differ
     if isinstance(value, Path):
         return {"path": str(value)}
@@ -78,7 +79,7 @@ def _canonical(value: Any, where: str) -> Any:
                                                                                     str(kv[0]))]}
     if isinstance(value, list | tuple):
         return [_canonical(v, f"{where}[{i}]") for i, v in enumerate(value)]
-    raise InputError.single("case", where, f"parameter of type {type(value).__name__} cannot be hashed; use "
+    raise InputError.single(CASE_SOURCE, where, f"parameter of type {type(value).__name__} cannot be hashed; use "
                                            "numbers, strings, booleans, None, lists, tuples or dicts")
 
 

@@ -8,10 +8,11 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from railnet.errors import InputError, Problem
 from railnet.sweep import backends
 from railnet.sweep.cache import ResultCache
 from railnet.sweep.errors import CaseFailed, SweepError
-from railnet.sweep.keys import Case, case_key, split_case
+from railnet.sweep.keys import CASE_SOURCE, Case, case_key, split_case
 
 __all__ = ["CaseFailed", "SweepError", "run_cases"]
 
@@ -43,7 +44,7 @@ def run_cases(fn: Callable[[Any], Any], cases: Sequence[Case | dict[str, Any]], 
         raise SweepError(f"workers must be at least 1, got {workers}")
     cases = list(cases)
     digests: dict[str, str] = {}
-    keys = [case_key(fn, *split_case(c), _digests=digests) for c in cases]
+    keys = [_key(fn, i, c, digests) for i, c in enumerate(cases)]
     copies = Counter(keys)
     cache = ResultCache(cache_dir) if cache_dir is not None else None
 
@@ -69,6 +70,15 @@ def run_cases(fn: Callable[[Any], Any], cases: Sequence[Case | dict[str, Any]], 
             by_key[key] = result
             bar.advance(copies[key])
     return [by_key[k] for k in keys]
+
+
+def _key(fn: Callable, index: int, case: Any, digests: dict[str, str]) -> str:
+    """The case's key; a bad parameter is reported at ``cases[index].params...``."""
+    try:
+        return case_key(fn, *split_case(case), _digests=digests)
+    except InputError as exc:
+        raise InputError([Problem(p.file, f"cases[{index}].{p.path}" if p.file == CASE_SOURCE else p.path,
+                                  p.message) for p in exc.problems]) from None
 
 
 def _backend(fn: Callable, pending: list[tuple[int, Any]], keys: list[str], workers: int | None,

@@ -44,7 +44,7 @@ def test_key_follows_file_bytes(tmp_path: Path):
 
 
 def test_bad_inputs_are_named(tmp_path: Path):
-    with pytest.raises(InputError, match=r"params\.a: parameter must be finite"):
+    with pytest.raises(InputError, match=r"^sweep case: params\.a: parameter must be finite"):
         case_key(f, {"a": float("nan")})
     with pytest.raises(InputError, match="cannot be hashed"):
         case_key(f, {"a": object()})

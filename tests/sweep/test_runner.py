@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from railnet.errors import InputError
 from railnet.sweep import Case, CaseFailed, ResultCache, SweepError, run_cases
 from sweep.casefns import counted, work
 
@@ -87,6 +88,8 @@ def test_bad_options():
         run_cases(work, [], scheduler="tcp://127.0.0.1:1", dask_local=True)
     with pytest.raises(SweepError, match="at least 1"):
         run_cases(work, [], workers=0)
+    with pytest.raises(InputError, match=r"^sweep case: cases\[1\]\.params\.x: parameter must be finite, got nan$"):
+        run_cases(work, [{"x": 1.0}, {"x": float("nan")}])
 
 
 def test_missing_dask_gives_install_hint(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
