@@ -8,12 +8,15 @@ request (Eq 4.1) from a position or on reaching the target speed.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from railnet.driving.route import Route
 
-WAITING, RUNNING, DWELL, DONE = 0, 1, 2, 3
+# train status; STALLED: made no progress for the stall time while it should move (stays where it is)
+WAITING, RUNNING, DWELL, DONE, STALLED = 0, 1, 2, 3, 4
 _EPS = 1e-9
 # columns of a command row: a_cmd [m/s2], request [-] (NaN: none), coast, hold, on_curve (0/1),
 # active target position [m] and speed [m/s]
@@ -53,10 +56,33 @@ class RoutePack:
         self.direction = np.array([r.direction for r in routes], dtype=float)
         self.start_chainage = np.array([r.start_chainage_m for r in routes], dtype=float)
 
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """The arrays the compiled kernels take, in their order."""
-        return (self.mrsp_s, self.mrsp_v, self.lim_s, self.lim_v, self.stop_s, self.coast_s, self.brake_at,
-                self.request, self.decel)
+    def arrays(self) -> RouteArrays:
+        """The routes as the compiled kernels take them (a named record of arrays, shared, not copied)."""
+        return RouteArrays(self.mrsp_s, self.mrsp_v, self.lim_s, self.lim_v, self.stop_s, self.coast_s,
+                           self.brake_at, self.request, self.decel, self.on_target, self.vcap, self.brake_at_t,
+                           self.start_chainage, self.direction)
+
+
+class RouteArrays(NamedTuple):
+    """Per-train route data in running position s [m] from the origin: static limit steps (``mrsp_*``), limit
+    targets (``lim_*``), stops, coasting points per stop, mission triggers (position ``brake_at``, request,
+    braking on reaching ``vcap`` when ``on_target``, time ``brake_at_t``), service deceleration [m/s2] and the
+    origin's chainage [m] with the running direction (+1 / -1)."""
+
+    mrsp_s: np.ndarray
+    mrsp_v: np.ndarray
+    lim_s: np.ndarray
+    lim_v: np.ndarray
+    stop_s: np.ndarray
+    coast_s: np.ndarray
+    brake_at: np.ndarray
+    request: np.ndarray
+    decel: np.ndarray
+    on_target: np.ndarray
+    vcap: np.ndarray
+    brake_at_t: np.ndarray
+    start_c: np.ndarray
+    direction: np.ndarray
 
 
 @njit(cache=True)

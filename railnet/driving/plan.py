@@ -9,8 +9,7 @@ from railnet.errors import InputError
 from railnet.model.line import Topology
 from railnet.model.scenario import MissionProfile, Run, TimetableProfile
 from railnet.physics.vehicle import VehicleParams
-
-KMH = 1.0 / 3.6
+from railnet.units import KMH
 
 
 def build_route(topo: Topology, run: Run, veh: VehicleParams, file: str = "<scenario>", index: int = 0) -> Route:

@@ -8,7 +8,8 @@ import pandas as pd
 from railnet.engine.kernels import record_rows
 
 TRAIN_COLUMNS = ("t_s", "position_m", "speed_mps", "accel_mps2", "tractive_force_n", "brake_electric_n",
-                 "brake_pneumatic_n", "resistance_n", "gradient_force_n", "power_wheel_w", "power_pantograph_w")
+                 "brake_pneumatic_n", "resistance_n", "gradient_force_n", "power_wheel_w", "power_pantograph_w",
+                 "power_rheostat_w", "power_pneumatic_w")
 NETWORK_COLUMNS = ("pantograph_voltage_v", "pantograph_current_a")
 
 
@@ -32,8 +33,9 @@ class Recorder:
         self.pos = record_rows(self.buf, self.pos, mask, t_s, head_m, v_mps, v_start, acc, dt_s)
         if network is not None and self.pos > start:
             idx = self.buf[start:self.pos, 0].astype(np.int64)
-            self.buf[start:self.pos, 12] = network[0][idx]
-            self.buf[start:self.pos, 13] = network[1][idx]
+            c = 1 + len(TRAIN_COLUMNS)
+            self.buf[start:self.pos, c] = network[0][idx]
+            self.buf[start:self.pos, c + 1] = network[1][idx]
 
     def frame(self) -> pd.DataFrame:
         b = self.buf[: self.pos]

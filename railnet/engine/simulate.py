@@ -16,9 +16,9 @@ from railnet.driving.route import Route
 from railnet.engine.core import Engine, EngineConfig, EngineOutput
 from railnet.model.loader import Scenario
 from railnet.model.scenario import TimetableProfile
-from railnet.physics.resistance import G_MPS2
 from railnet.physics.vehicle import VehicleParams
 from railnet.results import EVENT_COLUMNS, Results
+from railnet.units import G_MPS2, J_PER_KWH, MPS_TO_KMH
 
 
 def _segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formula: str
@@ -28,7 +28,7 @@ def _segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formul
 
     def run_segment(route: Route) -> tuple[float, float]:
         cfg = EngineConfig(dt_s=dt_s, record=True, curve_formula=curve_formula,
-                           until_s=horizon.get(route.start_chainage_m))
+                           until_s=horizon.get(route.start_chainage_m), source=scn.source)
         out = Engine(scn.topology, [veh], [route], [0.0], ["segment"], cfg).run()
         t = float(out.arrival_s[0]) if np.isfinite(out.arrival_s[0]) else np.inf
         horizon.setdefault(route.start_chainage_m, 10.0 * t + 600.0)  # no coasting variant needs longer
@@ -72,7 +72,8 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
                        storage_devices=(list(spec.storage) if spec.replace_storage
                                         else list(scenario.topology.line.storage) + list(spec.storage)),
                        storage_source=scenario.source,
-                       signalling=None if overrides.get("signalling") is False else spec.signalling)
+                       signalling=None if overrides.get("signalling") is False else spec.signalling,
+                       source=scenario.source)
     routes = plan_routes(scenario, dt_s)
     vehicles = [scenario.vehicles[r.vehicle] for r in spec.runs]
     ids = [r.id for r in spec.runs]
@@ -91,15 +92,15 @@ def _mech_ledger(eng: Engine, out: EngineOutput) -> tuple[dict[str, float], dict
     }
     per["residual"] = (per["traction_work"] - per["kinetic_change"] - per["potential_change"] - per["resistance"]
                        - per["brake_electric"] - per["brake_pneumatic"])
-    return {k: float(v.sum() / 3.6e6) for k, v in per.items()}, per
+    return {k: float(v.sum() / J_PER_KWH) for k, v in per.items()}, per
 
 
 def _elec_ledger(out: EngineOutput) -> dict[str, float]:
     """The electrical ledger (DESIGN): from the network snapshots, or from an ideal receptive supply."""
     j = out.ledger.j
-    tot = lambda k: float(j[k].sum() / 3.6e6)  # noqa: E731
+    tot = lambda k: float(j[k].sum() / J_PER_KWH)  # noqa: E731
     if out.network:
-        st = {k: v / 3.6e6 for k, v in out.supply_totals.items()}
+        st = {k: v / J_PER_KWH for k, v in out.supply_totals.items()}
         kwh = {"traction": tot("pant_draw"), "regen_to_line": tot("pant_return"),
                "rheostat": tot("rheostat") + tot("rheostat_line"), "aux": tot("aux"), "mech_brake": tot("mech_brake"),
                "curtailed": tot("curtailed")}
@@ -132,16 +133,17 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
             "arrival_s": None if not np.isfinite(arr) else float(arr),
             "running_time_s": None if not np.isfinite(arr) else float(arr - out.depart_s[i]),
             "distance_m": float(out.distance_m[i]),
-            "max_speed_kmh": float(out.max_speed_mps[i] * 3.6),
-            "energy_drawn_kwh": float(j["pant_draw" if out.network else "traction"][i] / 3.6e6),
-            "energy_regenerated_kwh": float(j["pant_return" if out.network else "regen_to_line"][i] / 3.6e6),
-            "energy_aux_kwh": float(j["aux"][i] / 3.6e6),
-            "energy_rheostat_kwh": float((j["rheostat"][i] + j["rheostat_line"][i]) / 3.6e6),
+            "max_speed_kmh": float(out.max_speed_mps[i] * MPS_TO_KMH),
+            "energy_drawn_kwh": float(j["pant_draw" if out.network else "traction"][i] / J_PER_KWH),
+            "energy_regenerated_kwh": float(j["pant_return" if out.network else "regen_to_line"][i] / J_PER_KWH),
+            "energy_aux_kwh": float(j["aux"][i] / J_PER_KWH),
+            "energy_rheostat_kwh": float((j["rheostat"][i] + j["rheostat_line"][i]) / J_PER_KWH),
             "brake_pneumatic_mj": float(pn_mj),
             "brake_pad_wear_cm3": float(pn_mj * eng.fleet.pad_wear[i]),
             "specific_energy_wh_per_tkm": (float(j["pant_draw" if out.network else "traction"][i]
                                                  - j["pant_return" if out.network else "regen_to_line"][i]) / 3600.0
                                            / (eng.fleet.mass_kg[i] / 1e3 * max(out.distance_m[i], 1.0) / 1e3)),
+            "brake_applications": int(out.brake_applications[i]) if out.brake_applications is not None else 0,
             "stops": [{"station": s, "arrival_s": a, "departure_s": None if not np.isfinite(d) else d}
                       for s, a, d in out.stop_times[i]],
         }
@@ -151,11 +153,11 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         keys = (("traction", "pant_draw"), ("regen_to_line", "pant_return")) if out.network else (
             ("traction", "traction"), ("regen_to_line", "regen_to_line"))
         for k, src in (*keys, ("aux", "aux"), ("rheostat", "rheostat"), ("mech_brake", "mech_brake")):
-            row[f"{k}_kwh"] = float(j[src][i] / 3.6e6)
+            row[f"{k}_kwh"] = float(j[src][i] / J_PER_KWH)
         if out.network:
-            row["rheostat_kwh"] += float(j["rheostat_line"][i] / 3.6e6)
+            row["rheostat_kwh"] += float(j["rheostat_line"][i] / J_PER_KWH)
         for k, v in per.items():
-            row[f"mech_{k}_kwh"] = float(v[i] / 3.6e6)
+            row[f"mech_{k}_kwh"] = float(v[i] / J_PER_KWH)
         rows.append(row)
     energy = pd.DataFrame(rows)
     events = pd.DataFrame([vars(e) for e in out.events], columns=EVENT_COLUMNS)
@@ -177,6 +179,9 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         "solver": out.solver or {"snapshots": 0, "non_converged_steps": 0, "curtailed_steps": 0},
         "trains": trains,
         "gravity_mps2": G_MPS2,
+        "end_reason": out.end_reason,
+        "stalled_trains": [s.as_dict() for s in out.stalled],
+        "not_departed": list(out.not_departed),
     }
     res = Results(summary=summary, trains=trains_df, events=events, energy=energy)
     if out.substations is not None:

@@ -9,24 +9,33 @@ goes to the rheostat. The voltage limiter's first-order filter (Eq 3.12) shapes 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
+from railnet.engine.kernels import TrainSupply
 from railnet.model.line import Topology
 from railnet.power.limiter import first_order_step
 from railnet.power.solver import PowerNetwork, PowerOptions
 from railnet.power.storage import StorageBank
 
 
+class TrainLoads(NamedTuple):
+    """What the trains ask of the network in a solve: on the network (bool), head chainage [m], pantograph
+    power [W] (negative: offered back), speed [m/s] and running direction (+1 / -1), all per train."""
+
+    on_net: np.ndarray
+    chainage_m: np.ndarray
+    power_w: np.ndarray
+    speed_mps: np.ndarray
+    direction: np.ndarray
+
+
 @dataclass
 class SupplyResult:
-    """Per train (all N, zeros where off the network) and per substation; powers [W], voltages [V], currents [A]."""
+    """A solved snapshot: per train (:class:`TrainSupply`, all N) and per substation [V, A, W]; network totals [W]."""
 
-    accepted_w: np.ndarray
-    rheostat_w: np.ndarray
-    curtailed_w: np.ndarray
-    voltage_v: np.ndarray
-    current_a: np.ndarray
+    trains: TrainSupply
     sub_voltage_v: np.ndarray
     sub_current_a: np.ndarray
     sub_power_w: np.ndarray
@@ -67,10 +76,11 @@ class NetworkSupply:
         if self.bank is not None:
             self.last_storage = self.bank.advance(dt_s, self._state)
 
-    def solve(self, on_net: np.ndarray, chainage_m: np.ndarray, demand_w: np.ndarray, dt_s: float,
-              speed_mps: np.ndarray | None = None, direction: np.ndarray | None = None) -> SupplyResult:
-        """Solve the step's snapshot; trains off the network (``on_net`` False) get zeros. The storage devices
+    def solve(self, loads: TrainLoads, dt_s: float) -> SupplyResult:
+        """Solve the step's snapshot; trains off the network get zeros (NaN voltage). The storage devices
         advance only on :meth:`commit` (a step may be solved again)."""
+        on_net, chainage_m, demand_w = loads.on_net, loads.chainage_m, loads.power_w
+        speed_mps, direction = loads.speed_mps, loads.direction
         idx = np.flatnonzero(on_net)
         ti, x = self.track_index[idx], chainage_m[idx]
         n = self.n
@@ -78,8 +88,7 @@ class NetworkSupply:
         ports = None
         p_line = demand_w[idx]
         if self.bank is not None:
-            plan = self.bank.prepare(dt_s, ti, x, p_line, None if speed_mps is None else speed_mps[idx],
-                                     None if direction is None else direction[idx], list(self.train_ids[idx]))
+            plan = self.bank.prepare(dt_s, ti, x, p_line, speed_mps[idx], direction[idx], list(self.train_ids[idx]))
             self.onboard_w[idx] = p_line - plan.power_w
             p_line, ports = plan.power_w, plan.ports
         st = self.net.solve(ti, x, p_line, converters=ports)
@@ -102,8 +111,8 @@ class NetworkSupply:
         self._state = st
         volt, cur = np.full(n, np.nan), np.zeros(n)
         volt[idx], cur[idx] = st.voltage_v, st.current_a
-        return SupplyResult(acc, rh, cu, volt, cur, st.sub_voltage_v, st.sub_current_a, st.sub_power_w,
-                            st.sub_conducting, float(st.source_power_w), float(st.grid_return_w),
+        return SupplyResult(TrainSupply(acc, rh, cu, volt, cur), st.sub_voltage_v, st.sub_current_a,
+                            st.sub_power_w, st.sub_conducting, float(st.source_power_w), float(st.grid_return_w),
                             float(st.substation_losses_w), float(st.line_losses_w), bool(st.converged),
                             bool(st.curtailed), float(st.storage_charge_w), float(st.storage_discharge_w),
                             st.rail_max_abs_v)

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from numba import njit
 
-from railnet.physics.resistance import G_MPS2
+from railnet.units import G_MPS2, MPS_TO_KMH
 
 
 @njit(cache=True)
 def mueller_mu(v_mps, f0, k_mueller):  # scalars or arrays
     """Adhesion coefficient by Mueller, Eq 3.7: mu = f0 / (1 + k v_kmh)."""
-    return f0 / (1.0 + k_mueller * abs(v_mps) * 3.6)
+    return f0 / (1.0 + k_mueller * abs(v_mps) * MPS_TO_KMH)
 
 
 @njit(cache=True)

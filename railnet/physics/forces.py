@@ -15,7 +15,7 @@ from numba import njit
 
 from railnet.physics.adhesion import adhesion_force_n, mueller_mu
 from railnet.physics.effort import effort_n
-from railnet.physics.resistance import G_MPS2, davis_n
+from railnet.physics.resistance import davis_n
 from railnet.physics.vehicle import (
     P_ADH,
     P_AMAX,
@@ -37,11 +37,29 @@ from railnet.physics.vehicle import (
     P_TSI,
     Fleet,
 )
+from railnet.units import G_MPS2
 
 # columns of a force row: tractive, electric brake, pneumatic brake, resistance, gradient [N], accel [m/s2],
 # available brake [N]
 F_T, F_EB, F_PB, F_R, F_G, F_A, F_BAV = range(7)
 N_FORCE = 7
+
+
+@njit(cache=True)
+def acceleration_mps2(tractive_n: float, brake_electric_n: float, brake_pneumatic_n: float, resistance_n: float,
+                      gradient_n: float, inertial_mass_kg: float) -> float:
+    """Eq 3.1: m_i a = F_t - F_eb - F_pb - R - m g i (gradient force positive uphill)."""
+    return (tractive_n - brake_electric_n - brake_pneumatic_n - resistance_n - gradient_n) / inertial_mass_kg
+
+
+@njit(cache=True)
+def phase_mean_speed_mps(v_mps: float, accel_mps2: float, duration_s: float) -> float:
+    """Mean speed [m/s] while moving over a phase of constant acceleration starting at ``v_mps``.
+
+    v + a T / 2 when the train is still moving at the end; v / 2 when it stops inside the phase (speed falls
+    linearly to zero, then it stands). The second case is exactly when v + a T / 2 < v / 2, hence the max.
+    """
+    return max(v_mps + 0.5 * accel_mps2 * duration_s, 0.5 * v_mps)
 
 
 @njit(cache=True)
@@ -91,7 +109,7 @@ def forces_one(P: np.ndarray, trac_row: np.ndarray, trac_tv: np.ndarray, trac_tf
         ft = 0.0
         eb = 0.0
         pb = min(P[P_PNMAX], lim_all)
-    acc = (ft - eb - pb - resist - grav) / mi
+    acc = acceleration_mps2(ft, eb, pb, resist, grav, mi)
     if hold or ((not moving) and acc <= 0.0):
         # at standstill the brakes hold the train; resistance and brakes never push it backwards
         acc = ft = eb = pb = resist = grav = 0.0

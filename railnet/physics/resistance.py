@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-G_MPS2 = 9.80665
+from railnet.units import G_MPS2
+
+__all__ = ["G_MPS2", "davis_n", "curve_resistance_per_mille"]
 
 
 @njit(cache=True)

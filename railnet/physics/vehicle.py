@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from railnet.model.rollingstock import EffortCurve, Vehicle
 from railnet.physics.effort import CURVE_KIND, N_CURVE, EffortModel
-from railnet.physics.resistance import G_MPS2
-
-KMH = 1.0 / 3.6
+from railnet.physics.power_chain import chain_efficiency
+from railnet.units import G_MPS2, KMH
 
 
 def effort_model(curve: EffortCurve, supply: str, power_override_w: float | None = None) -> EffortModel:
@@ -186,18 +187,60 @@ class Fleet:
         self.rheostat = P[:, P_RHEO] > 0
         self.pad_wear = np.array([q.pad_wear_cm3_per_mj for q in p])
         self.has_eta_map = any(q.eta_map is not None for q in p)
+        self.eta_f, self.eta_v, self.eta_tab, self.eta_nf, self.eta_nv = _pack_eta_maps(p)
+
+    def arrays(self) -> FleetArrays:
+        """The fleet as the compiled kernels take it (a named record of arrays)."""
+        return FleetArrays(self.P, self.trac_row, self.trac_tv, self.trac_tf, self.trac_tn, self.eb_row, self.eb_tv,
+                           self.eb_tf, self.eb_tn, self.eta_f, self.eta_v, self.eta_tab, self.eta_nf, self.eta_nv)
 
     def efficiency(self, force_n: np.ndarray, v_mps: np.ndarray) -> np.ndarray:
         """Wheel-to-pantograph chain efficiency per train (constant, or bilinear map over |F| and v)."""
         if not self.has_eta_map:
             return self.eta_const
-        out = self.eta_const.copy()
-        from scipy.interpolate import RegularGridInterpolator
+        return _efficiency_many(self.arrays(), np.asarray(force_n, float), np.asarray(v_mps, float))
 
-        for i, q in enumerate(self.params):
-            if q.eta_map is not None:
-                fgrid, vgrid, eta = q.eta_map
-                f = np.clip(abs(force_n[i]), fgrid[0], fgrid[-1])
-                v = np.clip(abs(v_mps[i]), vgrid[0], vgrid[-1])
-                out[i] = RegularGridInterpolator((fgrid, vgrid), eta)([[f, v]])[0]
-        return out
+
+class FleetArrays(NamedTuple):
+    """Per-train vehicle data for the kernels: parameters ``P`` (``P_*`` columns), traction and electric-brake
+    curves (packed rows, tables, table lengths), efficiency maps (force grid [N], speed grid [m/s], table,
+    grid sizes; size 0: constant ``P_ETA``)."""
+
+    P: np.ndarray
+    trac_row: np.ndarray
+    trac_tv: np.ndarray
+    trac_tf: np.ndarray
+    trac_tn: np.ndarray
+    eb_row: np.ndarray
+    eb_tv: np.ndarray
+    eb_tf: np.ndarray
+    eb_tn: np.ndarray
+    eta_f: np.ndarray
+    eta_v: np.ndarray
+    eta_tab: np.ndarray
+    eta_nf: np.ndarray
+    eta_nv: np.ndarray
+
+
+def _pack_eta_maps(params: list[VehicleParams]) -> tuple[np.ndarray, ...]:
+    maps = [q.eta_map for q in params]
+    kf = max([1] + [len(m[0]) for m in maps if m is not None])
+    kv = max([1] + [len(m[1]) for m in maps if m is not None])
+    n = len(params)
+    gf, gv, tab = np.zeros((n, kf)), np.zeros((n, kv)), np.ones((n, kf, kv))
+    nf, nv = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+    for i, m in enumerate(maps):
+        if m is not None:
+            f, v, eta = (np.asarray(x, float) for x in m)
+            gf[i, : len(f)], gv[i, : len(v)], tab[i, : len(f), : len(v)] = f, v, eta
+            nf[i], nv[i] = len(f), len(v)
+    return gf, gv, tab, nf, nv
+
+
+@njit(cache=True)
+def _efficiency_many(fl, force_n, v_mps):  # pragma: no cover - compiled
+    out = np.empty(v_mps.shape[0])
+    for i in range(v_mps.shape[0]):
+        out[i] = chain_efficiency(fl.P[i, P_ETA], fl.eta_f[i], fl.eta_v[i], fl.eta_tab[i], fl.eta_nf[i],
+                                  fl.eta_nv[i], force_n[i], v_mps[i])
+    return out

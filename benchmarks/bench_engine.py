@@ -1,0 +1,99 @@
+"""Benchmark: the engine on a Direttissima peak built in code (ETR 1000 every few minutes each way).
+
+The default case is the issue-8 peak: services every 5 min each way from t = 0 for 3 h (72 runs, about 25 on the
+line at once), dt 1 s, DC network on, the trains table recorded, simulated to 3 h. Denser headways give the
+step-cost scaling (trains on the line vs cost per step). Prints one JSON line per case:
+
+    python benchmarks/bench_engine.py                      # the peak, no signalling
+    python benchmarks/bench_engine.py --signalling         # with the topology's signalling
+    python benchmarks/bench_engine.py --headway-min 1 --headway-min 0.5   # scaling
+    python benchmarks/bench_engine.py --profile prof.txt   # cProfile of the run, top 40 by cumulative time
+
+Wall times exclude loading and numba compilation (a short warm-up run first). No timing is asserted anywhere.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import pstats
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+import railnet
+
+
+def peak_scenario(headway_min: float = 5.0, hours: float = 3.0, dt_s: float = 1.0) -> dict:
+    """Scenario document: ETR 1000 Firenze -> Roma (track 1) and Roma -> Firenze (track 2) every ``headway_min``."""
+    n = int(round(hours * 60.0 / headway_min))
+    runs = []
+    for k in range(n):
+        t = round(k * headway_min * 60.0, 3)
+        for track, a, b, tag in (("1", "Firenze SMN", "Roma Termini", "FR"),
+                                 ("2", "Roma Termini", "Firenze SMN", "RF")):
+            runs.append({"id": f"{tag}{k:03d}", "vehicle": "etr1000", "track": track, "depart_s": t,
+                         "profile": {"kind": "timetable", "from": a, "to": b, "stops": [], "supplement_percent": 0}})
+    return {"name": f"direttissima_peak_{headway_min:g}min", "topology": "direttissima", "dt_s": dt_s,
+            "until_s": hours * 3600.0,
+            "vehicles": {"etr1000": {"file": "etr1000", "supply_system": "3kV_DC", "traction_power_kw": 9800}},
+            "runs": runs}
+
+
+def load(doc: dict):
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / "peak.yaml"
+        p.write_text(yaml.safe_dump(doc, sort_keys=False))
+        return railnet.load_scenario(p)
+
+
+def bench(headway_min: float, hours: float, dt_s: float, signalling: bool, record: bool,
+          profile: str | None = None) -> dict:
+    scn = load(peak_scenario(headway_min, hours, dt_s))
+    railnet.simulate(scn, until_s=60.0, signalling=signalling)  # warm-up: numba caches, imports
+    prof = cProfile.Profile() if profile else None
+    t0 = time.perf_counter()
+    if prof:
+        prof.enable()
+    res = railnet.simulate(scn, signalling=signalling, record=record)
+    if prof:
+        prof.disable()
+    wall = time.perf_counter() - t0
+    s = res.summary
+    tr = res.trains
+    on_line = tr.groupby("t_s").size() if len(tr) else None
+    out = {"case": scn.spec.name, "signalling": signalling, "record": record, "runs": len(scn.spec.runs),
+           "dt_s": dt_s, "simulated_s": s["simulated_s"], "steps": s["steps"], "wall_s": round(wall, 3),
+           "real_time_factor": round(s["simulated_s"] / wall, 1),
+           "step_ms": round(1e3 * wall / max(s["steps"], 1), 4),
+           "mean_trains_on_line": None if on_line is None else round(float(on_line.mean()), 1),
+           "max_trains_on_line": None if on_line is None else int(on_line.max()),
+           "snapshots": s["solver"]["snapshots"]}
+    if prof:
+        buf = io.StringIO()
+        pstats.Stats(prof, stream=buf).sort_stats("cumulative").print_stats(40)
+        Path(profile).write_text(json.dumps(out) + "\n" + buf.getvalue())
+    return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--headway-min", type=float, action="append", help="minutes between services (repeatable)")
+    ap.add_argument("--hours", type=float, default=3.0)
+    ap.add_argument("--dt", type=float, default=1.0)
+    ap.add_argument("--signalling", action="store_true")
+    ap.add_argument("--no-record", action="store_true")
+    ap.add_argument("--profile", default=None, help="write a cProfile report of the (first) case to this file")
+    a = ap.parse_args(argv)
+    for k, h in enumerate(a.headway_min or [5.0]):
+        r = bench(h, a.hours, a.dt, a.signalling, not a.no_record, a.profile if k == 0 else None)
+        print(json.dumps(r), flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
