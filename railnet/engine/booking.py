@@ -48,9 +48,10 @@ class SupplyBook:
         c = self.counts
         c["snapshots"] += 1
         c["non_converged_steps"] += int(not sup.converged)
-        if sup.curtailed:
+        short = on_net & (sup.trains.curtailed_w > 0.0)  # also what the low-voltage limitation curtails
+        if sup.curtailed or short.any():
             c["curtailed_steps"] += 1
-            self.last_curtailed_t[on_net & (sup.trains.curtailed_w > 0.0)] = t0 + dt
+            self.last_curtailed_t[short] = t0 + dt
         if self.record:
             self.sub_blocks.append((t0 + dt, sup))
             if bank is not None:

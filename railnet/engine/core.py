@@ -144,9 +144,9 @@ class Engine:
         for i in range(self.n):
             self._at(float(self.depart[i]), i, WAITING)
         counter = [0]
-        self.env.process(clock_process(self.env, self.cfg.dt_s, self.horizon_s, self._busy, self.stepper.step,
-                                       progress, counter))
-        self.env.run()
+        clock = self.env.process(clock_process(self.env, self.cfg.dt_s, self.horizon_s, self._busy,
+                                               self.stepper.step, progress, counter))
+        self.env.run(until=clock)  # later departures or dwell ends never reached do not move the clock
         self.steps = counter[0]
         st, book = self.state, self.book
         not_departed = [self.ids[i] for i in np.flatnonzero(st.status == WAITING)]

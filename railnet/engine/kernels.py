@@ -183,6 +183,8 @@ def plan(fl, rt, ln, st, w):  # pragma: no cover - compiled
     for i in range(st.s.shape[0]):
         w.flags[i, 0] = False
         w.flags[i, 1] = False
+        if not w.on_net[i]:
+            continue  # waiting for a later departure, or arrived: nothing acts
         s, v = st.s[i], st.v[i]
         if st.status[i] == RUNNING and not st.latched[i] and (
                 s >= rt.brake_at[i] - 1e-9 or (rt.on_target[i] and v >= rt.vcap[i] - 1e-6)
@@ -249,6 +251,9 @@ def loads(fl, st, w, present, dt):  # pragma: no cover - compiled
     with no curtailment the electrical energy equals the mechanical work over the efficiency.
     """
     for i in range(st.v.shape[0]):
+        if not present[i]:
+            w.demand[i] = 0.0
+            continue
         F = w.force[i]
         v = st.v[i]
         v_mid = phase_mean_speed_mps(v, F[F_A], dt)
@@ -256,7 +261,7 @@ def loads(fl, st, w, present, dt):  # pragma: no cover - compiled
         rg = fl.P[i, P_REGEN] > 0
         w.regen_offer[i] = F[F_EB] * v_mid * eta if rg else 0.0
         w.trac_el[i] = F[F_T] * v_mid / eta
-        w.demand[i] = pantograph_power_w(F[F_T], F[F_EB], v_mid, eta, fl.P[i, P_AUX], rg) if present[i] else 0.0
+        w.demand[i] = pantograph_power_w(F[F_T], F[F_EB], v_mid, eta, fl.P[i, P_AUX], rg)
 
 
 @njit(cache=True)
@@ -289,6 +294,11 @@ def move(fl, rt, st, w, J, sup, use_supply, first, stall_s):  # pragma: no cover
     applications and the stall watch. Returns ``MOVED_*`` bits (a train stopped; a train newly stalled)."""
     out = 0
     for i in range(st.s.shape[0]):
+        if not w.on_net[i]:
+            w.dur[i] = 0.0
+            w.dur_present[i] = 0.0
+            w.stopped[i] = False
+            continue
         if use_supply:
             _limit_to_supply(fl, st, w, sup, i)
         _duration(rt, st, w, i, first)
@@ -306,6 +316,7 @@ def move(fl, rt, st, w, J, sup, use_supply, first, stall_s):  # pragma: no cover
                 st.brake_on[i] = on
                 if st.latched[i] and st.v[i] <= 0.0 and not w.stopped[i]:
                     w.stopped[i] = True  # a mission braking by request at standstill has ended
+                    w.t_move[i] = 0.0
             t_end = w.now[i] + w.dur[i]
             if st.s[i] - st.anchor_s[i] >= STALL_DISTANCE_M:
                 st.anchor_s[i] = st.s[i]

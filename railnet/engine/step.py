@@ -110,6 +110,7 @@ class Stepper:
                 st.pending[i] = t0 + dt
                 continue
             st.status[i] = RUNNING
+            st.anchor_s[i], st.anchor_t[i] = st.s[i], st.pending[i]  # the stall watch starts at the departure
             e.event(float(st.pending[i]), int(i), "depart")
             st.pending[i] = np.inf
 
