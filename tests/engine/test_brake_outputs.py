@@ -1,0 +1,29 @@
+"""Brake applications per train and the rheostat / pneumatic power columns of the trains table."""
+
+from __future__ import annotations
+
+import pytest
+from conftest import SIMPLE_VEHICLE, timetable_run
+
+import railnet
+
+
+@pytest.mark.parametrize("stops, expected", [([], 1), ([{"station": "B", "dwell_s": 30.0}], 2)])
+def test_one_brake_application_per_stop_on_a_level_line(files, stops, expected):
+    scn = railnet.load_scenario(files.scenario([timetable_run(stops=stops)], dt_s=0.5))
+    s = railnet.simulate(scn).summary
+    assert s["trains"]["T1"]["brake_applications"] == expected
+
+
+def test_power_columns_integrate_to_the_ledger(files):
+    # no regeneration: the electric brake burns in the rheostat; a weak electric brake leaves work to the pneumatic
+    veh = dict(SIMPLE_VEHICLE, electric_brake={"effort": {"max_force_kn": 60.0, "power_kw": 2000.0},
+                                               "regenerative": False, "rheostat": True})
+    scn = railnet.load_scenario(files.scenario([timetable_run()], vehicle=veh, dt_s=0.5))
+    res = railnet.simulate(scn)
+    tr, t = res.trains, res.summary["trains"]["T1"]
+    dt = res.summary["dt_s"]
+    assert t["energy_rheostat_kwh"] > 1.0 and t["brake_pneumatic_mj"] > 1.0
+    assert tr["power_rheostat_w"].sum() * dt / 3.6e6 == pytest.approx(t["energy_rheostat_kwh"], rel=1e-9)
+    assert tr["power_pneumatic_w"].sum() * dt / 1e6 == pytest.approx(t["brake_pneumatic_mj"], rel=1e-9)
+    assert (tr["power_rheostat_w"] >= 0).all() and (tr["power_pneumatic_w"] >= 0).all()
