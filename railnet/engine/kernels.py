@@ -226,9 +226,7 @@ def _phase_force(fl, i, v, grad, curv, cmd, hold, remaining, emergency, out):  #
     if not hold and remaining > 0.0 and out[F_A] != 0.0:
         # midpoint rule: forces at the phase's mean speed while moving, so that speed-dependent forces (power
         # hyperbola, resistance) act with their mean value and the wheel power never exceeds the curve's power
-        vm = v + 0.5 * out[F_A] * remaining  # TEMP-OLD-RULE
-        if vm < 0.0:
-            vm = 0.5 * v
+        vm = phase_mean_speed_mps(v, out[F_A], remaining)
         forces_one(P, fl.trac_row[i], fl.trac_tv[i], fl.trac_tf[i], fl.trac_tn[i], fl.eb_row[i], fl.eb_tv[i],
                    fl.eb_tf[i], fl.eb_tn[i], vm, grad, curv, cmd[0], cmd[1], cmd[2] > 0, hold, np.inf, out,
                    emergency)
