@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from railnet.engine.kernels import book_supply
+from railnet.engine.kernels import Bound, book_supply
 from railnet.engine.supply import NetworkSupply, SupplyResult
 from railnet.units import J_PER_KWH
 
@@ -28,12 +28,13 @@ class SupplyBook:
         self.last_curtailed_t = np.full(n_trains, -np.inf)  # last step end [s] a train's traction was curtailed
         self.sub_blocks: list[tuple[float, SupplyResult]] = []
         self.storage_blocks: list[dict] = []
+        self._book = Bound(book_supply)
 
     def book(self, sup: SupplyResult, on_net: np.ndarray, dt: float, t0: float, J: np.ndarray) -> None:
         """Book the step's snapshot (power held over the step) into the ledger ``J`` and the totals."""
         bank = self.supply.bank
         onboard = self.supply.onboard_w if bank is not None else sup.trains.accepted_w
-        vmin, vmax = book_supply(J, on_net, sup.trains, dt, onboard, bank is not None)
+        vmin, vmax = self._book(J, on_net, sup.trains, float(dt), onboard, bank is not None)
         if vmin <= vmax:
             self.v_pant = (min(self.v_pant[0], vmin), max(self.v_pant[1], vmax))
         tot = self.totals

@@ -136,8 +136,8 @@ class Engine:
         return self.env.process(proc())
 
     def _busy(self) -> bool:
-        k = self.state.status
-        return bool(np.any((k == WAITING) | (k == RUNNING) | (k == DWELL)))
+        """Something can still happen: a train waits, runs or dwells (statuses below DONE)."""
+        return bool((self.state.status < DONE).any())
 
     def run(self, progress: Callable[[float], None] | None = None) -> EngineOutput:
         t0 = time.perf_counter()

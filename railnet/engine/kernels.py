@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -51,7 +52,7 @@ STALL_DISTANCE_M = 1.0  # a RUNNING train advancing less than this within the st
 # move() result bits
 MOVED_STOPPED, MOVED_STALLED = 1, 2
 
-__all__ = ["N_CMD", "N_FORCE", "LEDGER_KEYS", "TrainState", "StepWork", "LineArrays", "TrainSupply", "plan",
+__all__ = ["Bound", "N_CMD", "N_FORCE", "LEDGER_KEYS", "TrainState", "StepWork", "LineArrays", "TrainSupply", "plan",
            "loads", "move", "refresh_forces", "begin_step", "next_phase", "book_supply", "record_rows"]
 
 
@@ -139,11 +140,30 @@ class TrainSupply(NamedTuple):
     current_a: np.ndarray
 
 
+class Bound:
+    """A compiled kernel bound to the argument types of its first call; later calls go straight to that
+    compiled version, skipping numba's type dispatch (with the records' ~60 arrays that dispatch costs more than
+    the work of a small fleet). The caller keeps every argument's type (dtype, dimensions, layout) the same: one
+    Bound per kernel and engine, fixed-type records, scalars passed as float / bool."""
+
+    def __init__(self, kernel):
+        self.kernel = kernel
+        self.fn = None
+
+    def __call__(self, *args):
+        if self.fn is None:
+            out = self.kernel(*args)
+            self.fn = self.kernel.overloads[tuple(numba.typeof(a) for a in args)].entry_point
+            return out
+        return self.fn(*args)
+
+
 # -- step bookkeeping ------------------------------------------------------------------------------------------
 @njit(cache=True)
 def begin_step(st, w, t0, dt):  # pragma: no cover - compiled
     """Start a step at ``t0``: trains on the network (running, dwelling, stalled, or with a status change due in
-    the step) get ``dt`` to go. Returns how many are on the network."""
+    the step) get ``dt`` to go. Returns how many are on the network and how many are not yet done (waiting,
+    running or dwelling)."""
     n_on = 0
     for i in range(st.s.shape[0]):
         k = st.status[i]
@@ -155,7 +175,7 @@ def begin_step(st, w, t0, dt):  # pragma: no cover - compiled
         for c in range(w.acc.shape[1]):
             w.acc[i, c] = 0.0
         n_on += on
-    return n_on
+    return n_on, (st.status <= 2).sum()
 
 
 @njit(cache=True)
@@ -173,8 +193,9 @@ def next_phase(st, w, t0):  # pragma: no cover - compiled
 
 # -- phase kernels ----------------------------------------------------------------------------------------------
 @njit(cache=True)
-def plan(fl, rt, ln, st, w):  # pragma: no cover - compiled
-    """Latch mission triggers, compute commands and forces of every train for the phase.
+def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
+    """Latch mission triggers, compute commands and forces of every train for the phase; with ``with_loads``,
+    also the pantograph demand of the trains present (:func:`loads`, fused to save a call).
 
     ``w.flags[i, 0]``: braking by request latched now; ``w.flags[i, 1]``: a braking curve starts now.
     Returns how many flags were raised.
@@ -209,6 +230,9 @@ def plan(fl, rt, ln, st, w):  # pragma: no cover - compiled
         w.curve[i] = curv
         _phase_force(fl, i, v, grad, curv, w.cmd[i], hold, w.remaining[i], False, w.force[i])
         n_flags += w.flags[i, 0] + w.flags[i, 1]
+    if with_loads:
+        present = w.active & (st.status != WAITING) & (st.status != DONE)
+        loads(fl, st, w, present, dt)
     return n_flags
 
 

@@ -19,6 +19,7 @@ from railnet.engine.kernels import (
     A_RH,
     MOVED_STALLED,
     MOVED_STOPPED,
+    Bound,
     TrainSupply,
     begin_step,
     loads,
@@ -43,34 +44,40 @@ class Stepper:
         self.no_supply = TrainSupply(np.zeros(n), np.zeros(n), np.zeros(n), np.full(n, np.nan), np.zeros(n))
         self.head0 = np.zeros(n)
         self.track_of = np.array([r.track for r in eng.pack.routes])
+        # kernels bound to this engine's record types (railnet.engine.kernels.Bound)
+        self.begin_step, self.next_phase, self.plan, self.loads, self.move, self.refresh_forces = (
+            Bound(k) for k in (begin_step, next_phase, plan, loads, move, refresh_forces))
 
     def step(self, t0: float) -> None:
         """Advance every train on the network from ``t0`` by one step (at most two phases per train)."""
         e = self.eng
-        dt = e.cfg.dt_s
+        dt, t0 = float(e.cfg.dt_s), float(t0)
         st, w, fl, rt, ln = e.state, e.work, e.fleet_arrays, e.route_arrays, e.line_arrays
-        if begin_step(st, w, t0, dt) == 0:
+        n_on, _ = self.begin_step(st, w, t0, dt)
+        if n_on == 0:
             return
         sup: SupplyResult | None = None
         two_phases = False
         for phase in (1, 2):
-            n_act, n_due = next_phase(st, w, t0)
+            n_act, n_due = self.next_phase(st, w, t0)
             if n_act == 0:
                 break
             two_phases = phase == 2
             if n_due:
                 self._departures(t0, dt)
-            if plan(fl, rt, ln, st, w):
+            solve = e.supply is not None and phase == 1
+            if self.plan(fl, rt, ln, st, w, bool(solve and e.signalling is None), dt):
                 self._flag_events()
             if e.signalling is not None:
                 self._signal(phase, t0, dt)
-            if e.supply is not None and phase == 1:
+            if solve:
                 self.head0[:] = w.head
                 present = w.active & (st.status != WAITING) & (st.status != DONE)
-                loads(fl, st, w, present, dt)
+                if e.signalling is not None:
+                    self.loads(fl, st, w, present, dt)  # after the signalling's force changes
                 sup = e.supply.solve(TrainLoads(present, w.head, w.demand, st.v, rt.direction), dt)
-            bits = move(fl, rt, st, w, e.ledger.J, self.no_supply if sup is None else sup.trains, sup is not None,
-                        phase == 1, e.cfg.stall_time_s)
+            bits = self.move(fl, rt, st, w, e.ledger.J, self.no_supply if sup is None else sup.trains,
+                             sup is not None, phase == 1, float(e.cfg.stall_time_s))
             if bits & MOVED_STOPPED:
                 for i in np.flatnonzero(w.stopped):
                     e.arrive(int(i), float(w.now[i] + w.t_move[i]))
@@ -137,7 +144,7 @@ class Stepper:
         cmd[:, C_ACMD] = np.where(ch, np.minimum(cmd[:, C_ACMD], c.a_cmd_mps2), cmd[:, C_ACMD])
         cmd[:, C_REQ] = np.where(ch & ~np.isnan(c.brake_request), c.brake_request, cmd[:, C_REQ])
         cmd[:, C_COAST] = np.where(ch, 0.0, cmd[:, C_COAST])
-        refresh_forces(e.fleet_arrays, st, w, c.emergency & ch, ch)
+        self.refresh_forces(e.fleet_arrays, st, w, np.ascontiguousarray(c.emergency & ch), ch)
 
     def _start_occupied(self, i: int) -> bool:
         """Another train on the same track overlaps train ``i``'s start position (its length plus a margin)."""
