@@ -16,11 +16,10 @@ from railnet.model.base import Strict
 from railnet.model.electrical import Electrical
 from railnet.model.signalling import Signalling
 from railnet.model.storage import StorageDevice, storage_problems
+from railnet.units import KMH
 
 if TYPE_CHECKING:
     import networkx as nx
-
-KMH = 1.0 / 3.6
 
 
 def _ordered(points: list[tuple[float, ...]], what: str) -> list[tuple[float, ...]]:

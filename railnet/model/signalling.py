@@ -52,8 +52,8 @@ from railnet.signalling.blocks import (
 from railnet.signalling.driver_model import DriverSpec
 from railnet.signalling.frame import CeilingSpec, NationalValuesSpec, RfiSpec
 from railnet.signalling.supervision import SupervisionConfig
+from railnet.units import KMH
 
-KMH = 1.0 / 3.6
 Pos = Annotated[float, Field(gt=0)]
 NonNeg = Annotated[float, Field(ge=0)]
 

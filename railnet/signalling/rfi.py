@@ -14,7 +14,8 @@ from typing import Literal
 
 import numpy as np
 
-from railnet.signalling.subset026 import G_MPS2, KMH
+from railnet.signalling.subset026 import G_SUBSET026_MPS2 as G_MPS2
+from railnet.units import KMH
 
 Approach = Literal["a1", "a2"]
 

@@ -21,8 +21,9 @@ from typing import Literal
 
 import numpy as np
 
-G_MPS2 = 9.81
-KMH = 1.0 / 3.6  # 1 km/h in m/s
+from railnet.units import KMH
+
+G_SUBSET026_MPS2 = 9.81  # the standard's fixed g (gradient acceleration), not standard gravity
 
 BrakePosition = Literal["passenger_p", "freight_p", "freight_g"]
 TargetKind = Literal["eoa_svl", "speed_restriction", "loa"]
@@ -388,7 +389,7 @@ def gradient_acceleration(
         m_rot = np.where(grad >= 0, nv.m_rotating_max_percent, nv.m_rotating_min_percent)
     else:
         m_rot = np.full_like(grad, float(rotating_mass_percent))
-    return G_MPS2 * grad / (1000.0 + 10.0 * m_rot)
+    return G_SUBSET026_MPS2 * grad / (1000.0 + 10.0 * m_rot)
 
 
 # --------------------------------------------------------------------------------------------------------------------
