@@ -202,6 +202,16 @@ class Engine:
             chain = float(self.route_arrays.start_c[i] + self.route_arrays.direction[i] * st.s[i])
             self.stalled.append(StalledTrain(self.ids[i], t, chain, reason))
 
+    def never_departed(self, i: int, t: float) -> None:
+        """Train ``i``'s departure has been held for the stall time (its start stays occupied): it is given up
+        (status DONE without an arrival) and reported as stalled at its start."""
+        st = self.state
+        st.status[i] = DONE
+        st.pending[i] = np.inf
+        reason = f"never departed: start occupied for {t - self.depart[i]:.0f} s"
+        self.event(t, i, "stalled", reason)
+        self.stalled.append(StalledTrain(self.ids[i], t, float(self.route_arrays.start_c[i]), reason))
+
     def arrive(self, i: int, t: float) -> None:
         """Train ``i`` came to a stop at ``t`` [s]: end of a braking mission, a stop (dwell or arrival), or a
         standstill away from any stopping point."""

@@ -114,6 +114,9 @@ class Stepper:
                 if not e.held[i]:
                     e.event(float(st.pending[i]), int(i), "departure_held", "start occupied")
                     e.held[i] = True
+                if t0 + dt - e.depart[i] >= e.cfg.stall_time_s - 1e-9:
+                    e.never_departed(int(i), t0 + dt)  # held for the stall time: it will not leave
+                    continue
                 st.pending[i] = t0 + dt
                 continue
             st.status[i] = RUNNING

@@ -137,3 +137,21 @@ def test_until_beyond_the_time_bound_is_rejected(files):
     scn = railnet.load_scenario(files.scenario([timetable_run()]))
     with pytest.raises(InputError, match="until_s"):
         railnet.simulate(scn, until_s=30 * 86400.0)
+
+
+def test_a_departure_held_behind_a_stalled_train_is_given_up_and_named(files):
+    from test_signalling_engine import signalled_line
+
+    path = files.scenario([timetable_run(), timetable_run("T2", depart_s=60.0)], line=signalled_line(),
+                          signalling={"enabled": True}, dt_s=1.0)
+    scn = railnet.load_scenario(path)
+    q = scn.vehicles["v"]
+    routes = plan_routes(scn, 1.0)
+    heavy = dataclasses.replace(q, mass_kg=1e30, inertial_mass_kg=1.05e30)  # cannot leave its start
+    eng = Engine(scn.topology, [heavy, q], routes, [0.0, 60.0], ["T1", "T2"],
+                 EngineConfig(dt_s=1.0, signalling=scn.spec.signalling, source=scn.source))
+    out = eng.run()
+    named = {s.train_id: s for s in out.stalled}
+    assert set(named) == {"T1", "T2"}
+    assert named["T2"].reason.startswith("never departed") and named["T2"].t_s == pytest.approx(60.0 + STALL_TIME_S)
+    assert out.simulated_s <= 60.0 + STALL_TIME_S + 1.0 and not np.isfinite(out.arrival_s).any()
