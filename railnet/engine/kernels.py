@@ -191,6 +191,25 @@ def next_phase(st, w, t0):  # pragma: no cover - compiled
     return n_act, n_due
 
 
+@njit(cache=True)
+def interp(x, xp, fp):  # pragma: no cover - compiled
+    """np.interp for one point (same bracket and formula), without the allocation numba's np.interp makes per call
+    (measured 0.4 us against 0.04 us: four look-ups per train per phase)."""
+    n = xp.shape[0]
+    if x <= xp[0]:
+        return fp[0]
+    if x >= xp[n - 1]:
+        return fp[n - 1]
+    lo, hi = 0, n - 1
+    while hi - lo > 1:  # last lo with xp[lo] <= x
+        m = (lo + hi) >> 1
+        if xp[m] <= x:
+            lo = m
+        else:
+            hi = m
+    return (fp[hi] - fp[lo]) / (xp[hi] - xp[lo]) * (x - xp[lo]) + fp[lo]
+
+
 # -- phase kernels ----------------------------------------------------------------------------------------------
 @njit(cache=True)
 def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
@@ -216,8 +235,8 @@ def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
         h = rt.start_c[i] + rt.direction[i] * s
         length = fl.P[i, P_LEN]
         tail = h - rt.direction[i] * length
-        grad = (np.interp(h, ln.elev_x, ln.elev_z) - np.interp(tail, ln.elev_x, ln.elev_z)) / length
-        curv = abs(np.interp(h, ln.curve_x, ln.curve_cum) - np.interp(tail, ln.curve_x, ln.curve_cum)) / length
+        grad = (interp(h, ln.elev_x, ln.elev_z) - interp(tail, ln.elev_x, ln.elev_z)) / length
+        curv = abs(interp(h, ln.curve_x, ln.curve_cum) - interp(tail, ln.curve_x, ln.curve_cum)) / length
         w.head[i] = h
         command_one(rt.mrsp_s[i], rt.mrsp_v[i], rt.lim_s[i], rt.lim_v[i], rt.stop_s[i], rt.coast_s[i],
                     rt.request[i], rt.decel[i], s, v, st.next_stop[i], st.latched[i], hold, w.remaining[i], w.cmd[i])

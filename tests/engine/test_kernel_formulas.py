@@ -46,3 +46,16 @@ def test_pantograph_power_and_acceleration():
 def test_one_definition_of_the_constants():
     assert G_MPS2 == 9.80665 and G_SUBSET026_MPS2 == 9.81
     assert KMH * MPS_TO_KMH == pytest.approx(1.0)
+
+
+def test_scalar_interp_is_numpy_interp():
+    from railnet.engine.kernels import interp
+
+    rng = np.random.default_rng(1)
+    for n in (1, 2, 5, 37):
+        xp = np.sort(rng.uniform(0.0, 1e5, n))
+        if n > 3:
+            xp[2] = xp[3]  # a repeated breakpoint (a step in a profile)
+        fp = rng.uniform(-50.0, 300.0, n)
+        for x in np.concatenate([rng.uniform(-1e4, 1.1e5, 500), xp]):
+            assert interp(x, xp, fp) == pytest.approx(np.interp(x, xp, fp), rel=1e-12, abs=1e-12)
