@@ -17,7 +17,7 @@ STORAGE_COLUMNS = ["t_s", "id", "soc", "voltage_v", "current_a", "power_w"]
 class SupplyBook:
     """Network totals [J] of a run, solver counters and per-step rows of a :class:`NetworkSupply`."""
 
-    def __init__(self, supply: NetworkSupply, n_trains: int, record: bool):
+    def __init__(self, supply: NetworkSupply, n_trains: int, record: bool, has_rheostat: np.ndarray):
         self.supply = supply
         self.record = record
         self.totals = {"substations": 0.0, "grid_return": 0.0, "substation_losses": 0.0, "line_losses": 0.0,
@@ -29,12 +29,13 @@ class SupplyBook:
         self.sub_blocks: list[tuple[float, SupplyResult]] = []
         self.storage_blocks: list[dict] = []
         self._book = Bound(book_supply)
+        self.has_rheostat = np.ascontiguousarray(has_rheostat, dtype=bool)
 
     def book(self, sup: SupplyResult, on_net: np.ndarray, dt: float, t0: float, J: np.ndarray) -> None:
         """Book the step's snapshot (power held over the step) into the ledger ``J`` and the totals."""
         bank = self.supply.bank
         onboard = self.supply.onboard_w if bank is not None else sup.trains.accepted_w
-        vmin, vmax = self._book(J, on_net, sup.trains, float(dt), onboard, bank is not None)
+        vmin, vmax = self._book(J, on_net, sup.trains, float(dt), onboard, bank is not None, self.has_rheostat)
         if vmin <= vmax:
             self.v_pant = (min(self.v_pant[0], vmin), max(self.v_pant[1], vmax))
         tot = self.totals

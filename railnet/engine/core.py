@@ -108,7 +108,7 @@ class Engine:
                           ids, cfg.storage_source)
             if use_net else None)
         self.network = self.supply is not None
-        self.book = SupplyBook(self.supply, n, cfg.record) if self.supply is not None else None
+        self.book = SupplyBook(self.supply, n, cfg.record, self.fleet.rheostat) if self.supply is not None else None
         self.recorder = Recorder(ids, tracks, network=use_net)
         self.stepper = Stepper(self)
         self.env = simpy.Environment()

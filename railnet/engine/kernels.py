@@ -451,9 +451,13 @@ def _advance(fl, st, w, J, i):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def book_supply(J, on_net, sup, dt, onboard_w, with_onboard):  # pragma: no cover - compiled
+def book_supply(J, on_net, sup, dt, onboard_w, with_onboard, has_rheostat):  # pragma: no cover - compiled
     """Electrical ledger of the trains on the network from the step's snapshot (power held over the step);
-    returns the lowest and highest positive pantograph voltage [V] of the step (inf, -inf if none)."""
+    returns the lowest and highest positive pantograph voltage [V] of the step (inf, -inf if none).
+
+    Regeneration the line refuses goes to the rheostat of a train that has one; a train without one braked less
+    electrically instead (the pneumatic brake took the difference in :func:`move`), so nothing is burnt on board.
+    """
     vmin, vmax = np.inf, -np.inf
     for i in range(on_net.shape[0]):
         if not on_net[i]:
@@ -461,7 +465,8 @@ def book_supply(J, on_net, sup, dt, onboard_w, with_onboard):  # pragma: no cove
         p = sup.accepted_w[i]
         J[i, J_PDRAW] += max(p, 0.0) * dt
         J[i, J_PRET] += max(-p, 0.0) * dt
-        J[i, J_RHEO_LINE] += sup.rheostat_w[i] * dt
+        if has_rheostat[i]:
+            J[i, J_RHEO_LINE] += sup.rheostat_w[i] * dt
         J[i, J_CURT] += sup.curtailed_w[i] * dt
         if with_onboard:
             J[i, J_ONBOARD] += onboard_w[i] * dt

@@ -100,7 +100,7 @@ class Stepper:
             head = rt.start_c + rt.direction * st.s
             if sup is not None:
                 w.acc[:, A_PP] = np.where(on_net, sup.trains.accepted_w, 0.0) * dt
-                w.acc[:, A_RH] += np.where(on_net, sup.trains.rheostat_w, 0.0) * dt
+                w.acc[:, A_RH] += np.where(on_net & e.fleet.rheostat, sup.trains.rheostat_w, 0.0) * dt
             e.recorder.record(on_net, t0 + dt, head, st.v, w.v_start, w.acc, dt,
                               None if sup is None else (sup.trains.voltage_v, sup.trains.current_a))
 

@@ -27,3 +27,21 @@ def test_power_columns_integrate_to_the_ledger(files):
     assert tr["power_rheostat_w"].sum() * dt / 3.6e6 == pytest.approx(t["energy_rheostat_kwh"], rel=1e-9)
     assert tr["power_pneumatic_w"].sum() * dt / 1e6 == pytest.approx(t["brake_pneumatic_mj"], rel=1e-9)
     assert (tr["power_rheostat_w"] >= 0).all() and (tr["power_pneumatic_w"] >= 0).all()
+
+
+def test_without_a_rheostat_refused_regeneration_is_braked_pneumatically_not_burnt(files):
+    from test_runs_end import _fed_line
+
+    out = {}
+    for rheo in (True, False):
+        veh = dict(SIMPLE_VEHICLE, electric_brake={"effort": {"max_force_kn": 200.0, "power_kw": 5000.0},
+                                                   "regenerative": True, "rheostat": rheo})
+        scn = railnet.load_scenario(files.scenario([timetable_run()], line=_fed_line(), vehicle=veh, dt_s=0.5))
+        out[rheo] = railnet.simulate(scn)
+    with_r, without = out[True].summary, out[False].summary
+    assert with_r["trains"]["T1"]["energy_rheostat_kwh"] > 1.0  # a lone train: the diode substations refuse
+    assert without["trains"]["T1"]["energy_rheostat_kwh"] == 0.0
+    assert (out[False].trains["power_rheostat_w"] == 0.0).all()
+    assert without["trains"]["T1"]["brake_pneumatic_mj"] > with_r["trains"]["T1"]["brake_pneumatic_mj"] + 1.0
+    m = without["mechanical_energy_kwh"]
+    assert abs(m["residual"]) <= 1e-9 * m["traction_work"]
