@@ -1,9 +1,15 @@
 """Engine results on the bundled scenarios are those pinned before the engine redesign (to rounding).
 
-Tolerance: relative 1e-9 with an absolute floor of 1e-6 in each figure's unit (kWh, s, m, N, W, V). The engine is
+Tolerance: relative 1e-9 with an absolute floor of 1e-6 in each figure's unit (kWh, s, m, N). The engine is
 deterministic; refactoring changes only the order of floating-point operations, whose effect after thousands of
-steps stays many orders below 1e-9 relative. Residuals of the ledgers are rounding noise and are compared with the
-absolute floor only. The 240 s slices run in CI; the whole runs are marked slow.
+steps stays many orders below 1e-9 relative. Pantograph power, voltage and current samples have a floor of 1e-3
+(W, V, A): a train at standstill draws a few milliwatts of solver residue, which follows the network solver's
+Newton tolerance, not the engine. Residuals of the ledgers are rounding noise and are compared with the absolute
+floor only. The 240 s slices run in CI; the whole runs are marked slow.
+
+History: pinned on the engine before the redesign (commit 7bb989f); regenerated once for the midpoint-speed fix
+(arrival times moved by < 1e-5 s) and once for main's new network solver (e464 scenarios with storage: line
+losses +0.27 kWh, storage charge -0.26 kWh; near-zero pantograph powers by 1e-5 W).
 """
 
 from __future__ import annotations
@@ -14,7 +20,8 @@ import math
 import pytest
 from pinning import FIXTURE, QUICK_UNTIL_S, cases, collect, key
 
-REL, ABS = 1e-9, 1e-6
+REL, ABS, ABS_NETWORK = 1e-9, 1e-6, 1e-3
+NETWORK_SAMPLES = ("samples.power_pantograph_w", "samples.pantograph_voltage_v", "samples.pantograph_current_a")
 PINNED = json.loads(FIXTURE.read_text())
 
 
@@ -33,7 +40,8 @@ def _compare(path: str, got, want, bad: list[str]) -> None:
             _compare(f"{path}[{k}]", g, w, bad)
     elif isinstance(want, float) and want is not None:
         rel = 0.0 if path.endswith("residual") else REL
-        if got is None or not math.isclose(got, want, rel_tol=rel, abs_tol=ABS):
+        tol = ABS_NETWORK if any(c in path for c in NETWORK_SAMPLES) else ABS
+        if got is None or not math.isclose(got, want, rel_tol=rel, abs_tol=tol):
             bad.append(f"{path}: {got!r} != {want!r}")
     elif got != want and not (isinstance(want, int) and isinstance(got, float) and got == want):
         bad.append(f"{path}: {got!r} != {want!r}")
