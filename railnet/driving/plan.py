@@ -12,8 +12,7 @@ from railnet.model.line import Topology
 from railnet.model.scenario import MissionProfile, Run, TimetableProfile
 from railnet.model.timetable import DrivingStyle
 from railnet.physics.vehicle import VehicleParams
-
-KMH = 1.0 / 3.6
+from railnet.units import KMH
 
 
 def styled_vehicle(veh: VehicleParams, style: DrivingStyle | None) -> VehicleParams:
