@@ -140,12 +140,14 @@ def _capped(seg: Route, cap_mps: float) -> Route:
 def _illinois(f: Callable[[float], float], a: float, fa: float, b: float, fb: float, target: float, tol: float,
               max_iter: int) -> float:
     """x in [a, b] with f(x) within ``tol`` of ``target`` (f monotone, target between fa and fb): Illinois
-    regula falsi, a few evaluations on the smooth running-time curves."""
+    regula falsi, a few evaluations on the smooth running-time curves; bisection next to a variant that
+    stalls short of the stop (running time inf, slower than any target)."""
     ga, gb = fa - target, fb - target
     side = 0
     x = b
     for _ in range(max_iter):
-        x = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
+        secant = np.isfinite(ga) and np.isfinite(gb) and gb != ga  # a stalled variant (inf): bisect
+        x = b - gb * (b - a) / (gb - ga) if secant else 0.5 * (a + b)
         gx = f(x) - target
         if abs(gx) <= tol:
             return x
