@@ -15,7 +15,7 @@ import typer
 
 from railnet.errors import InputError, Problem
 from railnet.signalling.frame import load_frame
-from railnet.signalling.subset026 import CURVE_LABELS, KMH
+from railnet.signalling.subset026 import CURVE_LABELS, KMH, ceiling_limits
 
 app = typer.Typer(help="ETCS signalling: braking curves after SUBSET-026 3.13 or the RFI A1/A2 approaches.",
                   no_args_is_help=True)
@@ -70,6 +70,26 @@ def curves_csv(frame_path: str | Path, speeds_kmh: np.ndarray) -> str:
     return buf.getvalue()
 
 
+def limits_csv(frame_path: str | Path, permitted_kmh: np.ndarray) -> str:
+    """The CSV text (permitted_kmh, warning_kmh, sbi_kmh, ebi_kmh) of the ceiling speed limits of a frame file.
+
+    RFI frames: Eq 3.45-3.50 (A1) or Eq 3.51-3.57 (A2); SUBSET-026 frames: the ceiling supervision limits (3.13.9.2).
+    """
+    frame = load_frame(frame_path)
+    v_p = np.asarray(permitted_kmh, dtype=float) * KMH
+    if frame.rfi_curves is not None:
+        lim = frame.rfi_curves.speed_limits(v_p)
+    else:
+        lim = ceiling_limits(v_p, frame.fixed)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["permitted_kmh", "warning_kmh", "sbi_kmh", "ebi_kmh"])
+    for k, v in enumerate(np.atleast_1d(permitted_kmh)):
+        w.writerow([_fmt(float(v))] + [_fmt(float(np.atleast_1d(lim[key])[k]) / KMH)
+                                       for key in ("warning", "sbi", "ebi")])
+    return buf.getvalue()
+
+
 def _write_atomic(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -96,7 +116,8 @@ def curves(
 
     Curves: A_Safe (safe deceleration in m/s2 where the EBD has that speed), EBD, EBI, SBD, SBI1, SBI2, Warning,
     Permitted, Indication, Guidance (distances before the target in m; negative = beyond the target).
-    With national_model rfi_a1/rfi_a2 only A_Safe, EBD, EBI, SBI2 (S_SBI), Warning and Permitted are defined.
+    With national_model rfi_a1/rfi_a2 only A_Safe, EBD, EBI, SBI2 (S_SBI), Warning and Permitted are defined, from
+    the target speed up (nan below it). The ceiling speed limits are printed by `railnet etcs limits`.
 
     Example:
 
@@ -104,6 +125,34 @@ def curves(
     """
     try:
         text = curves_csv(frame, parse_speeds(speeds))
+    except InputError as exc:
+        for p in exc.problems:
+            typer.echo(str(p), err=True)
+        raise typer.Exit(2) from None
+    if out is not None:
+        _write_atomic(out, text)
+    sys.stdout.write(text)
+
+
+@app.command("limits")
+def limits(
+    frame: Annotated[Path, typer.Argument(help="Frame YAML file: train, national_values, track, target.",
+                                          show_default=False)],
+    speeds: Annotated[str, typer.Option("--speeds", help="Permitted speeds V_P. " + SPEEDS_HELP)] = "0:200:10",
+    out: Annotated[Path | None, typer.Option("--out", help="Also write the CSV to this file.")] = None,
+) -> None:
+    """Print the ceiling speed limits of FRAME per permitted speed as CSV: permitted_kmh, warning_kmh, sbi_kmh,
+    ebi_kmh.
+
+    RFI frames: V_W, V_SBI, V_EBI of thesis Eq 3.45-3.50 (A1) or Eq 3.51-3.57 (A2); SUBSET-026 frames: the
+    ceiling supervision limits of SUBSET-026 3.13.9.2.
+
+    Example:
+
+        railnet etcs limits tests/data/etcs/rfi_a1.yaml --speeds 0:200:50
+    """
+    try:
+        text = limits_csv(frame, parse_speeds(speeds))
     except InputError as exc:
         for p in exc.problems:
             typer.echo(str(p), err=True)

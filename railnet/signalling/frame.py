@@ -376,7 +376,9 @@ def build_frame(spec: FrameSpec, file: str | Path = "<frame>") -> Frame:
             approach="a1" if spec.national_model == "rfi_a1" else "a2", brake_percentage=t.brake_percentage,
             length_m=t.length_m, ep=r.ep, gradient=slope, target_speed_mps=target.speed_mps, params=params,
         )
-        if float(rfi_curves.a_safe(train.max_speed_mps)) <= 0 or float(rfi_curves.a_safe(0.0)) <= 0:
+        # the curves are defined from the target speed up (K_0 of Eq 3.35 has V_0 / V): check that range only
+        span = np.linspace(max(target.speed_mps, 1e-3), max(train.max_speed_mps, target.speed_mps), 64)
+        if np.any(rfi_curves.a_safe(span) <= 0):
             raise InputError(Problem(str(file), "track.gradients_permille",
                                      "guaranteed deceleration d_p + d_i <= 0: braking cannot overcome the slope"))
     return Frame(spec, train, national, fixed, gradients, target, conditions, curves, rfi_curves)

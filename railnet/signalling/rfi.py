@@ -193,11 +193,21 @@ class RfiCurves:
         return self.params.t_p_s * np.asarray(v_mps, dtype=float) + self.s_w(v_mps)
 
     def distance(self, curve: str, v_mps: float | np.ndarray) -> np.ndarray | None:
-        """Curve by label (A_Safe in m/s2); None for the labels the RFI model does not define."""
+        """Curve by label (A_Safe in m/s2); None for the labels the RFI model does not define.
+
+        The curves lead down to the target speed V_0: below it (where K_0 = 1 - c_r V_0 / V of Eq 3.35 has no
+        meaning) the value is NaN.
+        """
         funcs = {"A_Safe": self.a_safe, "EBD": self.s_ebd, "EBI": self.s_ebi, "SBI2": self.s_sbi,
                  "Warning": self.s_w, "Permitted": self.s_p}
         f = funcs.get(curve)
-        return None if f is None else f(v_mps)
+        if f is None:
+            return None
+        v = np.asarray(v_mps, dtype=float)
+        below = v < self.target_speed_mps
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = f(np.where(below, self.target_speed_mps, v))
+        return np.where(below, np.nan, out)
 
     def speed_limits(self, v_p_mps: float | np.ndarray) -> dict[str, np.ndarray]:
         """Ceiling speed limits above the permitted speed V_P: ``warning``, ``sbi``, ``ebi`` (m/s), Eq 3.45-3.57."""
