@@ -30,10 +30,13 @@ CASES = {
                     subs1=["SSE04", "SSE05", "SSE07", "SSE08"], subs23=["SSE05", "SSE06", "SSE07", "SSE08"]),
     ),
     "e464": dict(
-        topology="rimini_bologna", vehicle={"file": "e464_5vivalto", "supply_system": "3kV_DC"},
+        topology="rimini_bologna",
+        vehicle={"file": "e464_5vivalto", "supply_system": "3kV_DC", "blending": "electric_request",
+                 "note": "thesis braking (docs/studies.md): the braking request is a fraction of the locomotive's "
+                         "electric brake curve (percen_fren), the pneumatic brake fills in only where it fades"},
         target_kmh=160.0, cap_note="the E464's 160 km/h is capped at 140 km/h between Forlimpopoli and Santarcangelo "
                                    "(line limit)",
-        oneway=dict(start_km=62.5, lead_brake_km=102.0, follow_brake_km=86.0,
+        oneway=dict(start_km=62.5, lead_brake_km=96.5, follow_brake_km=80.5,
                     subs=["SSE06", "SSE07", "SSE08"]),
         twoway=dict(a_start=62.5, b_start=110.0, far_a_km=70.0, near_a_km=84.0, near_b_km=89.0, next_b_km=74.0,
                     a1_start=62.5, b1_start=110.0,

@@ -156,6 +156,8 @@ def load_scenario(path: str | Path) -> Scenario:
     for key, ref in spec.vehicles.items():
         vpath = _resolve(ref.file, base, paths.rollingstock_dir(), file, f"vehicles.{key}.file", "vehicle")
         veh = load_vehicle(vpath)
+        if ref.blending is not None:
+            veh = veh.model_copy(update={"blending": veh.blending.model_copy(update={"strategy": ref.blending})})
         if ref.supply_system not in veh.supply_systems:
             problems.append(Problem(file, f"vehicles.{key}.supply_system",
                                     f"{veh.name} does not run on {ref.supply_system!r}, expected one of "

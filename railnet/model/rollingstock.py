@@ -174,9 +174,13 @@ class PneumaticBrake(Strict):
 
 
 class Blending(Strict):
-    """Electric/pneumatic brake blending strategy."""
+    """Electric/pneumatic brake blending strategy.
 
-    strategy: Literal["electric_first", "pneumatic_only", "proportional"] = "electric_first"
+    ``electric_request``: as ``electric_first``, but a braking request (Eq 4.1) is a fraction of the electric brake
+    curve rather than of the total available effort (the thesis's percen_fren; docs/studies.md).
+    """
+
+    strategy: Literal["electric_first", "pneumatic_only", "proportional", "electric_request"] = "electric_first"
 
 
 class Vehicle(Strict):

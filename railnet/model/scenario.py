@@ -18,6 +18,8 @@ class VehicleRef(Strict):
     supply_system: str = "3kV_DC"
     traction_power_kw: float | None = Field(default=None, gt=0, description="overrides the vehicle's power figure")
     auxiliary_power_kw: float | None = Field(default=None, ge=0)
+    blending: Literal["electric_first", "pneumatic_only", "proportional", "electric_request"] | None = Field(
+        default=None, description="overrides the vehicle's blending strategy")
     note: str = ""
 
 

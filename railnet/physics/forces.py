@@ -1,7 +1,8 @@
 """Longitudinal forces of a fleet for one integration phase (Eq 3.1 with adhesion and blending).
 
 Commands are per train: a desired acceleration (``a_cmd``; +inf = full traction, -inf = full brake), or
-a fixed braking request (Eq 4.1, fraction of the available braking effort; NaN when not used), or
+a fixed braking request (Eq 4.1, fraction of the available braking effort, or of the electric brake curve with
+the ``electric_request`` blending; NaN when not used), or
 coasting, or holding at standstill. The result is the force set that acts, constant over the phase.
 Compiled with numba: :func:`forces_one` is the scalar law, :func:`resolve` the vectorised entry point.
 """
@@ -22,6 +23,8 @@ from railnet.physics.vehicle import (
     P_DA,
     P_DB,
     P_DC,
+    P_EPK,
+    P_EREQ,
     P_F0,
     P_HASEB,
     P_KM,
@@ -35,6 +38,7 @@ from railnet.physics.vehicle import (
     P_REGEN,
     P_RHEO,
     P_TSI,
+    P_VPK,
     Fleet,
 )
 
@@ -80,6 +84,11 @@ def forces_one(P: np.ndarray, trac_row: np.ndarray, trac_tv: np.ndarray, trac_tf
     if not np.isnan(request):
         brake = min(max(request, 0.0), 1.0) * b_av
         ft = 0.0
+        if P[P_EREQ] > 0:
+            # thesis percen_fren: the request is a fraction of the electric brake curve (Fig 3.3), held at its
+            # peak below the speed of the peak, where the pneumatic brake fills in for the electric fade
+            curve = max(e_av, min(P[P_EPK], lim_mot)) if v < P[P_VPK] else e_av
+            brake = min(min(max(request, 0.0), 1.0) * curve, b_av)
     if coast or hold:
         ft = 0.0
         brake = 0.0

@@ -117,8 +117,8 @@ class VehicleParams:
 
 # columns of the packed fleet parameter matrix ``Fleet.P`` (SI units)
 (P_MASS, P_MI, P_LEN, P_ADH, P_DA, P_DB, P_DC, P_PNMAX, P_F0, P_KM, P_TSI, P_MUELLER, P_NOADH, P_ETA, P_AUX,
- P_AMAX, P_DECEL, P_REGEN, P_RHEO, P_HASEB, P_PNONLY, P_PROP) = range(22)
-N_PARAM = 22
+ P_AMAX, P_DECEL, P_REGEN, P_RHEO, P_HASEB, P_PNONLY, P_PROP, P_EREQ, P_EPK, P_VPK) = range(25)
+N_PARAM = 25
 
 
 def _pack_curves(models: list[EffortModel | None]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -142,6 +142,16 @@ def _pack_curves(models: list[EffortModel | None]) -> tuple[np.ndarray, np.ndarr
         tab_v[i, : len(tv)] = tv
         tab_f[i, : len(tf)] = tf
     return np.array(rows), tab_v, tab_f, np.array([len(t) for t in tvs], dtype=np.int64)
+
+
+def _electric_peak(model: EffortModel | None) -> tuple[float, float]:
+    """(highest force [N], lowest speed [m/s] where the curve has it) of an electric brake curve; (0, 0) if none."""
+    if model is None:
+        return 0.0, 0.0
+    if model.table_mps is not None:
+        k = int(np.argmax(model.table_n))
+        return float(model.table_n[k]), float(model.table_mps[k])
+    return float(model.max_force_n), 0.0
 
 
 @dataclass
@@ -173,6 +183,8 @@ class Fleet:
             P[i, P_HASEB] = float(q.electric_brake is not None)
             P[i, P_PNONLY] = float(q.blending == "pneumatic_only")
             P[i, P_PROP] = float(q.blending == "proportional")
+            P[i, P_EREQ] = float(q.blending == "electric_request")
+            P[i, P_EPK], P[i, P_VPK] = _electric_peak(q.electric_brake)
         self.P = P
         self.trac_row, self.trac_tv, self.trac_tf, self.trac_tn = _pack_curves([q.traction for q in p])
         self.eb_row, self.eb_tv, self.eb_tf, self.eb_tn = _pack_curves([q.electric_brake for q in p])

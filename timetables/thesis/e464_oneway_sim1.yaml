@@ -3,7 +3,7 @@ name: e464_oneway_sim1
 description: 'One way, first simulation: two trains in the same direction depart with a time offset, reach the target
   speed, cruise, and apply a full braking simultaneously in two adjacent spans.'
 notes:
-- Departure offset 411.5 s; both brake at t = 1050.5 s, the leader at about km 102.0, the follower at about km 86.0.
+- Departure offset 411.0 s; both brake at t = 909.0 s, the leader at about km 96.5, the follower at about km 80.5.
 - the E464's 160 km/h is capped at 140 km/h between Forlimpopoli and Santarcangelo (line limit)
 - 'Batteries: thesis 4.3/4.6 Li-ion pack, 4 stacks x 1010 cells, 53 Ah per stack, 3700 V nominal, 784 kWh, initial
   SOC 0.5, at every substation of the spans involved (SSE06, SSE07, SSE08); on-board voltage limiter at 3900 V.
@@ -20,6 +20,9 @@ vehicles:
   train:
     file: e464_5vivalto
     supply_system: 3kV_DC
+    blending: electric_request
+    note: 'thesis braking (docs/studies.md): the braking request is a fraction of the locomotive''s electric brake
+      curve (percen_fren), the pneumatic brake fills in only where it fades'
 storage:
 - id: B_SSE06
   substation: SSE06
@@ -59,15 +62,15 @@ runs:
     direction: increasing
     target_speed_kmh: 160.0
     braking_request: 1.0
-    brake_at_s: 1050.5
+    brake_at_s: 909.0
 - id: follower
   vehicle: train
   track: '1'
-  depart_s: 411.5
+  depart_s: 411.0
   profile:
     kind: mission
     start_km: 62.5
     direction: increasing
     target_speed_kmh: 160.0
     braking_request: 1.0
-    brake_at_s: 1050.5
+    brake_at_s: 909.0

@@ -19,6 +19,9 @@ vehicles:
   train:
     file: e464_5vivalto
     supply_system: 3kV_DC
+    blending: electric_request
+    note: 'thesis braking (docs/studies.md): the braking request is a fraction of the locomotive''s electric brake
+      curve (percen_fren), the pneumatic brake fills in only where it fades'
 storage:
 - id: B_Forli_Villanova
   substation: Forli Villanova
