@@ -8,10 +8,12 @@ from typing import Annotated
 
 import typer
 
+from railnet.commands import study as study_commands
 from railnet.errors import InputError
 
 app = typer.Typer(help="railnet: co-simulation of electrified railways (vehicle dynamics, DC traction power, ETCS).",
                   no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
+app.add_typer(study_commands.app, name="study")
 
 
 def _fail(exc: InputError) -> None:
@@ -147,58 +149,6 @@ def bench(
             typer.echo(line)
     except InputError as exc:
         _fail(exc)
-
-
-study_app = typer.Typer(help="Studies of thesis chapter 4 (feasibility sweep, ...).", no_args_is_help=True)
-app.add_typer(study_app, name="study")
-
-
-def _grid(spec: str, what: str) -> list[float]:
-    """Parse ``a:b:s`` (b included) or a comma list."""
-    import numpy as np
-
-    try:
-        if ":" in spec:
-            a, b, st = (float(x) for x in spec.split(":"))
-            if st <= 0 or b < a:
-                raise ValueError
-            return [float(x) for x in np.round(np.arange(a, b + st / 2, st), 10)]
-        return [float(x) for x in spec.split(",")]
-    except ValueError:
-        _fail(InputError.single(what, "", f"expected a:b:step (b >= a, step > 0) or a comma list, got {spec!r}"))
-        raise
-
-
-@study_app.command("feasibility")
-def study_feasibility(
-    scenario: Annotated[Path, typer.Argument(help="scenario with one mission run (kind: mission)")],
-    span: Annotated[str, typer.Option(help="span between two substations, FROM_KM:TO_KM")],
-    out: Annotated[Path, typer.Option(help="output directory")],
-    requests: Annotated[str, typer.Option(help="braking requests (Eq 4.1), a:b:step or list")] = "0.1:1.0:0.1",
-    positions: Annotated[str, typer.Option(help="braking positions x/l (Eq 4.2), a:b:step or list")] = "0.1:0.9:0.2",
-) -> None:
-    """Thesis 4.3 feasibility analysis: voltage peak, braking distance/time and energy fluxes per braking request
-    and braking position; writes feasibility.csv and feasibility.png.
-
-    Example: railnet study feasibility my_mission.yaml --span 29.0:44.2 --out out/feas
-    """
-    from railnet import load_scenario
-    from railnet.io.writers import write_table
-    from railnet.report.plots import feasibility_png
-    from railnet.studies.feasibility import feasibility_sweep
-
-    try:
-        a, b = (float(x) for x in span.split(":"))
-    except ValueError:
-        _fail(InputError.single("--span", "", f"expected FROM_KM:TO_KM, got {span!r}"))
-    req, pos = _grid(requests, "--requests"), _grid(positions, "--positions")
-    try:
-        df = feasibility_sweep(load_scenario(scenario), req, pos, (a, b))
-    except InputError as exc:
-        _fail(exc)
-    write_table(out / "feasibility", df, "csv")
-    feasibility_png(df, out / "feasibility.png")
-    typer.echo(df.to_string(index=False))
 
 
 try:

@@ -1,69 +1,227 @@
 """Feasibility analysis of thesis 4.3: one train braking in a span, swept over braking request and position.
 
-For each braking request (Eq 4.1) and braking position x / l (Eq 4.2, the start of braking as a fraction of
-the span between two substations) the mission run of a scenario is repeated: the train accelerates to its target
-speed, cruises, and brakes from that position. Reported per case: braking distance and time, the pantograph voltage
-peak while braking (Fig 4.13), and the energy fluxes of the braking phase (Figs 4.14-4.15).
+For each braking request (Eq 4.1) and braking position x / l (Eq 4.2, the start of braking as a fraction of the
+span between two substations) the scenario's mission run is repeated: the train accelerates to its target speed,
+cruises, and brakes from that position to a stop. As in the thesis, batteries sit in parallel with the span's two
+substations ("to represent a reversible system"); the same cases run without them for comparison.
+Per case: braking distance and time, the pantograph voltage peak while braking (Fig 4.13) and the energies of
+the braking phase only (Figs 4.14-4.17). Every case is a pure function of its inputs (:func:`run_case`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
+from functools import lru_cache
+from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from railnet.errors import InputError
-from railnet.model.loader import Scenario
+from railnet.model.loader import Scenario, load_scenario
 from railnet.model.scenario import MissionProfile
+from railnet.studies.common import run_pool, thesis_battery, window_energy
+
+KMH = 1 / 3.6
+#: braking that starts more than this below the target speed is flagged (the train had not reached it)
+TARGET_TOLERANCE_KMH = 1.0
+SUBSTATION_TOLERANCE_KM = 0.5
 
 
-def _with_braking(scn: Scenario, request: float, brake_at_km: float) -> Scenario:
-    run = scn.spec.runs[0]
-    prof = run.profile
-    new_prof = prof.model_copy(update={"braking_request": request, "brake_at_km": brake_at_km})
-    new_run = run.model_copy(update={"profile": new_prof})
-    return replace(scn, spec=scn.spec.model_copy(update={"runs": [new_run]}))
+@dataclass(frozen=True)
+class FeasibilityCase:
+    """One case: scenario file, braking request [-], braking position x/l [-], span [km], battery substations."""
+
+    scenario: str
+    request: float
+    position: float
+    span_km: tuple[float, float]
+    storage_at: tuple[str, ...]
 
 
-def feasibility_sweep(scn: Scenario, requests: Sequence[float], positions: Sequence[float],
-                      span_km: tuple[float, float], progress: Callable[[int, int], None] | None = None
-                      ) -> pd.DataFrame:
-    """One row per (request, position): braking distance [m] and time [s], voltage peak [V], energies [kWh]."""
-    from railnet.engine.simulate import simulate
+@lru_cache(maxsize=4)
+def _load(path: str) -> Scenario:
+    return load_scenario(path)
 
+
+def span_substations(scn: Scenario, span_km: tuple[float, float]) -> tuple[str, str]:
+    """Ids of the substations at the two ends of the span (within 0.5 km) feeding the run's track."""
+    a, b = span_km
+    el = scn.topology.line.electrical
+    length = scn.topology.line.length_km
+    src = scn.source
+    if el is None:
+        raise InputError.single(src, "topology", f"{scn.topology.name} has no electrical part: no substations")
+    track = scn.spec.runs[0].track
+    subs = [s for s in el.substations if s.tracks is None or track in s.tracks]
+    ids = []
+    for km in (a, b):
+        if not 0.0 <= km <= length:
+            raise InputError.single("--span", "", f"km {km} is off the line {scn.topology.name} (0..{length} km)")
+        near = min(subs, key=lambda s: abs(s.km - km), default=None)
+        if near is None or abs(near.km - km) > SUBSTATION_TOLERANCE_KM:
+            where = ", ".join(f"{s.id} {s.km:g}" for s in subs)
+            raise InputError.single("--span", "", f"no substation at km {km} (within {SUBSTATION_TOLERANCE_KM} km); "
+                                                  f"the span's ends must be substations: {where}")
+        ids.append(near.id)
+    return ids[0], ids[1]
+
+
+def check_scenario(scn: Scenario, span_km: tuple[float, float]) -> None:
+    """The sweep needs one mission run whose direction crosses the span after its start km."""
+    src = scn.source
     if len(scn.spec.runs) != 1 or not isinstance(scn.spec.runs[0].profile, MissionProfile):
-        raise InputError.single(scn.source, "runs", "the feasibility sweep needs exactly one run with a mission "
-                                                    "profile (kind: mission)")
+        raise InputError.single(src, "runs", "the feasibility sweep needs exactly one run with a mission profile "
+                                             "(kind: mission)")
     a, b = span_km
     if not b > a:
-        raise InputError.single(scn.source, "span", f"span end must be beyond its start, got {a}..{b} km")
-    rows = []
-    total = len(requests) * len(positions)
-    for k, (r, x) in enumerate((r, x) for r in requests for x in positions):
-        km = a + x * (b - a)
-        res = simulate(_with_braking(scn, float(r), km))
-        ev = res.events
-        t_b = ev.loc[ev["event"] == "brake_by_request", "t_s"]
-        t_s = ev.loc[ev["event"] == "stop", "t_s"]
-        tr = res.trains
-        braking = tr[tr["t_s"] > (t_b.iloc[0] if len(t_b) else np.inf)]
-        stop_pos = ev.loc[ev["event"] == "stop", "position_m"]
-        e = res.summary["energy_kwh"]
-        vcol = "pantograph_voltage_v"
-        peak = float(braking[vcol].max()) if vcol in braking and len(braking) else np.nan
-        brake_wheel_kwh = float((braking["brake_electric_n"] + braking["brake_pneumatic_n"]).mul(
-            braking["speed_mps"]).sum() * res.summary["dt_s"] / 3.6e6) if len(braking) else 0.0
-        rows.append({
-            "braking_request": float(r), "braking_position": float(x), "brake_at_km": km,
-            "braking_distance_m": float(abs(stop_pos.iloc[0] - km * 1000.0)) if len(stop_pos) else np.nan,
-            "braking_time_s": float(t_s.iloc[0] - t_b.iloc[0]) if len(t_s) and len(t_b) else np.nan,
-            "peak_voltage_v": peak,
-            "regen_to_line_kwh": e["regen_to_line"], "rheostat_kwh": e["rheostat"],
-            "grid_return_kwh": e["grid_return"], "line_losses_kwh": e["line_losses"],
-            "mech_brake_kwh": e["mech_brake"], "braking_work_kwh": brake_wheel_kwh,
-        })
-        if progress is not None:
-            progress(k + 1, total)
-    return pd.DataFrame(rows)
+        raise InputError.single("--span", "", f"the span's end must be beyond its start, got {a}:{b} km")
+    prof = scn.spec.runs[0].profile
+    start = prof.start_km
+    ahead = start < a if prof.direction == "increasing" else start > b
+    if not ahead:
+        raise InputError.single(src, "runs[0].profile.start_km",
+                                f"the train must start before the span {a}..{b} km in its direction "
+                                f"({prof.direction}), got {start} km")
+
+
+def _case_scenario(scn: Scenario, case: FeasibilityCase) -> tuple[Scenario, float]:
+    a, b = case.span_km
+    run = scn.spec.runs[0]
+    prof = run.profile
+    x = case.position if prof.direction == "increasing" else 1.0 - case.position
+    km = a + x * (b - a)
+    new_prof = prof.model_copy(update={"braking_request": case.request, "brake_at_km": km, "brake_at_s": None,
+                                       "brake_after_stop_of": None})
+    spec = scn.spec.model_copy(update={
+        "runs": [run.model_copy(update={"profile": new_prof})],
+        "storage": list(scn.spec.storage) + [thesis_battery(f"FEAS_{s}", s) for s in case.storage_at],
+        "until_s": None})
+    return replace(scn, spec=spec), km
+
+
+def run_case(case: FeasibilityCase) -> dict[str, float | str | bool]:
+    """Simulate one case; a row of the feasibility table (SI-suffixed columns, energies in kWh)."""
+    from railnet.engine.simulate import simulate
+
+    scn, km = _case_scenario(_load(case.scenario), case)
+    res = simulate(scn)
+    ev = res.events
+    rid = scn.spec.runs[0].id
+    b = ev[(ev["event"] == "brake_by_request") & (ev["train_id"] == rid)]
+    s = ev[(ev["event"] == "stop") & (ev["train_id"] == rid)]
+    prof = scn.spec.runs[0].profile
+    row: dict[str, float | str | bool] = {
+        "braking_request": case.request, "braking_position": case.position, "brake_at_km": km,
+        "storage": bool(case.storage_at), "storage_at": " ".join(case.storage_at)}
+    if not len(b) or not len(s):
+        row["warning"] = "the train never braked by request (did it reach the braking km?)"
+        return row
+    t0, t1 = float(b["t_s"].iloc[0]), float(s["t_s"].iloc[0])
+    v0 = float(b["speed_mps"].iloc[0])
+    tr = res.trains[(res.trains["train_id"] == rid) & (res.trains["t_s"] > t0) & (res.trains["t_s"] <= t1)]
+    w = window_energy(res, t0, t1, [rid])
+    mi = scn.vehicles[scn.spec.runs[0].vehicle].inertial_mass_kg
+    warn = ""
+    if v0 / KMH < prof.target_speed_kmh - TARGET_TOLERANCE_KMH:
+        warn = (f"braking starts at {v0 / KMH:.1f} km/h, below the target {prof.target_speed_kmh:g} km/h "
+                "(not reached before the braking position)")
+    rheo = float(res.energy.loc[res.energy["train_id"] == rid, "rheostat_kwh"].sum())
+    row.update({
+        "brake_speed_kmh": v0 / KMH,
+        "braking_distance_m": float(abs(s["position_m"].iloc[0] - b["position_m"].iloc[0])),
+        "braking_time_s": t1 - t0,
+        "peak_voltage_v": float(tr["pantograph_voltage_v"].max()) if len(tr) else float("nan"),
+        "kinetic_kwh": 0.5 * mi * v0 * v0 / 3.6e6,
+        "electric_brake_kwh": w.electric_brake_kwh, "pneumatic_brake_kwh": w.pneumatic_brake_kwh,
+        "recovered_kwh": w.regen_to_line_kwh, "storage_charge_kwh": w.storage_charge_kwh,
+        "substations_kwh": w.substations_kwh, "line_losses_kwh": w.line_losses_kwh,
+        # a mission run regenerates only while braking by request: its whole-run rheostat energy is this phase's
+        "rheostat_kwh": rheo,
+        "warning": warn,
+    })
+    return row
+
+
+def feasibility_cases(scenario: str | Path, requests: Sequence[float], positions: Sequence[float],
+                      span_km: tuple[float, float], storage: bool | Sequence[str] = True) -> list[FeasibilityCase]:
+    """The case list: with ``storage`` True batteries at the span's two substations, False none, or the given
+    substation ids. Validates the scenario and the span (InputError on bad input)."""
+    scn = _load(str(scenario))
+    check_scenario(scn, span_km)
+    if storage is True:
+        at: tuple[str, ...] = span_substations(scn, span_km)
+    elif storage is False:
+        at = ()
+    else:
+        at = tuple(storage)
+    return [FeasibilityCase(str(scenario), float(r), float(x), (float(span_km[0]), float(span_km[1])), at)
+            for r in requests for x in positions]
+
+
+def feasibility_sweep(scenario: str | Path, requests: Sequence[float], positions: Sequence[float],
+                      span_km: tuple[float, float], compare_without_storage: bool = True, workers: int = 1,
+                      progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
+    """The study table: one row per (storage, request, position), with storage first, then without."""
+    cases = feasibility_cases(scenario, requests, positions, span_km, True)
+    if compare_without_storage:
+        cases += feasibility_cases(scenario, requests, positions, span_km, False)
+    return pd.DataFrame(run_pool(run_case, cases, workers, progress))
+
+
+def summary_lines(df: pd.DataFrame) -> list[str]:
+    """A short text summary of a feasibility table."""
+    out = []
+    for st, g in df.groupby("storage", sort=False):
+        i = g["recovered_kwh"].idxmax()
+        out.append(f"{'with' if st else 'without'} storage: voltage peak {g['peak_voltage_v'].min():.0f}.."
+                   f"{g['peak_voltage_v'].max():.0f} V; most recovered {g.loc[i, 'recovered_kwh']:.1f} kWh at request "
+                   f"{g.loc[i, 'braking_request']:.0%}, x/l {g.loc[i, 'braking_position']:.2f}; rheostat up to "
+                   f"{g['rheostat_kwh'].max():.1f} kWh")
+    n = int((df["warning"].fillna("") != "").sum())
+    if n:
+        out.append(f"{n} case(s) with a warning (see the warning column), e.g.: "
+                   f"{df.loc[df['warning'].fillna('') != '', 'warning'].iloc[0]}")
+    return out
+
+
+def mission_scenario(vehicle: str, topology: str, span_km: tuple[float, float], path: Path,
+                     target_kmh: float | None = None, start_km: float | None = None, dt_s: float = 0.5) -> Path:
+    """Write the thesis's feasibility mission (accelerate, cruise, brake in the span) as a scenario file.
+
+    ``vehicle`` / ``topology``: bundled names or paths. Target speed: the vehicle's top speed capped by the line's
+    highest limit; start: 20 km before the span (or the line start). Track limits are not applied (thesis 4.3).
+    """
+    from railnet import paths
+    from railnet.io.writers import atomic_write
+    from railnet.model.loader import load_topology, load_vehicle
+
+    def find(name: str, base: Path, option: str, kind: str) -> Path:
+        for cand in (Path(name), base / name, base / f"{name}.yaml"):
+            if cand.is_file():
+                return cand.resolve()
+        known = ", ".join(sorted(p.stem for p in base.glob("*.yaml")))
+        raise InputError.single(option, "", f"unknown {kind} {name!r}: expected a file or one of {known}")
+
+    vpath = find(vehicle, paths.rollingstock_dir(), "--vehicle", "vehicle")
+    tpath = find(topology, paths.topologies_dir(), "--topology", "topology")
+    veh, topo = load_vehicle(vpath), load_topology(tpath)
+    a, b = span_km
+    if not b > a:
+        raise InputError.single("--span", "", f"the span's end must be beyond its start, got {a}:{b} km")
+    if target_kmh is None:
+        limits = [v for _, v in topo.line.speed_limits]
+        target_kmh = min(veh.max_speed_kmh, max(limits)) if limits else veh.max_speed_kmh
+    if start_km is None:
+        start_km = max(0.0, a - 20.0)
+    supply = "3kV_DC" if "3kV_DC" in veh.supply_systems else veh.supply_systems[0]
+    doc = {"name": f"feasibility {veh.name} on {topo.name}", "topology": str(tpath), "dt_s": dt_s,
+           "description": "thesis 4.3 feasibility mission (generated by railnet study feasibility)",
+           "vehicles": {"train": {"file": str(vpath), "supply_system": supply}},
+           "runs": [{"id": "train", "vehicle": "train", "track": topo.track_ids[0],
+                     "profile": {"kind": "mission", "start_km": float(start_km), "target_speed_kmh": float(target_kmh),
+                                 "brake_at_km": float(b), "respect_speed_limits": False}}]}
+    import yaml
+
+    atomic_write(path, lambda p: p.write_text(yaml.safe_dump(doc, sort_keys=False)))
+    return path

@@ -1,76 +1,140 @@
-"""Thesis 4.3 feasibility behaviour (Fig 4.13): voltage peaks rise with the braking request up to the limiter
-and are lower when braking near a substation (reversible substations, as the thesis's ESS in parallel)."""
+"""Thesis 4.3 feasibility directions (Figs 4.13-4.15, 4.18-4.19) on a small line with diode substations and the
+thesis's batteries in parallel with the span's substations: the voltage peak rises with the braking request up to
+the limiter and is lower near a substation; the energy recovered while braking rises as braking moves towards the
+substation; braking-phase energies close; bad input is a clear error with exit code 2."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
+from typer.testing import CliRunner
 
-import railnet
+from cli import app
+from railnet.errors import InputError
+from railnet.studies.common import run_pool
 from railnet.studies.feasibility import feasibility_sweep
 
 SPAN = {
-    "name": "reversible-span", "length_km": 80.0, "tracks": [{"id": "1"}, {"id": "2"}],
+    "name": "span", "length_km": 50.0, "tracks": [{"id": "1"}, {"id": "2"}],
     "electrical": {"contact_line_ohm_per_km": 0.05, "substations": [
-        {"id": f"SS{i}", "km": km, "voltage_v": 3700, "resistance_ohm": 0.09, "reversible": True,
-         "tracks": ["1", "2"]} for i, km in enumerate((0.0, 20.0, 40.0, 60.0, 80.0))]},
+        {"id": f"SS{i}", "km": km, "voltage_v": 3700, "resistance_ohm": 0.09, "reversible": False,
+         "tracks": ["1", "2"]} for i, km in enumerate((0.0, 15.0, 30.0, 45.0))]},
 }
 
 
+def write(tmp, start_km: float = 8.0, target: float = 140.0) -> str:
+    """E464 + 5 Vivalto with the thesis's braking (electric_request blending) on a 50 km line, span 15-30 km."""
+    (tmp / "span.yaml").write_text(yaml.safe_dump(SPAN))
+    scn = {"name": "feasibility", "topology": "span.yaml", "dt_s": 1.0,
+           "vehicles": {"e464": {"file": "e464_5vivalto", "blending": "electric_request"}},
+           "runs": [{"id": "F", "vehicle": "e464", "track": "1",
+                     "profile": {"kind": "mission", "start_km": start_km, "target_speed_kmh": target,
+                                 "brake_at_km": 20.0, "respect_speed_limits": False}}]}
+    (tmp / "scn.yaml").write_text(yaml.safe_dump(scn))
+    return str(tmp / "scn.yaml")
+
+
 @pytest.fixture(scope="module")
-def sweep(tmp_path_factory):
-    d = tmp_path_factory.mktemp("feas")
-    (d / "span.yaml").write_text(yaml.safe_dump(SPAN))
-    scn = {"name": "feasibility", "topology": "span.yaml", "dt_s": 0.5,
-           "vehicles": {"etr1000": {"file": "etr1000", "traction_power_kw": 9800}},
-           "runs": [{"id": "F", "vehicle": "etr1000", "track": "1",
-                     "profile": {"kind": "mission", "start_km": 1.0, "target_speed_kmh": 252.0,
-                                 "brake_at_km": 30.0, "respect_speed_limits": False}}]}
-    (d / "scn.yaml").write_text(yaml.safe_dump(scn))
-    s = railnet.load_scenario(d / "scn.yaml")
-    return feasibility_sweep(s, [0.02, 0.05, 0.1, 0.5, 1.0], [0.5, 0.85], (20.0, 40.0))
+def sweep(tmp_path_factory) -> pd.DataFrame:
+    path = write(tmp_path_factory.mktemp("feas"))
+    return feasibility_sweep(path, [0.2, 0.6, 1.0], [0.5, 0.9], (15.0, 30.0), compare_without_storage=False)
 
 
-def test_peak_rises_with_request_up_to_the_limiter(sweep):
-    mid = sweep[sweep["braking_position"] == 0.5].sort_values("braking_request")
+def at(df: pd.DataFrame, pos: float) -> pd.DataFrame:
+    return df[df["braking_position"] == pos].sort_values("braking_request").set_index("braking_request")
+
+
+def test_thesis_directions(sweep):
+    mid, near = at(sweep, 0.5), at(sweep, 0.9)
+    # Fig 4.13/4.18: the peak grows with the request up to the limiter (3900 V, then the rheostat works) ...
     peaks = mid["peak_voltage_v"].to_numpy()
-    assert np.all(np.diff(peaks) >= -1e-6)
-    assert peaks[0] < 3900.0 - 10.0
-    assert peaks[-1] == pytest.approx(3900.0, abs=0.05)
-    assert (mid["rheostat_kwh"].to_numpy()[-1] > 0) and mid["rheostat_kwh"].to_numpy()[0] == pytest.approx(0.0)
+    assert np.all(np.diff(peaks) > 0) and peaks[0] < 3850.0 and peaks[-1] == pytest.approx(3900.0, abs=0.5)
+    assert mid["rheostat_kwh"].iloc[0] == pytest.approx(0.0, abs=1e-6) and mid["rheostat_kwh"].iloc[-1] > 1.0
+    # ... and is lower near the substation with its battery
+    assert (near["peak_voltage_v"] < mid["peak_voltage_v"]).all()
+    assert near["peak_voltage_v"].max() < 3899.0 and (near["rheostat_kwh"] < 1e-6).all()
+    # Figs 4.14-4.15: towards the substation the recovered energy rises and the line losses fall
+    assert (near["recovered_kwh"] > mid["recovered_kwh"] - 1e-6).all()
+    assert near["recovered_kwh"].iloc[-1] > mid["recovered_kwh"].iloc[-1] + 1.0
+    assert (near["line_losses_kwh"] < mid["line_losses_kwh"]).all()
+    # Fig 4.19 (E464): the recovered energy rises with the braking request
+    assert np.all(np.diff(near["recovered_kwh"].to_numpy()) > 0)
+    # Figs 4.11-4.12: distance and time fall with the request
+    assert np.all(np.diff(mid["braking_distance_m"]) < 0) and np.all(np.diff(mid["braking_time_s"]) < 0)
 
 
-def test_peak_lower_near_the_substation(sweep):
-    mid = sweep[sweep["braking_position"] == 0.5].set_index("braking_request")["peak_voltage_v"]
-    near = sweep[sweep["braking_position"] == 0.85].set_index("braking_request")["peak_voltage_v"]
-    unclamped = mid.index[mid < 3899.0]
-    assert len(unclamped) >= 2
-    assert (near[unclamped] < mid[unclamped]).all()
-    assert (near <= mid + 1e-6).all()
+def test_braking_phase_energy_closes(sweep):
+    """What the train returned reached the batteries or was lost in the line; the electric brake's work covers
+    what reached the line plus the rheostat; both brakes' work is a bit below the kinetic energy."""
+    assert (sweep["storage_charge_kwh"] <= sweep["recovered_kwh"] + sweep["substations_kwh"] + 1e-9).all()
+    assert (sweep["line_losses_kwh"] > 0).all()
+    assert (sweep["electric_brake_kwh"] >= sweep["recovered_kwh"] + sweep["rheostat_kwh"] - 1e-6).all()
+    work = sweep["electric_brake_kwh"] + sweep["pneumatic_brake_kwh"]
+    assert (work < sweep["kinetic_kwh"]).all() and (work > 0.5 * sweep["kinetic_kwh"]).all()
+    assert (sweep["warning"] == "").all()
 
 
-def test_braking_distance_and_time_fall_with_request(sweep):
-    mid = sweep[sweep["braking_position"] == 0.5].sort_values("braking_request")
-    assert np.all(np.diff(mid["braking_distance_m"]) < 0)
-    assert np.all(np.diff(mid["braking_time_s"]) < 0)
+def test_without_storage_nothing_is_recovered(tmp_path):
+    """Diode substations and no other train: without the batteries everything goes to the rheostat."""
+    df = feasibility_sweep(write(tmp_path), [1.0], [0.9], (15.0, 30.0), compare_without_storage=True)
+    on, off = df[df["storage"]].iloc[0], df[~df["storage"]].iloc[0]
+    assert off["recovered_kwh"] < 0.01 and off["peak_voltage_v"] > 3899.0
+    assert off["rheostat_kwh"] > 0.5 * on["recovered_kwh"] > 1.0
 
 
-def test_cli_study_feasibility(tmp_path):
-    from typer.testing import CliRunner
+def test_warning_where_braking_starts_below_the_target(tmp_path):
+    path = write(tmp_path, start_km=14.0, target=140.0)
+    df = feasibility_sweep(path, [1.0], [0.0, 0.5], (15.0, 30.0), compare_without_storage=False)
+    early, late = df.sort_values("braking_position")["warning"].tolist()
+    assert "below the target 140 km/h" in early and late == ""
 
-    from cli import app
 
-    (tmp_path / "span.yaml").write_text(yaml.safe_dump(SPAN))
-    scn = {"name": "f", "topology": "span.yaml", "vehicles": {"e": "e464_5vivalto"},
-           "runs": [{"id": "F", "vehicle": "e", "track": "1",
-                     "profile": {"kind": "mission", "start_km": 12.0, "target_speed_kmh": 140.0, "brake_at_km": 30.0,
-                                 "respect_speed_limits": False}}]}
-    (tmp_path / "scn.yaml").write_text(yaml.safe_dump(scn))
-    res = CliRunner().invoke(app, ["study", "feasibility", str(tmp_path / "scn.yaml"), "--span", "20:40",
-                                   "--out", str(tmp_path / "out"), "--requests", "0.5,1.0", "--positions", "0.5"])
+def test_pool_keeps_the_case_order():
+    assert run_pool(math.sqrt, [16.0, 1.0, 9.0, 4.0], 2) == [4.0, 1.0, 3.0, 2.0]
+    assert run_pool(math.sqrt, [16.0], 1) == [4.0]
+    with pytest.raises(InputError, match="--workers"):
+        run_pool(math.sqrt, [1.0], 0)
+
+
+def test_cli_two_by_two(tmp_path):
+    path = write(tmp_path)
+    res = CliRunner().invoke(app, ["study", "feasibility", path, "--span", "15:30", "--out", str(tmp_path / "out"),
+                                   "--requests", "0.5,1.0", "--positions", "0.5,0.9", "--workers", "1",
+                                   "--no-without-storage"])
     assert res.exit_code == 0, res.output
-    assert (tmp_path / "out" / "feasibility.csv").is_file() and (tmp_path / "out" / "feasibility.png").is_file()
-    bad = CliRunner().invoke(app, ["study", "feasibility", str(tmp_path / "scn.yaml"), "--span", "40:20",
-                                   "--out", str(tmp_path / "o2")])
-    assert bad.exit_code == 2 and "span" in bad.output
+    df = pd.read_csv(tmp_path / "out" / "feasibility.csv")
+    assert len(df) == 4 and df["storage"].all() and set(df["storage_at"]) == {"SS1 SS2"}
+    for f in ("feasibility_maps.png", "feasibility_lines.png"):
+        assert (tmp_path / "out" / f).stat().st_size > 10_000
+    assert "with storage: voltage peak" in res.output
+
+
+@pytest.mark.parametrize(("args", "where"), [
+    (["--span", "30:15"], "--span"),
+    (["--span", "15:20"], "no substation at km 20"),
+    (["--span", "15:60"], "off the line"),
+    (["--span", "15:30", "--requests", "0.5:0.1:0.1"], "--requests"),
+    (["--span", "15:30", "--requests", ""], "empty range"),
+    (["--span", "15:30", "--positions", "0.5,1.5"], "--positions"),
+])
+def test_bad_input_exit_2(tmp_path, args, where):
+    res = CliRunner().invoke(app, ["study", "feasibility", write(tmp_path), "--out", str(tmp_path / "o"), *args])
+    assert res.exit_code == 2, res.output
+    assert where in res.output and "Traceback" not in res.output
+    assert not (tmp_path / "o" / "feasibility.csv").exists()
+
+
+def test_unknown_vehicle_exit_2(tmp_path):
+    res = CliRunner().invoke(app, ["study", "feasibility", "--vehicle", "e999", "--topology", "direttissima",
+                                   "--span", "59:73.5", "--out", str(tmp_path / "o")])
+    assert res.exit_code == 2 and "--vehicle" in res.output and "etr1000" in res.output
+    assert not (tmp_path / "o").exists()
+
+
+def test_python_api_rejects_a_timetable_scenario(tmp_path):
+    with pytest.raises(InputError, match="mission"):
+        feasibility_sweep("timetables/single/e464_rimini_bologna.yaml", [0.5], [0.5], (78.2, 94.3))

@@ -1,0 +1,99 @@
+"""``railnet study``: the studies of thesis chapter 4 (feasibility 4.3, traffic 4.4, signalling 4.5)."""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from railnet.errors import InputError, Problem
+
+app = typer.Typer(help="Studies of thesis chapter 4: feasibility (4.3), traffic (4.4), signalling (4.5).",
+                  no_args_is_help=True)
+
+
+def _fail(exc: InputError) -> None:
+    for p in exc.problems:
+        typer.echo(str(p), err=True)
+    raise typer.Exit(2)
+
+
+def _out_dir(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        _fail(InputError(Problem("--out", "", f"must be a directory, {out} is a file")))
+
+
+def _span(text: str) -> tuple[float, float]:
+    try:
+        a, b = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise InputError(Problem("--span", "", f"expected FROM_KM:TO_KM, got {text!r}")) from None
+    return a, b
+
+
+@app.command("feasibility")
+def feasibility(
+    scenario: Annotated[Path | None, typer.Argument(
+        help="scenario with one mission run (kind: mission); or give --vehicle and --topology", show_default=False)
+    ] = None,
+    span: Annotated[str, typer.Option(help="span between two substations, FROM_KM-TO_KM written FROM:TO [km]")] = "",
+    out: Annotated[Path, typer.Option(help="output directory")] = Path("out/feasibility"),
+    vehicle: Annotated[str | None, typer.Option(help="bundled vehicle name or file (without SCENARIO)")] = None,
+    topology: Annotated[str | None, typer.Option(help="bundled topology name or file (without SCENARIO)")] = None,
+    target_kmh: Annotated[float | None, typer.Option(
+        help="cruising speed [km/h] (without SCENARIO; default: vehicle top speed capped by the line)")] = None,
+    requests: Annotated[str, typer.Option(
+        help="braking requests of Eq 4.1 [-], FROM:TO:STEP (TO included) or a comma list")] = "0.1:1.0:0.1",
+    positions: Annotated[str, typer.Option(
+        help="braking positions x/l of Eq 4.2 [-], FROM:TO:STEP or a comma list")] = "0:1:0.1",
+    without_storage: Annotated[bool, typer.Option(
+        help="also run every case without the batteries at the span's substations")] = True,
+    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+) -> None:
+    """Thesis 4.3 feasibility analysis: a train brakes in a span at every braking request x braking position, with
+    batteries in parallel with the span's two substations (the thesis's reversible system) and without.
+
+    Writes feasibility.csv (one row per case: braking distance/time, voltage peak, braking-phase energies, a
+    warning where braking starts below the target speed), feasibility_maps.png (Figs 4.13/4.18) and
+    feasibility_lines.png (Figs 4.11-4.12, 4.14-4.15).
+
+    Example: railnet study feasibility --vehicle etr1000 --topology direttissima --span 57.8:74.9 --workers 2
+    """
+    from railnet.io.writers import atomic_write, write_table
+    from railnet.studies import feasibility as fz
+    from railnet.studies.common import parse_grid
+    from railnet.studies.figures import feasibility_heatmaps_png, feasibility_lines_png
+
+    t0 = time.perf_counter()
+    try:
+        _out_dir(out)
+        if not span:
+            raise InputError(Problem("--span", "", "required: the span FROM_KM:TO_KM between two substations"))
+        sp = _span(span)
+        req = parse_grid(requests, "--requests", 0.0, 1.0)
+        if min(req) <= 0:
+            raise InputError(Problem("--requests", "", "braking requests must be > 0 (a fraction of the effort)"))
+        pos = parse_grid(positions, "--positions", 0.0, 1.0)
+        with tempfile.TemporaryDirectory(prefix="railnet-feasibility-") as tmp:
+            generated = None
+            if scenario is None:
+                if vehicle is None or topology is None:
+                    raise InputError(Problem("SCENARIO", "", "give a scenario file, or --vehicle and --topology"))
+                generated = fz.mission_scenario(vehicle, topology, sp, Path(tmp) / "feasibility_scenario.yaml",
+                                                target_kmh)
+            df = fz.feasibility_sweep(scenario or generated, req, pos, sp, without_storage, workers)
+            if generated is not None:  # keep the generated mission beside the results, for reproduction
+                text = generated.read_text()
+                atomic_write(out / "feasibility_scenario.yaml", lambda p: p.write_text(text))
+    except InputError as exc:
+        _fail(exc)
+    write_table(out / "feasibility", df, "csv")
+    figs = [feasibility_heatmaps_png(df, out / "feasibility_maps.png"),
+            feasibility_lines_png(df, out / "feasibility_lines.png")]
+    for line in fz.summary_lines(df):
+        typer.echo(line)
+    typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s on {workers} worker(s): "
+               f"{out / 'feasibility.csv'}, " + ", ".join(str(f) for f in figs))
