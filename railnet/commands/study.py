@@ -45,6 +45,9 @@ def feasibility(
     topology: Annotated[str | None, typer.Option(help="bundled topology name or file (without SCENARIO)")] = None,
     target_kmh: Annotated[float | None, typer.Option(
         help="cruising speed [km/h] (without SCENARIO; default: vehicle top speed capped by the line)")] = None,
+    blending: Annotated[str | None, typer.Option(
+        help="override the vehicle's blending (without SCENARIO): electric_first, proportional, pneumatic_only, "
+             "electric_request (the thesis's E464 braking, docs/studies.md)")] = None,
     requests: Annotated[str, typer.Option(
         help="braking requests of Eq 4.1 [-], FROM:TO:STEP (TO included) or a comma list")] = "0.1:1.0:0.1",
     positions: Annotated[str, typer.Option(
@@ -82,8 +85,11 @@ def feasibility(
             if scenario is None:
                 if vehicle is None or topology is None:
                     raise InputError(Problem("SCENARIO", "", "give a scenario file, or --vehicle and --topology"))
+                if blending not in (None, "electric_first", "proportional", "pneumatic_only", "electric_request"):
+                    raise InputError(Problem("--blending", "", "expected electric_first, proportional, "
+                                                               f"pneumatic_only or electric_request, got {blending!r}"))
                 generated = fz.mission_scenario(vehicle, topology, sp, Path(tmp) / "feasibility_scenario.yaml",
-                                                target_kmh)
+                                                target_kmh, blending=blending)
             df = fz.feasibility_sweep(scenario or generated, req, pos, sp, without_storage, workers)
             if generated is not None:  # keep the generated mission beside the results, for reproduction
                 text = generated.read_text()
@@ -97,3 +103,52 @@ def feasibility(
         typer.echo(line)
     typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s on {workers} worker(s): "
                f"{out / 'feasibility.csv'}, " + ", ".join(str(f) for f in figs))
+
+
+@app.command("traffic")
+def traffic(
+    scenarios: Annotated[list[Path] | None, typer.Argument(
+        help="traffic scenario files (default: the ten bundled timetables/thesis/*.yaml)", show_default=False)] = None,
+    out: Annotated[Path, typer.Option(help="output directory")] = Path("out/traffic"),
+    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+) -> None:
+    """Thesis 4.4 traffic scenarios as one study: energy fluxes of the braking window and the state of charge of
+    every battery, per scenario.
+
+    Writes traffic.csv (one row per scenario, with what the thesis reports), traffic_batteries.csv (one row per
+    battery: SOC start/max/end and gain in %), traffic_energy.png, and soc_<scenario>.png per scenario.
+
+    Example: railnet study traffic --out out/traffic --workers 2
+    """
+    import pandas as pd
+
+    from railnet.io.writers import write_table
+    from railnet.studies.figures import bars_png, soc_png
+    from railnet.studies.traffic import THESIS_SOC_TEXT, traffic_study
+
+    t0 = time.perf_counter()
+    try:
+        _out_dir(out)
+        results = traffic_study(scenarios, workers)
+    except InputError as exc:
+        _fail(exc)
+    table = pd.DataFrame([r.row for r in results])
+    table["thesis_reports"] = table["scenario"].map(THESIS_SOC_TEXT).fillna("")
+    bats = pd.DataFrame([b for r in results for b in r.batteries])
+    write_table(out / "traffic", table, "csv")
+    write_table(out / "traffic_batteries", bats, "csv")
+    figs = [bars_png(table.set_index("scenario"), [
+        ("recovered_kwh", "recovered (to the line)"), ("storage_charge_kwh", "into the batteries"),
+        ("line_losses_in_window_kwh", "line losses"), ("rheostat_kwh", "rheostat"),
+        ("pneumatic_brake_kwh", "pneumatic brake")], out / "traffic_energy.png",
+        "energy in the braking window [kWh]", "thesis 4.4 traffic scenarios: energy fluxes while braking")]
+    for r in results:
+        if len(r.soc):
+            figs.append(soc_png(r.soc, out / f"soc_{r.row['scenario']}.png", f"{r.row['scenario']}: batteries"))
+    for _, row in table.iterrows():
+        b = bats[bats["scenario"] == row["scenario"]]
+        gains = ", ".join(f"{x.battery} {x.soc_gain_pct:+.1f}" for x in b.itertuples())
+        typer.echo(f"{row['scenario']}: recovered {row['recovered_kwh']:.0f} kWh, into batteries "
+                   f"{row['storage_charge_kwh']:.0f} kWh, rheostat {row['rheostat_kwh']:.0f} kWh; SOC gain % {gains}")
+    typer.echo(f"{len(table)} scenarios in {time.perf_counter() - t0:.1f} s: {out / 'traffic.csv'} and "
+               f"{len(figs)} figures")

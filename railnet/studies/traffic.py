@@ -1,0 +1,98 @@
+"""Traffic scenarios of thesis 4.4: two trains, one way or two ways, braking together or apart, with batteries in
+parallel with the substations of the spans involved (the bundled timetables/thesis/* scenarios).
+
+Per scenario: the energy fluxes of the braking window (first braking by request to the last stop), the state of
+charge of every battery (Figs 4.24-4.38) and its gain. Each scenario is a pure function of its file
+(:func:`run_scenario`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from railnet.errors import InputError
+from railnet.studies.common import run_pool, window_energy
+
+
+@dataclass
+class TrafficResult:
+    """One scenario's table row, per-battery rows and SOC time series (t_s, id, soc)."""
+
+    row: dict
+    batteries: list[dict]
+    soc: pd.DataFrame
+
+
+def bundled_scenarios() -> list[Path]:
+    """The ten thesis traffic scenarios shipped with railnet."""
+    from railnet import paths
+
+    return sorted((paths.timetables_dir() / "thesis").glob("*.yaml"))
+
+
+def run_scenario(path: str) -> TrafficResult:
+    """Simulate one traffic scenario file."""
+    from railnet.engine.simulate import simulate
+    from railnet.model.loader import load_scenario
+
+    scn = load_scenario(path)
+    res = simulate(scn)
+    ev = res.events
+    brakes = ev.loc[ev["event"] == "brake_by_request", "t_s"]
+    stops = ev.loc[ev["event"] == "stop", "t_s"]
+    t0 = float(brakes.min()) if len(brakes) else 0.0
+    t1 = float(stops.max()) if len(stops) else float(res.summary["simulated_s"])
+    w = window_energy(res, t0, t1)
+    e = res.summary["energy_kwh"]
+    st = res.storage
+    bats = []
+    for sid, g in st.groupby("id", sort=False):
+        g = g.sort_values("t_s")
+        soc0 = float(g["soc"].iloc[0])
+        inside = g[(g["t_s"] > t0) & (g["t_s"] <= t1)]
+        bats.append({"scenario": scn.spec.name, "battery": str(sid), "soc_start": soc0,
+                     "soc_max": float(g["soc"].max()), "soc_end": float(g["soc"].iloc[-1]),
+                     "soc_gain_pct": 100.0 * (float(g["soc"].max()) - soc0),
+                     "charged_in_window_kwh": float(inside["line_power_w"].clip(lower=0).sum())
+                     * float(res.summary["dt_s"]) / 3.6e6})
+    gains = [b["soc_gain_pct"] for b in bats]
+    row = {"scenario": scn.spec.name, "trains": len(scn.spec.runs), "batteries": len(bats),
+           "braking_from_s": t0, "braking_to_s": t1,
+           "recovered_kwh": w.regen_to_line_kwh, "storage_charge_kwh": w.storage_charge_kwh,
+           "traction_in_window_kwh": w.traction_kwh, "substations_in_window_kwh": w.substations_kwh,
+           "line_losses_in_window_kwh": w.line_losses_kwh,
+           "electric_brake_kwh": w.electric_brake_kwh, "pneumatic_brake_kwh": w.pneumatic_brake_kwh,
+           # mission runs regenerate only while braking by request: the whole-run rheostat is the window's
+           "rheostat_kwh": float(e["rheostat"]),
+           "max_soc_gain_pct": max(gains) if gains else 0.0,
+           "peak_voltage_v": float(res.summary["max_pantograph_voltage_v"])}
+    return TrafficResult(row, bats, st[["t_s", "id", "soc"]].copy())
+
+
+def traffic_study(paths_: Sequence[str | Path] | None = None, workers: int = 1,
+                  progress: Callable[[int, int], None] | None = None) -> list[TrafficResult]:
+    """Run the given scenario files (default: the bundled ten) on ``workers`` processes."""
+    files = [str(p) for p in (bundled_scenarios() if not paths_ else paths_)]
+    for f in files:
+        if not Path(f).is_file():
+            raise InputError.single(f, "", "no such scenario file")
+    return run_pool(run_scenario, files, workers, progress)
+
+
+#: what thesis 4.4 reports per scenario (text of Section 4.4), for the comparison column of the table
+THESIS_SOC_TEXT = {
+    "etr1000_oneway_sim1": "central battery about 5 %, span ends 2-3 %",
+    "etr1000_oneway_sim2": "recovered energy lower than sim 1 (the leader uses it)",
+    "etr1000_twoway_sim1": "four batteries about 2 %; about 222 kWh recovered",
+    "etr1000_twoway_sim2": "the running train uses the energy: storage almost unnecessary",
+    "etr1000_twoway_sim3": "the two span batteries 4-5 %",
+    "e464_oneway_sim1": "first-span and central batteries highest, end battery negligible",
+    "e464_oneway_sim2": "central battery gain not enough to justify storage",
+    "e464_twoway_sim1": "same trends as the ETR 1000 (not shown)",
+    "e464_twoway_sim2": "SOC slope changes when the second train brakes",
+    "e464_twoway_sim3": "each span battery about 7 %",
+}
