@@ -87,3 +87,24 @@ electrical:
     - {id: PP05, km: 70.1, resistance_ohm: 0.001, tracks: ["1", "2"]}
     - {id: PP06, km: 86.25, resistance_ohm: 0.001, tracks: ["1", "2"]}
     - {id: PP07, km: 102.4, resistance_ohm: 0.001, tracks: ["1", "2"]}
+# Signalling (thesis 4.5). ESTIMATED LAYOUT, not the real one: the line has conventional signalling with SCMT
+# train protection; the thesis's 4.5 studies nonetheless supervise the E464 with the ETCS braking curves, so the
+# layout is modelled as ETCS Level 2 with fixed blocks. Block length 1350 m (ESTIMATE: a usual Italian automatic
+# block section on a 180 km/h line) from Bologna Centrale to Rimini; conventional signalling in the two station
+# throats (km 0-2 and km 109-111.042).
+signalling:
+  tracks:
+    - track: "1"
+      direction: increasing
+      sections:
+        - {from_km: 0.0, to_km: 2.0, system: conventional}
+        - {from_km: 2.0, to_km: 109.0, system: etcs_l2}
+        - {from_km: 109.0, to_km: 111.042, system: conventional}
+      block_spacing: {from_km: 0.5, to_km: 110.5, length_m: 1350.0}
+    - track: "2"
+      direction: decreasing
+      sections:
+        - {from_km: 0.0, to_km: 2.0, system: conventional}
+        - {from_km: 2.0, to_km: 109.0, system: etcs_l2}
+        - {from_km: 109.0, to_km: 111.042, system: conventional}
+      block_spacing: {from_km: 0.5, to_km: 110.5, length_m: 1350.0}

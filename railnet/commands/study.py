@@ -152,3 +152,123 @@ def traffic(
                    f"{row['storage_charge_kwh']:.0f} kWh, rheostat {row['rheostat_kwh']:.0f} kWh; SOC gain % {gains}")
     typer.echo(f"{len(table)} scenarios in {time.perf_counter() - t0:.1f} s: {out / 'traffic.csv'} and "
                f"{len(figs)} figures")
+
+
+@app.command("signalling")
+def signalling(
+    out: Annotated[Path, typer.Option(help="output directory")] = Path("out/signalling"),
+    vehicles: Annotated[str, typer.Option(help="comma list of thesis vehicles: e464, etr1000")] = "e464,etr1000",
+    parts: Annotated[str, typer.Option(
+        help="comma list of parts: batteries (Figs 4.42-4.43), emergency (4.47-4.48), slowdown (4.44-4.46)")
+    ] = "batteries,emergency,slowdown",
+    routes: Annotated[str, typer.Option(
+        help="routes of the emergency part: short, medium, long")] = "short,medium,long",
+    interventions: Annotated[str, typer.Option(help="numbers of emergency interventions, comma list")] = "0,1,2,3",
+    batteries: Annotated[str, typer.Option(help="numbers of batteries of the batteries part, comma list")] = "0,1,2,3",
+    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+) -> None:
+    """Thesis 4.5 signalling impact: recovered energy with and without signalling for 0-3 batteries; energy saved
+    against the number of ETCS emergency interventions on short, medium and long routes; a sudden slowdown handled
+    by the driver, a service or an emergency intervention.
+
+    Writes signalling_batteries.csv, signalling_emergency.csv, signalling_slowdown.csv and a PNG per part and
+    vehicle. Saved energy = energy regenerated to the line minus the extra traction energy the interventions cost
+    (against the same route without them).
+
+    Example: railnet study signalling --vehicles e464 --parts emergency --routes short --workers 2
+    """
+    import pandas as pd
+
+    from railnet.io.writers import write_table
+    from railnet.studies import signalling as sg
+    from railnet.studies.common import run_pool
+    from railnet.studies.figures import bars_png, lines_png
+
+    t0 = time.perf_counter()
+    try:
+        _out_dir(out)
+        vs = [v.strip() for v in vehicles.split(",") if v.strip()]
+        ps = [p.strip() for p in parts.split(",") if p.strip()]
+        for p in ps:
+            if p not in ("batteries", "emergency", "slowdown"):
+                raise InputError(Problem("--parts", "", f"unknown part {p!r}, expected batteries, emergency, slowdown"))
+        if not vs or not ps:
+            raise InputError(Problem("--vehicles" if not vs else "--parts", "", "empty list"))
+        for v in vs:
+            sg.thesis_vehicle(v)
+        rs = [r.strip() for r in routes.split(",") if r.strip()]
+        for r in rs:
+            if r not in ("short", "medium", "long"):
+                raise InputError(Problem("--routes", "", f"unknown route {r!r}, expected short, medium, long"))
+        ns = sorted({0, *_ints(interventions, "--interventions", 0, 5)})  # 0: the reference of the saving
+        bs = _ints(batteries, "--batteries", 0, 4)
+        with tempfile.TemporaryDirectory(prefix="railnet-signalling-") as tmp:
+            work = Path(tmp)
+            cases: list[tuple[str, dict, str]] = []
+            for v in vs:
+                if "batteries" in ps:
+                    cases += [("batteries", lab, f) for lab, f in sg.batteries_cases(v, work, bs)]
+                if "emergency" in ps:
+                    cases += [("emergency", lab, f) for lab, f in sg.emergency_cases(v, work, rs, ns)]
+                if "slowdown" in ps:
+                    cases += [("slowdown", lab, f) for lab, f in sg.slowdown_cases(v, work)]
+            results = run_pool(sg.run_file, [f for _, _, f in cases], workers)
+    except InputError as exc:
+        _fail(exc)
+    figs = []
+    for part in ("batteries", "emergency", "slowdown"):
+        rows = [{**lab, **res} for (p, lab, _), res in zip(cases, results, strict=True) if p == part]
+        if not rows:
+            continue
+        df = pd.DataFrame(rows)
+        if part == "emergency":
+            base = df[df["interventions"] == 0].set_index(["vehicle", "route"])["traction_kwh"]
+            keys = list(zip(df["vehicle"], df["route"], strict=True))
+            extra = df["traction_kwh"].to_numpy() - base.loc[keys].to_numpy()
+            df["extra_traction_kwh"] = extra
+            df["saved_kwh"] = df["regen_to_line_kwh"] - extra
+        write_table(out / f"signalling_{part}", df, "csv")
+        for v, g in df.groupby("vehicle", sort=False):
+            if part == "batteries":
+                t = g.pivot_table(index="batteries", columns="signalling", values="recovered_pct_of_braking")
+                t = t.rename(columns={False: "without", True: "with"})
+                figs.append(bars_png(t.rename(index=lambda n: f"{n} batteries"),
+                                     [("without", "without signalling"), ("with", "with signalling")],
+                                     out / f"signalling_batteries_{v}.png", "recovered / braking work [%]",
+                                     f"{v}: recovered energy with and without signalling (Figs 4.42-4.43)"))
+                for n, h in g.groupby("batteries"):
+                    w, s = h[~h["signalling"]].iloc[0], h[h["signalling"]].iloc[0]
+                    typer.echo(f"{v} batteries {n}: recovered {w['recovered_pct_of_braking']:.1f} % of the braking "
+                               f"work without signalling, {s['recovered_pct_of_braking']:.1f} % with")
+            elif part == "emergency":
+                series = {f"{r} ({h['route_km'].iloc[0]:.0f} km)": (h["interventions"].to_numpy(),
+                                                                    h["saved_kwh"].to_numpy())
+                          for r, h in g.groupby("route", sort=False)}
+                figs.append(lines_png(series, out / f"signalling_emergency_{v}.png", "emergency interventions",
+                                      "saved energy [kWh]", f"{v}: saved energy (Figs 4.47-4.48)"))
+                for r, h in g.groupby("route", sort=False):
+                    typer.echo(f"{v} {r} route: saved " + ", ".join(
+                        f"{x.saved_kwh:.0f}" for x in h.itertuples()) + " kWh with " + ", ".join(
+                        str(x) for x in h["interventions"]) + " emergency interventions")
+            else:
+                t = g.set_index("handled_by")
+                figs.append(bars_png(t, [("traction_kwh", "traction"), ("regen_to_line_kwh", "recovered"),
+                                         ("rheostat_kwh", "rheostat"), ("pneumatic_brake_kwh", "pneumatic brake"),
+                                         ("line_losses_kwh", "line losses")],
+                                     out / f"signalling_slowdown_{v}.png", "energy [kWh]",
+                                     f"{v}: a sudden slowdown (Figs 4.44-4.46)"))
+                for x in g.itertuples():
+                    typer.echo(f"{v} slowdown by {x.handled_by}: recovered {x.regen_to_line_kwh:.0f} kWh, pneumatic "
+                               f"{x.pneumatic_brake_kwh:.0f} kWh")
+    typer.echo(f"{len(cases)} runs in {time.perf_counter() - t0:.1f} s on {workers} worker(s): {len(figs)} figures "
+               f"in {out}")
+
+
+def _ints(text: str, option: str, lo: int, hi: int) -> list[int]:
+    try:
+        vals = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError(Problem(option, "", f"expected a comma list of integers, got {text!r}")) from None
+    if not vals or any(not lo <= v <= hi for v in vals):
+        raise InputError(Problem(option, "", f"expected integers in {lo}..{hi}, got {text!r}"))
+    return vals

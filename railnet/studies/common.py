@@ -66,15 +66,17 @@ def run_pool(fn: Callable[[T], R], cases: Sequence[T], workers: int,
     return out
 
 
-def thesis_battery(device_id: str, substation: str) -> StorageDevice:
-    """The Li-ion pack of thesis 4.3/4.6 at a substation busbar: 4 stacks x 1010 cells, 53 Ah, SOC 0.5.
+def thesis_battery_doc(device_id: str, substation: str) -> dict:
+    """The Li-ion pack of thesis 4.3/4.6 at a substation busbar, as a scenario ``storage`` entry: 4 stacks x 1010
+    cells, 53 Ah, SOC 0.5. The thesis connects it without a converter limit: a 12 MW converter never binds."""
+    return {"id": device_id, "substation": substation,
+            "battery": {"cells_series": 1010, "stacks_parallel": 4, "cell_capacity_ah": 53.0, "soc_initial": 0.5},
+            "converter": {"rated_power_w": 12.0e6}}
 
-    The thesis connects it without a converter limit: 12 MW converter rating so that it never binds.
-    """
-    return StorageDevice.model_validate({
-        "id": device_id, "substation": substation,
-        "battery": {"cells_series": 1010, "stacks_parallel": 4, "cell_capacity_ah": 53.0, "soc_initial": 0.5},
-        "converter": {"rated_power_w": 12.0e6}})
+
+def thesis_battery(device_id: str, substation: str) -> StorageDevice:
+    """:func:`thesis_battery_doc` validated."""
+    return StorageDevice.model_validate(thesis_battery_doc(device_id, substation))
 
 
 @dataclass(frozen=True)

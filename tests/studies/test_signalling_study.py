@@ -1,0 +1,71 @@
+"""Thesis 4.5 directions: with signalling less is recovered than without; more emergency interventions save less;
+the third battery adds less than the second; the bundled headway restriction slows FR2 only; bad input exits 2."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+import railnet
+from cli import app
+from railnet.studies import signalling as sg
+from railnet.studies.common import run_pool
+
+
+def test_emergency_interventions_save_less(tmp_path):
+    cases = sg.emergency_cases("e464", tmp_path, ["short"], [0, 1])
+    (l0, f0), (l1, f1) = cases
+    r0, r1 = sg.run_file(f0), sg.run_file(f1)
+    assert (r0["emergency_interventions"], r1["emergency_interventions"]) == (0, 1)
+    saved0 = r0["regen_to_line_kwh"]
+    saved1 = r1["regen_to_line_kwh"] - (r1["traction_kwh"] - r0["traction_kwh"])
+    assert saved1 < saved0
+    assert r1["pneumatic_brake_kwh"] > r0["pneumatic_brake_kwh"]
+
+
+@pytest.mark.slow
+def test_more_interventions_save_less_on_every_route(tmp_path):
+    cases = sg.emergency_cases("e464", tmp_path, ["short", "medium", "long"], [0, 1, 2, 3])
+    df = pd.DataFrame([{**lab, **r} for (lab, _), r in zip(cases, run_pool(sg.run_file, [f for _, f in cases], 2),
+                                                             strict=True)])
+    for _, g in df.groupby("route"):
+        g = g.sort_values("interventions")
+        saved = g["regen_to_line_kwh"] - (g["traction_kwh"] - g["traction_kwh"].iloc[0])
+        assert (saved.diff().dropna() < 0).all()
+    # relative loss of three interventions is smaller on the long route (thesis Figs 4.47-4.48)
+    rel = {r: (g.sort_values("interventions")["regen_to_line_kwh"].iloc[-1]
+               - g.sort_values("interventions")["traction_kwh"].diff().sum()) / g["regen_to_line_kwh"].iloc[0]
+           for r, g in df.groupby("route")}
+    assert rel["long"] > rel["short"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("vehicle", ["e464", "etr1000"])
+def test_signalling_recovers_less_and_third_battery_adds_less(tmp_path, vehicle):
+    cases = sg.batteries_cases(vehicle, tmp_path, [0, 1, 2, 3])
+    df = pd.DataFrame([{**lab, **r} for (lab, _), r in zip(cases, run_pool(sg.run_file, [f for _, f in cases], 2),
+                                                             strict=True)])
+    t = df.pivot_table(index="batteries", columns="signalling", values="recovered_pct_of_braking")
+    assert (t[True] < t[False]).all()
+    free = t[False]
+    assert free[3] - free[2] < free[2] - free[1]
+
+
+def test_cli_bad_input_exit_2(tmp_path):
+    for args, text in ((["--vehicles", "e999"], "unknown vehicle"), (["--parts", "cost"], "unknown part"),
+                       (["--routes", "tiny"], "unknown route"), (["--interventions", "0,9"], "--interventions"),
+                       (["--vehicles", ""], "empty list")):
+        res = CliRunner().invoke(app, ["study", "signalling", "--out", str(tmp_path / "o"), *args])
+        assert res.exit_code == 2 and text in res.output and "Traceback" not in res.output, (args, res.output)
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.slow
+def test_headway_restriction_slows_fr2_only():
+    res = railnet.simulate(railnet.load_scenario(railnet.paths.timetables_dir() / "signalling"
+                                                 / "direttissima_headway.yaml"))
+    tr = res.trains
+    inside = tr[(tr["position_m"] > 80_500) & (tr["position_m"] < 85_000)]
+    vmax = inside.groupby("train_id")["speed_mps"].max() * 3.6
+    assert vmax["FR1"] > 200.0 and vmax["FR2"] <= 120.0 + 1.0
