@@ -180,7 +180,7 @@ def _km(topology: str, station: str) -> float:
 
 
 def route_doc(vehicle: str, route: str, emergency_at_s: Sequence[float] = (), hold_s: float = 120.0,
-              ideal: bool = False) -> dict:
+              ideal: bool = False, dt_s: float = 0.5) -> dict:
     """One train on a timetable route (``short``/``medium``/``long``) stopping at its stations, with a battery at
     every substation of the route; an unconditional emergency stop at each time of ``emergency_at_s`` (active
     ``hold_s``: the train stops, waits and goes on)."""
@@ -191,7 +191,7 @@ def route_doc(vehicle: str, route: str, emergency_at_s: Sequence[float] = (), ho
     start, end = _km(tv["topology"], tv["origin"]), _km(tv["topology"], dest)
     subs = _feeding(tv["topology"], start, end)
     return {
-        "name": f"{vehicle}_{route}_eb{len(emergency_at_s)}", "topology": tv["topology"], "dt_s": 0.5,
+        "name": f"{vehicle}_{route}_eb{len(emergency_at_s)}", "topology": tv["topology"], "dt_s": dt_s,
         "power": {"max_voltage_v": 3900.0, **({"supply": "ideal"} if ideal else {})},
         "vehicles": {"train": dict(tv["vehicle"])},
         "storage": [] if ideal else [thesis_battery_doc(f"B_{s.replace(' ', '_')}", s)
@@ -231,7 +231,7 @@ def _time_at_km(doc: dict, km: float, work: Path) -> float:
 
 
 def emergency_cases(vehicle: str, work: Path, routes: Sequence[str] = ("short", "medium", "long"),
-                    counts: Sequence[int] = (0, 1, 2, 3)) -> list[tuple[dict, str]]:
+                    counts: Sequence[int] = (0, 1, 2, 3), dt_s: float = 0.5) -> list[tuple[dict, str]]:
     """(labels, scenario file) per route and number of emergency interventions. The n interventions start when
     the train passes origin + length k / (n + 1), k = 1..n, at speed (times found by pre-runs on an ideal supply,
     each with the earlier interventions in place)."""
@@ -245,9 +245,9 @@ def emergency_cases(vehicle: str, work: Path, routes: Sequence[str] = ("short", 
                 raise InputError.single("--interventions", "", f"must be in 0..5, got {n}")
             times: list[float] = []
             for k in range(1, n + 1):
-                times.append(_time_at_km(route_doc(vehicle, route, times, ideal=True),
+                times.append(_time_at_km(route_doc(vehicle, route, times, ideal=True, dt_s=dt_s),
                                          start + length * k / (n + 1), work))
-            doc = route_doc(vehicle, route, times)
+            doc = route_doc(vehicle, route, times, dt_s=dt_s)
             cases.append(({"vehicle": vehicle, "route": route, "route_km": length, "interventions": n},
                           _write(doc, work / f"{doc['name']}.yaml")))
     return cases

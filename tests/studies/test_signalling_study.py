@@ -14,7 +14,7 @@ from railnet.studies.common import run_pool
 
 
 def test_emergency_interventions_save_less(tmp_path):
-    cases = sg.emergency_cases("e464", tmp_path, ["short"], [0, 1])
+    cases = sg.emergency_cases("e464", tmp_path, ["short"], [0, 1], dt_s=1.0)
     (l0, f0), (l1, f1) = cases
     r0, r1 = sg.run_file(f0), sg.run_file(f1)
     assert (r0["emergency_interventions"], r1["emergency_interventions"]) == (0, 1)

@@ -1,0 +1,56 @@
+"""Thesis 4.4 traffic study: one bundled scenario through the CLI (table, battery rows, SOC figures), the E464
+battery gains read from the thesis's braking (docs/studies.md), and bad input."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+import railnet
+from cli import app
+from railnet.studies.traffic import bundled_scenarios, traffic_study
+
+THESIS = railnet.paths.timetables_dir() / "thesis"
+
+
+def test_cli_one_scenario(tmp_path):
+    res = CliRunner().invoke(app, ["study", "traffic", str(THESIS / "e464_twoway_sim3.yaml"), "--out",
+                                   str(tmp_path / "out")])
+    assert res.exit_code == 0, res.output
+    table = pd.read_csv(tmp_path / "out" / "traffic.csv")
+    bats = pd.read_csv(tmp_path / "out" / "traffic_batteries.csv").set_index("battery")
+    assert list(table["scenario"]) == ["e464_twoway_sim3"] and "7 %" in table["thesis_reports"].iloc[0]
+    # both trains brake in the SSE06-SSE07 span: those two batteries take the energy (thesis Fig 4.38: about 7 %)
+    assert bats.loc["B_SSE06", "soc_gain_pct"] > 4.5 and bats.loc["B_SSE07", "soc_gain_pct"] > 4.5
+    assert bats.loc["B_Forli_Villanova", "soc_gain_pct"] < 1.0 and bats.loc["B_SSE08", "soc_gain_pct"] < 1.0
+    row = table.iloc[0]
+    assert row["rheostat_kwh"] < 0.01  # the voltage limiter is not reached (thesis)
+    assert row["storage_charge_kwh"] <= row["recovered_kwh"] + row["substations_in_window_kwh"]
+    for f in ("traffic_energy.png", "soc_e464_twoway_sim3.png"):
+        assert (tmp_path / "out" / f).stat().st_size > 10_000
+
+
+def test_missing_scenario_exit_2(tmp_path):
+    res = CliRunner().invoke(app, ["study", "traffic", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o")])
+    assert res.exit_code == 2 and "no such scenario file" in res.output
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.slow
+def test_all_ten_scenarios_thesis_directions():
+    res = {r.row["scenario"]: r for r in traffic_study(bundled_scenarios(), workers=2)}
+    assert len(res) == 10
+    gain = {k: {b["battery"]: b["soc_gain_pct"] for b in r.batteries} for k, r in res.items()}
+    # ETR 1000 one way sim 1: the central battery gains most (thesis: about 5 %, the span ends 2-3 %)
+    g = gain["etr1000_oneway_sim1"]
+    assert g["B_SSE06"] == max(g.values()) and 4.0 < g["B_SSE06"] < 6.5
+    # ETR 1000 two way sim 1: about 2 % at each of the four batteries
+    assert all(1.5 < v < 3.5 for v in gain["etr1000_twoway_sim1"].values())
+    # E464 one way sim 1: the end battery gains least
+    g = gain["e464_oneway_sim1"]
+    assert g["B_SSE08"] == min(g.values())
+    # the second simulations: the running train takes part of the energy, so less reaches the batteries
+    for v in ("etr1000", "e464"):
+        one, two = res[f"{v}_oneway_sim1"].row, res[f"{v}_oneway_sim2"].row
+        assert two["storage_charge_kwh"] < one["storage_charge_kwh"]
