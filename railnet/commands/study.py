@@ -39,7 +39,7 @@ def feasibility(
     scenario: Annotated[Path | None, typer.Argument(
         help="scenario with one mission run (kind: mission); or give --vehicle and --topology", show_default=False)
     ] = None,
-    span: Annotated[str, typer.Option(help="span between two substations, FROM_KM-TO_KM written FROM:TO [km]")] = "",
+    span: Annotated[str, typer.Option(help="span between two substations, FROM:TO [km]")] = "",
     out: Annotated[Path, typer.Option(help="output directory")] = Path("out/feasibility"),
     vehicle: Annotated[str | None, typer.Option(help="bundled vehicle name or file (without SCENARIO)")] = None,
     topology: Annotated[str | None, typer.Option(help="bundled topology name or file (without SCENARIO)")] = None,
@@ -63,7 +63,7 @@ def feasibility(
     warning where braking starts below the target speed), feasibility_maps.png (Figs 4.13/4.18) and
     feasibility_lines.png (Figs 4.11-4.12, 4.14-4.15).
 
-    Example: railnet study feasibility --vehicle etr1000 --topology direttissima --span 57.8:74.9 --workers 2
+    Example: railnet study feasibility --vehicle etr1000 --topology direttissima --span 59:73.5 --workers 2
     """
     from railnet.io.writers import atomic_write, write_table
     from railnet.studies import feasibility as fz

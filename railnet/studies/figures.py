@@ -131,6 +131,11 @@ def lines_png(series: dict[str, tuple[np.ndarray, np.ndarray]], path: Path, xlab
     fig, ax = plt.subplots(figsize=(6.5, 4.0))
     for name, (x, y) in series.items():
         ax.plot(x, y, marker="o", label=name)
+    if all(np.allclose(np.asarray(x), np.round(x)) for x, _ in series.values()):
+        from matplotlib.ticker import MaxNLocator
+
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.axhline(0.0, color="0.5", lw=0.8)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     if title:
