@@ -127,12 +127,12 @@ def run_case(case: FeasibilityCase) -> dict[str, float | str | bool]:
         warn = (f"braking starts at {v0 / KMH:.1f} km/h, below the target {prof.target_speed_kmh:g} km/h "
                 "(not reached before the braking position)")
     rheo = float(res.energy.loc[res.energy["train_id"] == rid, "rheostat_kwh"].sum())
-    clean = lambda x: 0.0 if abs(x) < 1e-6 else float(x)  # noqa: E731 - solver round-off is not an energy
+    clean = lambda x: 0.0 if abs(x) < 1e-3 else float(x)  # noqa: E731 - below 1 Wh: solver round-off
     row.update({
         "brake_speed_kmh": v0 / KMH,
         "braking_distance_m": float(abs(s["position_m"].iloc[0] - b["position_m"].iloc[0])),
         "braking_time_s": t1 - t0,
-        "peak_voltage_v": float(tr["pantograph_voltage_v"].max()) if len(tr) else float("nan"),
+        "peak_voltage_v": round(float(tr["pantograph_voltage_v"].max()), 2) if len(tr) else float("nan"),
         "kinetic_kwh": 0.5 * mi * v0 * v0 / 3.6e6,
         "electric_brake_kwh": clean(w.electric_brake_kwh), "pneumatic_brake_kwh": clean(w.pneumatic_brake_kwh),
         "recovered_kwh": clean(w.regen_to_line_kwh), "storage_charge_kwh": clean(w.storage_charge_kwh),

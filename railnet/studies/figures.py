@@ -29,6 +29,8 @@ def _save(fig, path: Path) -> Path:
 
 HEAT = [("peak_voltage_v", "pantograph voltage peak [V]"), ("recovered_kwh", "recovered (to the line) [kWh]"),
         ("line_losses_kwh", "line losses while braking [kWh]"), ("rheostat_kwh", "on-board rheostat [kWh]")]
+#: smallest colour range per map, so that a flat map (all cases at the limiter, nothing recovered) reads as flat
+MIN_SPAN = {"peak_voltage_v": 50.0, "recovered_kwh": 1.0, "line_losses_kwh": 1.0, "rheostat_kwh": 1.0}
 
 
 def feasibility_heatmaps_png(df: pd.DataFrame, path: Path) -> Path:
@@ -41,8 +43,15 @@ def feasibility_heatmaps_png(df: pd.DataFrame, path: Path) -> Path:
             ax = axes[r][c]
             piv = g.pivot_table(index="braking_position", columns="braking_request", values=col)
             x, y = piv.columns.to_numpy() * 100, piv.index.to_numpy() * 100
-            im = ax.imshow(piv.to_numpy(), origin="lower", aspect="auto", cmap="viridis",
-                           extent=_extent(x, y))
+            z = piv.to_numpy()
+            hi = float(np.nanmax(z)) if np.isfinite(z).any() else 1.0
+            lo = float(np.nanmin(z)) if np.isfinite(z).any() else 0.0
+            if col != "peak_voltage_v":
+                lo = min(lo, 0.0)
+            if hi - lo < MIN_SPAN[col]:
+                lo = hi - MIN_SPAN[col] if col == "peak_voltage_v" else lo
+                hi = lo + MIN_SPAN[col] if col != "peak_voltage_v" else hi
+            im = ax.imshow(z, origin="lower", aspect="auto", cmap="viridis", extent=_extent(x, y), vmin=lo, vmax=hi)
             fig.colorbar(im, ax=ax, label=label)
             ax.set_xlabel("braking request [%]")
             ax.set_ylabel("braking position x/l [%]")
