@@ -3,6 +3,8 @@
 Run from the repository root: ``python scripts/make_thesis_scenarios.py``. Braking times of simultaneous
 braking and departure offsets are found by single-train pre-runs (the time a train reaches a km), so the text
 of 4.4 holds on our synthetic profiles: "simultaneously apply a full braking", "brake in different spans", ...
+Braking follows what the thesis's figures imply (docs/studies.md): the ETR 1000 with ``electric_first`` blending at
+full request, the E464 with ``electric_request`` (the request is a fraction of the locomotive's electric brake).
 """
 
 from __future__ import annotations

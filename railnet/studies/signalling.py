@@ -68,8 +68,9 @@ def run_file(path: str) -> dict[str, float]:
         "substations", "traction", "regen_to_line", "rheostat", "mech_brake", "line_losses", "storage_charge",
         "storage_discharge")}
     status = ev.loc[ev["event"] == "status", "detail"].astype(str)
-    out["emergency_interventions"] = int((ev["event"] == "emergency_brake").sum()
-                                         + (status.str.startswith("EBI") & status.str.endswith("Intervention")).sum())
+    # an emergency stop is logged as an emergency_brake event, a supervision EBI as a status change (or both)
+    ebi = (status.str.startswith("EBI") & status.str.endswith("Intervention")).sum()
+    out["emergency_interventions"] = int(max((ev["event"] == "emergency_brake").sum(), ebi))
     out["service_interventions"] = int((status.str.startswith("SBI") & status.str.endswith("Intervention")).sum())
     out["recovered_pct_of_traction"] = 100.0 * out["regen_to_line_kwh"] / max(out["traction_kwh"], 1e-9)
     tr = res.trains
