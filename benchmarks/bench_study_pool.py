@@ -9,6 +9,7 @@ matters: on a shared machine the speed-up is bounded by the cores actually free.
 from __future__ import annotations
 
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -26,12 +27,14 @@ def main(workers: int = 2) -> None:
         times = {}
         for w in (1, workers):
             load = os.getloadavg()[0]
+            cpu0 = time.process_time() + resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
             t0 = time.perf_counter()
             df = feasibility_sweep(scn, req, pos, (78.2, 94.3), False, w)
             times[w] = time.perf_counter() - t0
-            print(f"{len(df)} cases on {w} worker(s): {times[w]:.1f} s (load average before: {load:.1f}, "
-                  f"{os.cpu_count()} cores)")
-        print(f"speed-up {workers} workers / 1: {times[1] / times[workers]:.2f}x")
+            cpu = time.process_time() + resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - cpu0
+            print(f"{len(df)} cases on {w} worker(s): {times[w]:.1f} s wall, {cpu:.1f} s CPU (load average "
+                  f"before: {load:.1f}, {os.cpu_count()} cores)")
+        print(f"speed-up {workers} workers / 1: {times[1] / times[workers]:.2f}x (bounded by the free cores)")
 
 
 if __name__ == "__main__":
