@@ -37,6 +37,7 @@ def run(
 
     from railnet import load_scenario, simulate
     from railnet.cliutil import progress_bar
+    from railnet.io.rundir import Interrupted, RunStaging
 
     if fmt not in ("parquet", "csv"):
         _fail(InputError.single("--format", "", f"must be parquet or csv, got {fmt!r}"))
@@ -47,19 +48,29 @@ def run(
     if out.exists() and not out.is_dir():
         _fail(InputError.single("--out", "", f"must be a directory, {out} is a file"))
     t0 = time.perf_counter()
+    staging = RunStaging(out)
     try:
         scn = load_scenario(scenario)
-        with progress_bar(until or None) as progress:
-            res = simulate(scn, dt_s=dt, until_s=until if until is not None else scn.spec.until_s, progress=progress)
+        staging.open()  # tables stream into DIR/.railnet-staging-<run id>, moved in as one set at the end
+        for note in staging.cleaned:
+            typer.echo(f"{out}: {note} (left by an earlier killed run)", err=True)
+        try:
+            with progress_bar(until or None) as progress:
+                res = simulate(scn, dt_s=dt, until_s=until if until is not None else scn.spec.until_s,
+                               progress=progress, tables=staging.store(fmt))
+            res.summary["wall_s"] = time.perf_counter() - t0
+            res.summary["real_time_factor"] = res.summary["simulated_s"] / max(res.summary["wall_s"], 1e-9)
+            res.write(out, fmt, plot=plot, staging=staging)
+        finally:
+            staging.close()
     except InputError as exc:
         _fail(exc)
-    res.summary["wall_s"] = time.perf_counter() - t0
-    res.summary["real_time_factor"] = res.summary["simulated_s"] / max(res.summary["wall_s"], 1e-9)
-    try:
-        res.write(out, fmt, plot=plot)
     except OSError as exc:
         typer.echo(f"{out}: cannot write the results: {exc.strerror or exc}", err=True)
         raise typer.Exit(1) from None
+    except Interrupted as exc:
+        typer.echo(f"interrupted ({exc}): {staging.kept()}; temporary files removed", err=True)
+        raise typer.Exit(exc.exit_code) from None
     s = res.summary
     typer.echo(f"{s['scenario']}: {s['simulated_s']:.1f} s simulated in {s['steps']} steps; "
                f"drawn {s['energy_kwh']['traction']:.1f} kWh, regenerated {s['energy_kwh']['regen_to_line']:.1f} kWh; "
@@ -112,8 +123,13 @@ def report(run_dir: Annotated[Path, typer.Argument(help="output directory of `ra
     """
     import json
 
+    from railnet.io.rundir import check_run_dir
     from railnet.report.figures import read_table, substations_png, train_panels_png
 
+    try:
+        check_run_dir(run_dir)  # refuses a directory mixing two runs
+    except InputError as exc:
+        _fail(exc)
     summary_path = run_dir / "summary.json"
     if not summary_path.is_file():
         _fail(InputError.single(str(run_dir), "", "no summary.json: not a complete railnet run directory"))
@@ -210,12 +226,16 @@ except ImportError:  # pragma: no cover - the ETCS commands are optional while b
 
 
 def main() -> None:
-    """Entry point of the ``railnet`` console script."""
+    """Entry point of the ``railnet`` console script (SIGINT exits 130, SIGTERM 143, temporary files removed)."""
+    from railnet.io.rundir import Interrupted, install_signal_handlers
+
+    install_signal_handlers()
     try:
         app()
-    except KeyboardInterrupt:
-        typer.echo("interrupted: no partial output files were left in place", err=True)
-        sys.exit(130)
+    except (Interrupted, KeyboardInterrupt) as exc:
+        code = exc.exit_code if isinstance(exc, Interrupted) else 130
+        typer.echo(f"interrupted ({exc or 'SIGINT'}): no partial output files were left in place", err=True)
+        sys.exit(code)
 
 
 if __name__ == "__main__":

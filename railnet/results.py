@@ -1,43 +1,243 @@
-"""Results of a simulation: summary, long-format tables, and writing them per the DESIGN contract."""
+"""Results of a simulation: summary, long-format tables read lazily, and writing them per the DESIGN contract.
+
+Tables are held as :class:`railnet.io.tables.TableSource` (a file streamed during the run, or chunks in memory)
+and loaded on first access: ``Results.trains`` is a DataFrame sorted by (train_id, t_s), as the public API
+promises; ``Results.iter_chunks("trains")`` walks a big table chunk by chunk in the order it was written (time).
+The set of tables is open: ``set_table("stops", df)`` adds one, written as ``stops.parquet|csv``.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pyarrow as pa
 
-from railnet.io.writers import write_json, write_table
+from railnet.engine.recorder import STORAGE_DTYPES, SUBSTATION_DTYPES
+from railnet.io.rundir import RunFiles, RunStaging, check_run_dir
+from railnet.io.tables import FileTable, MemoryTable, TableSource, arrow_schema
+from railnet.io.writers import write_table
 
-SUBSTATION_COLUMNS = ["t_s", "id", "voltage_v", "current_a", "power_w", "conducting"]
-STORAGE_COLUMNS = ["t_s", "id", "soc", "voltage_v", "current_a", "power_w"]
+SUBSTATION_COLUMNS = list(SUBSTATION_DTYPES)
+STORAGE_COLUMNS = list(STORAGE_DTYPES)
 EVENT_COLUMNS = ["t_s", "train_id", "event", "position_m", "speed_mps", "detail"]
+EVENT_DTYPES = {"t_s": "float64", "train_id": "str", "event": "str", "position_m": "float64",
+                "speed_mps": "float64", "detail": "str"}
+TABLES = ("trains", "substations", "storage", "events")  # written in this order, then any added ones
+PLOT_MAX_TRAINS = 12  # speed_forces.png shows at most this many trains (the first by id)
+
+__all__ = ["EVENT_COLUMNS", "STORAGE_COLUMNS", "SUBSTATION_COLUMNS", "Results", "RunFiles", "check_run_dir"]
 
 
-@dataclass
+def _source(name: str, value: TableSource | pd.DataFrame) -> TableSource:
+    if isinstance(value, TableSource):
+        return value
+    df = value.reset_index(drop=True)
+    schema = pa.Schema.from_pandas(df, preserve_index=False).remove_metadata() if len(df.columns) else pa.schema([])
+    return MemoryTable(name, schema, [df] if len(df) else [])
+
+
 class Results:
-    """What ``railnet.simulate`` returns."""
+    """What ``railnet.simulate`` returns: ``summary`` (dict, as summary.json), ``energy`` (per-train ledger) and
+    the long-format tables ``trains``, ``substations``, ``storage``, ``events`` (plus any added ones)."""
 
-    summary: dict[str, Any]
-    trains: pd.DataFrame
-    events: pd.DataFrame
-    energy: pd.DataFrame
-    substations: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=SUBSTATION_COLUMNS))
-    storage: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=STORAGE_COLUMNS))
+    def __init__(self, summary: dict[str, Any], tables: Mapping[str, TableSource | pd.DataFrame] | None = None,
+                 energy: pd.DataFrame | None = None, **frames: TableSource | pd.DataFrame):
+        self.summary = summary
+        self.energy = energy if energy is not None else pd.DataFrame()
+        self._sources: dict[str, TableSource] = {}
+        self._cache: dict[str, pd.DataFrame] = {}
+        defaults = {"trains": pd.DataFrame(),
+                    "substations": MemoryTable("substations", arrow_schema(SUBSTATION_DTYPES), []),
+                    "storage": MemoryTable("storage", arrow_schema(STORAGE_DTYPES), []),
+                    "events": MemoryTable("events", arrow_schema(EVENT_DTYPES), [])}
+        for name, value in {**defaults, **dict(tables or {}), **frames}.items():
+            self.set_table(name, value)
 
-    def write(self, out_dir: str | Path, format: str = "parquet", plot: bool = True) -> list[Path]:  # noqa: A002
-        """Write every output file into ``out_dir`` atomically; summary.json last marks a complete run."""
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        written = [write_table(out / name, df, format) for name, df in (
-            ("trains", self.trains), ("substations", self.substations), ("storage", self.storage),
-            ("events", self.events))]
-        written.append(write_table(out / "energy", self.energy, "csv"))
-        if plot and len(self.trains):
-            from railnet.report.plots import speed_forces_png
+    # -- tables ------------------------------------------------------------------------------------
+    @property
+    def table_names(self) -> list[str]:
+        return list(self._sources)
 
-            written.append(speed_forces_png(self.trains, out / "speed_forces.png"))
-        write_json(out / "summary.json", self.summary)
-        written.append(out / "summary.json")
+    def set_table(self, name: str, value: TableSource | pd.DataFrame) -> None:
+        """Add or replace table ``name`` (a DataFrame or a streamed source)."""
+        if not name.isidentifier() or name in ("summary", "energy"):
+            raise ValueError(f"table name must be an identifier other than summary/energy, got {name!r}")
+        self._sources[name] = _source(name, value)
+        self._cache.pop(name, None)
+
+    def source(self, name: str) -> TableSource:
+        return self._sources[name]
+
+    def table(self, name: str) -> pd.DataFrame:
+        """Table ``name`` as one DataFrame, loaded on first access and kept."""
+        if name not in self._cache:
+            self._cache[name] = self._sources[name].read()
+        return self._cache[name]
+
+    def iter_chunks(self, name: str, columns: Sequence[str] | None = None) -> Iterator[pd.DataFrame]:
+        """Table ``name`` chunk by chunk in write order (time order for the engine's tables), without loading it."""
+        return self._sources[name].iter_chunks(columns)
+
+    def __getattr__(self, name: str) -> pd.DataFrame:
+        sources = self.__dict__.get("_sources", {})
+        if name in sources:
+            return self.table(name)
+        raise AttributeError(name)
+
+    trains = property(lambda self: self.table("trains"), lambda self, v: self.set_table("trains", v))
+    substations = property(lambda self: self.table("substations"), lambda self, v: self.set_table("substations", v))
+    storage = property(lambda self: self.table("storage"), lambda self, v: self.set_table("storage", v))
+    events = property(lambda self: self.table("events"), lambda self, v: self.set_table("events", v))
+
+    def trains_subset(self, columns: Sequence[str], train_ids: Sequence[str] | None = None) -> pd.DataFrame:
+        """Some columns of ``trains`` (optionally some trains), read chunk by chunk, sorted by (train_id, t_s)."""
+        if "trains" in self._cache:
+            df = self._cache["trains"]
+            return df[df["train_id"].isin(train_ids)][list(columns)] if train_ids is not None else df[list(columns)]
+        cols = list(dict.fromkeys(["train_id", "t_s", *columns]))
+        keep = set(train_ids) if train_ids is not None else None
+        parts = [c if keep is None else c[c["train_id"].isin(keep)] for c in self.iter_chunks("trains", cols)]
+        parts = [p for p in parts if len(p)]
+        if not parts:
+            return self._sources["trains"].read(cols)[list(columns)].iloc[:0]
+        df = pd.concat(parts, ignore_index=True).sort_values(["train_id", "t_s"], kind="stable")
+        return df.reset_index(drop=True)[list(columns)]
+
+    # -- writing -----------------------------------------------------------------------------------
+    def write(self, out_dir: str | Path, format: str = "parquet", plot: bool = True,  # noqa: A002
+              staging: RunStaging | None = None) -> list[Path]:
+        """Write every output file of the run into ``out_dir`` as one set (see :mod:`railnet.io.rundir`).
+
+        Files go to a staging directory inside ``out_dir`` first; the old run's summary.json is removed, the new
+        files moved in and summary.json moved last. Tables already streamed into ``staging`` (by
+        ``simulate(..., tables=staging.store(format))``) are not copied. Returns the paths written.
+        """
+        if format not in ("parquet", "csv"):
+            raise ValueError(f"unknown format {format!r}, expected parquet or csv")
+        own = staging is None
+        st = staging if staging is not None else RunStaging(Path(out_dir))
+        try:
+            if own:
+                st.open()
+            names = []
+            for name in self.table_names:
+                names.append(self._stage_table(st, name, format).name)
+            names.append(write_table(st.path / "energy", self.energy, "csv").name)
+            if plot and self._sources["trains"].columns and self._has_rows("trains"):
+                names.append(self._plot(st.path / "speed_forces.png").name)
+            self.summary["run_id"] = st.run_id
+            written = st.commit(names, self.summary)
+        finally:
+            if own:
+                st.close()
+        for name in self.table_names:  # the streamed tables now live in out_dir
+            src = self._sources[name]
+            if isinstance(src, FileTable) and src.path.parent == st.path:
+                src.path = st.target / src.path.name
         return written
+
+    def _has_rows(self, name: str) -> bool:
+        return any(len(c) for c in self.iter_chunks(name, self._sources[name].columns[:1]))
+
+    def _stage_table(self, st: RunStaging, name: str, fmt: str) -> Path:
+        src = self._sources[name]
+        if isinstance(src, FileTable) and src.path.parent == st.path and src.fmt == fmt:
+            return src.path
+        store = st.store(fmt)
+        w = store.table(name, None, src.sort_by)
+        w.schema = src.schema.remove_metadata()
+        for chunk in src.iter_chunks():
+            w.write_frame(chunk)
+        out = w.close()
+        assert isinstance(out, FileTable)
+        return out.path
+
+    def _plot(self, path: Path) -> Path:
+        from railnet.report.plots import speed_forces_png
+
+        ids = sorted({str(t) for c in self.iter_chunks("trains", ["train_id"]) for t in c["train_id"].unique()})
+        cols = ["train_id", "t_s", "position_m", "speed_mps", "tractive_force_n", "brake_electric_n",
+                "brake_pneumatic_n"]
+        return speed_forces_png(self.trains_subset(cols, ids[:PLOT_MAX_TRAINS]), path)
+
+
+def read_results(run_dir: str | Path) -> Results:
+    """The results of a complete run directory (checked with :func:`check_run_dir`), tables read lazily."""
+    import json
+
+    rf = check_run_dir(Path(run_dir))
+    tables: dict[str, TableSource] = {}
+    for name, p in rf.tables.items():
+        fmt = p.suffix.lstrip(".")
+        if fmt == "parquet":
+            import pyarrow.parquet as pq
+
+            schema = pq.read_schema(p).remove_metadata()
+        else:
+            schema = pa.schema([(c, pa.string()) for c in pd.read_csv(p, nrows=0).columns])
+            schema = _csv_schema(p, schema)
+        tables[name] = FileTable(name, schema, p, fmt, ("train_id", "t_s") if name == "trains" else ())
+    energy = pd.read_csv(rf.files["energy.csv"]) if "energy.csv" in rf.files else None
+    return Results(json.loads(rf.files["summary.json"].read_text()), tables, energy)
+
+
+def _csv_schema(path: Path, names: pa.Schema) -> pa.Schema:
+    """Column types of a CSV table from its first rows (id-like columns kept as strings)."""
+    head = pd.read_csv(path, nrows=100, dtype={c: str for c in ("train_id", "track", "id", "event", "detail",
+                                                                  "service_id", "stop")})
+    return pa.Schema.from_pandas(head, preserve_index=False).remove_metadata() if len(head) else names
+
+
+def stream_supply_quality(res: Results, dt_s: float) -> dict[str, Any]:
+    """``railnet.report.supply_quality.supply_quality`` of a run, reading its tables chunk by chunk.
+
+    Each train's figures are computed once the train has left the network (its rows are contiguous in time),
+    the zone mean is the traction-sample-weighted mean of the trains' means (the same samples), and each
+    substation's series is gathered alone: memory follows the trains on the line, not the simulated time.
+    """
+    import numpy as np
+
+    from railnet.report.supply_quality import substation_loading, supply_quality, train_figures
+
+    cols = ["train_id", "track", "t_s", "position_m", "power_pantograph_w", "pantograph_voltage_v",
+            "pantograph_current_a"]
+    sub_cols = ["t_s", "id", "power_w", "current_a"]
+    if not set(cols) <= set(res.source("trains").columns):
+        return supply_quality(res.trains, res.substations, dt_s)
+    figs: dict[str, dict[str, float | None]] = {}
+    pending: dict[str, list[pd.DataFrame]] = {}
+
+    def finish(tid: str) -> None:
+        figs.update(train_figures(pd.concat(pending.pop(tid), ignore_index=True), dt_s))
+
+    for chunk in res.iter_chunks("trains", cols):
+        here = set()
+        for tid, g in chunk.groupby("train_id", sort=False):
+            pending.setdefault(str(tid), []).append(g)
+            here.add(str(tid))
+        for tid in [t for t in pending if t not in here]:
+            finish(tid)
+    for tid in list(pending):
+        finish(tid)
+    series: dict[str, list[pd.DataFrame]] = {}
+    for chunk in res.iter_chunks("substations", sub_cols):
+        for sid, g in chunk.groupby("id", sort=False):
+            series.setdefault(str(sid), []).append(g)
+    subs = {}
+    for sid in list(series):
+        subs.update(substation_loading(pd.concat(series.pop(sid), ignore_index=True), dt_s))
+    out = supply_quality(res.source("trains").read(cols).iloc[:0], pd.DataFrame(columns=sub_cols), dt_s)
+    n = {t: int(round(f["traction_s"] / dt_s)) for t, f in figs.items()}  # type: ignore[operator]
+    n_all = sum(n.values())
+    u = sum(float(f["u_mean_useful_v"]) * n[t] for t, f in figs.items() if n[t] and f["u_mean_useful_v"] is not None)
+    out["zone"].update({"u_mean_useful_v": float(u / n_all) if n_all and np.isfinite(u) else None,
+                        "traction_samples": n_all, "traction_s": float(n_all * dt_s)})
+    out["trains"] = dict(sorted(figs.items()))
+    out["substations"] = subs
+    return out
+
+
+__all__ += ["read_results", "stream_supply_quality"]

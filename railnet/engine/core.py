@@ -57,6 +57,7 @@ class EngineConfig:
     storage_devices: list = field(default_factory=list)  # lineside railnet.model.storage.StorageDevice
     storage_source: str = "storage"
     signalling: object | None = None  # railnet.model.signalling.ScenarioSignalling (enabled) or None
+    tables: object | None = None  # railnet.io.tables.TableStore the time series stream to; None: in memory
 
 
 @dataclass
@@ -141,11 +142,10 @@ class Engine:
                           ids, self.cfg.storage_source)
             if use_net else None)
         self.network = self.supply is not None
-        self.recorder = Recorder(ids, tracks, network=use_net)
-        self.sub_blocks: list[tuple[float, SupplyResult]] = []
+        self.recorder = Recorder(ids, tracks, network=use_net, store=self.cfg.tables,  # type: ignore[arg-type]
+                                 substation_ids=self.supply.sub_ids if self.supply is not None else ())
         self.totals = {"substations": 0.0, "grid_return": 0.0, "substation_losses": 0.0, "line_losses": 0.0,
                        "storage_charge": 0.0, "storage_discharge": 0.0}
-        self.storage_blocks: list[dict] = []
         self.solver_counts = {"snapshots": 0, "non_converged_steps": 0, "curtailed_steps": 0}
         self.v_pant = (np.inf, -np.inf)
         self.rail_max_v: float | None = None
@@ -186,23 +186,15 @@ class Engine:
             self._at(float(self.depart[i]), i, WAITING)
         self.env.process(self._clock(progress))
         self.env.run()
+        tables = self.recorder.close()
         return EngineOutput(
-            trains=self.recorder.frame() if self.cfg.record else None, ledger=self.ledger,
+            trains=tables["trains"], ledger=self.ledger,
             events=sorted(self.events + self.signalling_events(), key=lambda e: e.t_s),
             steps=self.steps, simulated_s=self.env.now * self.cfg.dt_s, arrival_s=self.arrival,
             depart_s=self.depart, stop_times=self.stop_times, max_speed_mps=self.vmax_seen, distance_m=self.s.copy(),
-            wall_s=time.perf_counter() - t0, substations=self._substation_frame(), network=self.network,
+            wall_s=time.perf_counter() - t0, substations=tables["substations"], network=self.network,
             supply_totals=dict(self.totals), solver=dict(self.solver_counts), pantograph_v=self.v_pant,
-            storage=self._storage_frame(), storage_summary=self._storage_summary(), rail_max_v=self.rail_max_v)
-
-    def _storage_frame(self):
-        import pandas as pd
-
-        cols = ["t_s", "id", "soc", "voltage_v", "current_a", "power_w"]
-        if not self.storage_blocks:
-            return pd.DataFrame(columns=cols)
-        keys = list(self.storage_blocks[0])
-        return pd.DataFrame({k: np.concatenate([np.asarray(b[k]) for b in self.storage_blocks]) for k in keys})
+            storage=tables["storage"], storage_summary=self._storage_summary(), rail_max_v=self.rail_max_v)
 
     def _storage_summary(self) -> dict:
         bank = getattr(self.supply, "bank", None)
@@ -217,23 +209,6 @@ class Engine:
         if self.signalling is None:
             return []
         return [TrainEvent(*e) for e in self.signalling.events()]
-
-    def _substation_frame(self):
-        import pandas as pd
-
-        cols = ["t_s", "id", "voltage_v", "current_a", "power_w", "conducting"]
-        if not self.sub_blocks:
-            return pd.DataFrame(columns=cols)
-        ids = np.array(self.supply.sub_ids, dtype=object)
-        k = len(ids)
-        t = np.repeat([b[0] for b in self.sub_blocks], k)
-        df = pd.DataFrame({
-            "t_s": t, "id": np.tile(ids, len(self.sub_blocks)),
-            "voltage_v": np.concatenate([b[1].sub_voltage_v for b in self.sub_blocks]),
-            "current_a": np.concatenate([b[1].sub_current_a for b in self.sub_blocks]),
-            "power_w": np.concatenate([b[1].sub_power_w for b in self.sub_blocks]),
-            "conducting": np.concatenate([b[1].sub_conducting for b in self.sub_blocks]).astype(bool)})
-        return df
 
     # -- one step ----------------------------------------------------------------------------------
     def _event(self, t: float, i: int, name: str, detail: str = "") -> None:
@@ -432,9 +407,10 @@ class Engine:
         if bank is not None:
             L.add("onboard_storage", np.where(on_net, self.supply.onboard_w, 0.0) * dt)  # type: ignore[union-attr]
         if self.cfg.record:
-            self.sub_blocks.append((t0 + dt, sup))
+            self.recorder.record_substations(t0 + dt, sup.sub_voltage_v, sup.sub_current_a, sup.sub_power_w,
+                                             sup.sub_conducting)
             if bank is not None:
-                self.storage_blocks.append(bank.records(t0 + dt))
+                self.recorder.record_storage(bank.records(t0 + dt))
 
     def _arrive(self, i: int, t: float) -> None:
         k = self.next_stop[i]

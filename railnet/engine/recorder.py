@@ -1,33 +1,52 @@
-"""Collects per-step rows of the trains on the network into a growing buffer (compiled append)."""
+"""Collects the engine's time series (trains, substations, storage) and streams them to a table store in chunks.
+
+Trains rows are appended by a compiled kernel into a fixed buffer of ``chunk_rows`` rows; a full buffer goes to
+the store (a Parquet row group, CSV lines, or memory), so memory does not grow with simulated time. Rows are
+written in time order (within a step in the scenario's train order); ``Results.trains`` sorts them by
+(train_id, t_s) on reading.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
-import pandas as pd
 
 from railnet.engine.kernels import record_rows
+from railnet.io.tables import TableSource, TableStore, arrow_schema
 
 TRAIN_COLUMNS = ("t_s", "position_m", "speed_mps", "accel_mps2", "tractive_force_n", "brake_electric_n",
                  "brake_pneumatic_n", "resistance_n", "gradient_force_n", "power_wheel_w", "power_pantograph_w")
 NETWORK_COLUMNS = ("pantograph_voltage_v", "pantograph_current_a")
+SUBSTATION_DTYPES = {"t_s": "float64", "id": "str", "voltage_v": "float64", "current_a": "float64",
+                     "power_w": "float64", "conducting": "bool"}
+STORAGE_DTYPES = {"t_s": "float64", "id": "str", "soc": "float64", "voltage_v": "float64", "current_a": "float64",
+                  "power_w": "float64"}
 
 
 class Recorder:
-    """One row per train per step while it is on the network; a long-format DataFrame at the end."""
+    """One row per train per step while it is on the network; substation and storage rows per network step."""
 
-    def __init__(self, train_ids: list[str], tracks: list[str], network: bool = False):
+    def __init__(self, train_ids: list[str], tracks: list[str], network: bool = False,
+                 store: TableStore | None = None, substation_ids: Sequence[str] = ()):
         self.columns = TRAIN_COLUMNS + (NETWORK_COLUMNS if network else ())
         self.train_ids = np.array(train_ids, dtype=object)
         self.tracks = np.array(tracks, dtype=object)
         self.n = len(train_ids)
-        self.buf = np.zeros((max(1024, 64 * self.n), 1 + len(self.columns)))
+        self.store = store if store is not None else TableStore()
+        self.buf = np.zeros((max(self.store.chunk_rows, self.n), 1 + len(self.columns)))
         self.pos = 0
+        dtypes = {"train_id": "str", "track": "str", **{c: "float64" for c in self.columns}}
+        self.trains = self.store.table("trains", dtypes, sort_by=("train_id", "t_s"))
+        self.substations = self.store.table("substations", SUBSTATION_DTYPES)
+        self.storage = self.store.table("storage", None)
+        self.sub_ids = np.array(substation_ids, dtype=object)
 
     def record(self, mask: np.ndarray, t_s: float, head_m: np.ndarray, v_mps: np.ndarray, v_start: np.ndarray,
                acc: np.ndarray, dt_s: float, network: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         """Append the step's rows (step-mean forces and powers from the accumulators ``acc``)."""
         if self.pos + self.n > len(self.buf):
-            self.buf = np.concatenate([self.buf, np.zeros_like(self.buf)])
+            self.flush()
         start = self.pos
         self.pos = record_rows(self.buf, self.pos, mask, t_s, head_m, v_mps, v_start, acc, dt_s)
         if network is not None and self.pos > start:
@@ -35,11 +54,33 @@ class Recorder:
             self.buf[start:self.pos, 12] = network[0][idx]
             self.buf[start:self.pos, 13] = network[1][idx]
 
-    def frame(self) -> pd.DataFrame:
+    def flush(self) -> None:
+        """Send the buffered train rows to the store."""
+        if self.pos == 0:
+            return
         b = self.buf[: self.pos]
         idx = b[:, 0].astype(np.int64)
         data = {"train_id": self.train_ids[idx], "track": self.tracks[idx]}
         for c, name in enumerate(self.columns):
-            data[name] = b[:, 1 + c]
-        df = pd.DataFrame(data)
-        return df.sort_values(["train_id", "t_s"], kind="stable").reset_index(drop=True)
+            data[name] = b[:, 1 + c].copy()
+        self.pos = 0
+        self.trains.append(data)
+
+    def record_substations(self, t_s: float, voltage_v: np.ndarray, current_a: np.ndarray, power_w: np.ndarray,
+                           conducting: np.ndarray) -> None:
+        """One row per substation at ``t_s`` (busbar voltage [V], current [A], power [W], diode conducting)."""
+        k = len(self.sub_ids)
+        self.substations.append({"t_s": np.full(k, t_s), "id": self.sub_ids, "voltage_v": np.array(voltage_v),
+                                 "current_a": np.array(current_a), "power_w": np.array(power_w),
+                                 "conducting": np.asarray(conducting).astype(bool)})
+
+    def record_storage(self, rows: dict[str, list]) -> None:
+        """The storage bank's rows of one step (``StorageBank.records``)."""
+        self.storage.append(rows)
+
+    def close(self) -> dict[str, TableSource]:
+        """Flush everything; the finished tables (``trains``, ``substations``, ``storage``) as lazy sources."""
+        self.flush()
+        if self.storage.schema is None and not self.storage._pending:
+            self.storage.schema = arrow_schema(STORAGE_DTYPES)
+        return {w.name: w.close() for w in (self.trains, self.substations, self.storage)}

@@ -18,7 +18,7 @@ from railnet.model.loader import Scenario
 from railnet.model.scenario import TimetableProfile
 from railnet.physics.resistance import G_MPS2
 from railnet.physics.vehicle import VehicleParams
-from railnet.results import EVENT_COLUMNS, Results
+from railnet.results import EVENT_COLUMNS, Results, stream_supply_quality
 
 
 def _segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formula: str
@@ -32,7 +32,7 @@ def _segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formul
         out = Engine(scn.topology, [veh], [route], [0.0], ["segment"], cfg).run()
         t = float(out.arrival_s[0]) if np.isfinite(out.arrival_s[0]) else np.inf
         horizon.setdefault(route.start_chainage_m, 10.0 * t + 600.0)  # no coasting variant needs longer
-        tr = out.trains
+        tr = out.trains.read()
         v = tr["speed_mps"].to_numpy()
         first_top = int(np.argmax(v >= 0.995 * v.max())) if len(v) else 0
         s_top = float(abs(tr["position_m"].to_numpy()[first_top] - route.start_chainage_m)) if len(v) else 0.0
@@ -56,7 +56,9 @@ def plan_routes(scn: Scenario, dt_s: float) -> list[Route]:
 
 
 def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None, **overrides: Any) -> Results:
-    """Run a scenario. Overrides: ``dt_s``, ``until_s``, ``record``."""
+    """Run a scenario. Overrides: ``dt_s``, ``until_s``, ``record``, ``tables`` (a
+    :class:`railnet.io.tables.TableStore` the time series stream to; default in memory, spilling to a temporary
+    directory for big runs)."""
     t_start = time.perf_counter()
     spec = scenario.spec
     dt_s = float(overrides.get("dt_s") or spec.dt_s)
@@ -72,7 +74,8 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
                        storage_devices=(list(spec.storage) if spec.replace_storage
                                         else list(scenario.topology.line.storage) + list(spec.storage)),
                        storage_source=scenario.source,
-                       signalling=None if overrides.get("signalling") is False else spec.signalling)
+                       signalling=None if overrides.get("signalling") is False else spec.signalling,
+                       tables=overrides.get("tables"))
     routes = plan_routes(scenario, dt_s)
     vehicles = [scenario.vehicles[r.vehicle] for r in spec.runs]
     ids = [r.id for r in spec.runs]
@@ -159,7 +162,6 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         rows.append(row)
     energy = pd.DataFrame(rows)
     events = pd.DataFrame([vars(e) for e in out.events], columns=EVENT_COLUMNS)
-    trains_df = out.trains if out.trains is not None else pd.DataFrame()
     summary: dict[str, Any] = {
         "scenario": scn.spec.name,
         "topology": scn.topology.name,
@@ -178,17 +180,12 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         "trains": trains,
         "gravity_mps2": G_MPS2,
     }
-    res = Results(summary=summary, trains=trains_df, events=events, energy=energy)
-    if out.substations is not None:
-        res.substations = out.substations
-    if out.storage is not None and len(out.storage):
-        res.storage = out.storage
+    res = Results(summary, {"trains": out.trains, "substations": out.substations, "storage": out.storage,
+                            "events": events}, energy)
     if out.storage_summary:
         summary["storage"] = out.storage_summary
-    if out.network and len(trains_df):
-        from railnet.report.supply_quality import supply_quality
-
-        summary["supply_quality"] = supply_quality(trains_df, res.substations, eng.cfg.dt_s)
+    if out.network and out.trains.columns and any(len(c) for c in res.iter_chunks("trains", ["t_s"])):
+        summary["supply_quality"] = stream_supply_quality(res, eng.cfg.dt_s)
     summary["wall_s"] = time.perf_counter() - t_start
     summary["real_time_factor"] = summary["simulated_s"] / max(summary["wall_s"], 1e-9)
     return res

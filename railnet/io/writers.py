@@ -1,4 +1,7 @@
-"""Atomic writers: each file goes to a temporary name in the target directory, then os.replace."""
+"""Atomic writers: each file goes to a temporary name in the target directory, then os.replace.
+
+Files get the mode a plain ``open`` would give them (0666 less the umask), not mkstemp's 0600.
+"""
 
 from __future__ import annotations
 
@@ -20,10 +23,25 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     tmp_path = Path(tmp)
     try:
         write(tmp_path)
+        os.chmod(tmp_path, 0o666 & ~current_umask())
         os.replace(tmp_path, path)
     except BaseException:
         tmp_path.unlink(missing_ok=True)
         raise
+
+
+def current_umask() -> int:
+    """The process umask (read without changing it where /proc tells it)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def write_json(path: Path, data: Any) -> None:
