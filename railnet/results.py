@@ -27,6 +27,8 @@ EVENT_DTYPES = {"t_s": "float64", "train_id": "str", "event": "str", "position_m
                 "speed_mps": "float64", "detail": "str"}
 TABLES = ("trains", "substations", "storage", "events")  # written in this order, then any added ones
 PLOT_MAX_TRAINS = 12  # speed_forces.png shows at most this many trains (the first by id)
+PLOT_COLUMNS = ("train_id", "t_s", "position_m", "speed_mps", "tractive_force_n", "brake_electric_n",
+                "brake_pneumatic_n")
 
 __all__ = ["EVENT_COLUMNS", "STORAGE_COLUMNS", "SUBSTATION_COLUMNS", "Results", "RunFiles", "check_run_dir"]
 
@@ -126,7 +128,7 @@ class Results:
             for name in self.table_names:
                 names.append(self._stage_table(st, name, format).name)
             names.append(write_table(st.path / "energy", self.energy, "csv").name)
-            if plot and self._sources["trains"].columns and self._has_rows("trains"):
+            if plot and set(PLOT_COLUMNS) <= set(self._sources["trains"].columns) and self._has_rows("trains"):
                 names.append(self._plot(st.path / "speed_forces.png").name)
             self.summary["run_id"] = st.run_id
             written = st.commit(names, self.summary)
@@ -159,9 +161,7 @@ class Results:
         from railnet.report.plots import speed_forces_png
 
         ids = sorted({str(t) for c in self.iter_chunks("trains", ["train_id"]) for t in c["train_id"].unique()})
-        cols = ["train_id", "t_s", "position_m", "speed_mps", "tractive_force_n", "brake_electric_n",
-                "brake_pneumatic_n"]
-        return speed_forces_png(self.trains_subset(cols, ids[:PLOT_MAX_TRAINS]), path)
+        return speed_forces_png(self.trains_subset(PLOT_COLUMNS, ids[:PLOT_MAX_TRAINS]), path)
 
 
 def read_results(run_dir: str | Path) -> Results:

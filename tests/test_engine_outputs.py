@@ -93,18 +93,20 @@ def test_output_contract_and_atomic_directory(files, tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     (out / "notes.txt").write_text("mine")
-    for fmt in ("csv", "parquet"):
+    (out / "trains.csv.bak").write_text("mine too")
+
+    def run(fmt):
         res = CliRunner().invoke(app, ["run", str(scn), "--out", str(out), "--format", fmt])
         assert res.exit_code == 0, res.output
-    assert (out / "notes.txt").read_text() == "mine"
-    names = {p.name for p in out.iterdir()}
+        return {p.name for p in out.iterdir()}
+
+    names = run("parquet")
     for stem in ("trains", "substations", "storage", "events"):
-        assert f"{stem}.csv" in names and f"{stem}.parquet" in names
+        assert f"{stem}.parquet" in names
     assert {"summary.json", "energy.csv", "speed_forces.png"} <= names
-    assert not [n for n in names if n.endswith(".tmp")]
     summary = json.loads((out / "summary.json").read_text())
     for key in ("simulated_s", "wall_s", "steps", "energy_kwh", "mechanical_energy_kwh", "trains",
-                "min_pantograph_voltage_v", "max_pantograph_voltage_v", "solver"):
+                "min_pantograph_voltage_v", "max_pantograph_voltage_v", "solver", "run_id", "files"):
         assert key in summary
     for key in ("substations", "grid_return", "substation_losses", "line_losses", "traction", "regen_to_line",
                 "storage_charge", "storage_discharge", "storage_losses", "rheostat", "aux", "mech_brake", "residual"):
@@ -117,6 +119,16 @@ def test_output_contract_and_atomic_directory(files, tmp_path):
                                          "tractive_force_n", "brake_electric_n", "brake_pneumatic_n", "resistance_n",
                                          "gradient_force_n", "power_wheel_w", "power_pantograph_w"]
     assert trains["t_s"].min() > 0 and np.all(np.diff(trains["t_s"].to_numpy()) > 0)
+    parquet_run = summary["run_id"]
+    # a CSV run over it: the Parquet tables of railnet's previous run go, the user's files stay
+    names = run("csv")
+    assert (out / "notes.txt").read_text() == "mine" and (out / "trains.csv.bak").read_text() == "mine too"
+    for stem in ("trains", "substations", "storage", "events"):
+        assert f"{stem}.csv" in names and f"{stem}.parquet" not in names
+    assert not [n for n in names if n.endswith(".tmp") or n.startswith(".railnet")]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["run_id"] != parquet_run and set(summary["files"]) == names - {"notes.txt", "trains.csv.bak",
+                                                                                    "summary.json"}
     assert list(pd.read_csv(out / "storage.csv").columns) == ["t_s", "id", "soc", "voltage_v", "current_a", "power_w"]
     assert list(pd.read_csv(out / "substations.csv").columns) == ["t_s", "id", "voltage_v", "current_a", "power_w",
                                                                   "conducting"]

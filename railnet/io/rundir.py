@@ -272,9 +272,13 @@ class RunStaging:
         self._fd = None
 
     def close(self) -> None:
-        """Remove the staging directory unless committed (signals deferred meanwhile)."""
+        """Remove the staging directory unless its commit was decided (signals deferred meanwhile).
+
+        A decided commit that failed half-way (an OS error while moving files) is left for the next run or
+        :func:`check_run_dir` to complete.
+        """
         with deferred_signals():
-            if not self.committed and self.path.exists():
+            if not self.committed and self.path.exists() and not (self.path / COMMIT_FILE).exists():
                 shutil.rmtree(self.path, ignore_errors=True)
             self._release()
 

@@ -93,7 +93,8 @@ class FileTable(TableSource):
             for batch in f.iter_batches(batch_size=rows, columns=cols):
                 yield batch.to_pandas()
         else:
-            strings = {f.name: str for f in self.schema if pa.types.is_string(f.type)}
+            strings = {f.name: str for f in self.schema
+                       if pa.types.is_string(f.type) or pa.types.is_large_string(f.type)}
             yield from pd.read_csv(self.path, usecols=cols, dtype=strings, chunksize=rows)
 
 
@@ -117,6 +118,7 @@ class TableWriter:
         self._file: Any = None  # ParquetWriter or open CSV file
         self.path: Path | None = None
         self.rows = 0
+        self.peak_pending_rows = 0
 
     def append(self, columns: Mapping[str, Any]) -> None:
         """Buffer a few rows (``{column: values}``, equal lengths); written once ``chunk_rows`` are buffered."""
@@ -125,6 +127,7 @@ class TableWriter:
             return
         self._pending.append(dict(columns))
         self._pending_rows += n
+        self.peak_pending_rows = max(self.peak_pending_rows, self._pending_rows)
         if self._pending_rows >= self.store.chunk_rows:
             self.flush()
 
