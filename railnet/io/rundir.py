@@ -49,9 +49,12 @@ class Interrupted(BaseException):  # noqa: N818 - like KeyboardInterrupt, not an
     """SIGINT or SIGTERM arrived; ``exit_code`` is 128 + the signal number (130, 143)."""
 
     def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-        self.exit_code = 128 + signum
+        super().__init__(signum)  # args (signum,): libraries that re-create exceptions from args (simpy) keep it
+        self.signum = int(signum)
+        self.exit_code = 128 + self.signum
+
+    def __str__(self) -> str:
+        return signal.Signals(self.signum).name
 
 
 _deferring = 0

@@ -158,6 +158,8 @@ def test_signals_are_deferred_during_a_commit():
                 os.kill(os.getpid(), signal.SIGTERM)
                 done = True
         assert done and e.value.exit_code == 143
+        again = type(e.value)(*e.value.args)  # simpy re-raises a process's exception this way
+        assert again.exit_code == 143 and str(again) == "SIGTERM"
         with pytest.raises(Interrupted) as e:
             os.kill(os.getpid(), signal.SIGINT)
             for _ in range(1000):
