@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 from typing import Annotated
 
-import typer
+if Path(sys.argv[0]).name == "railnet":
+    # the console script starting: a SIGINT/SIGTERM during the imports ends it quietly (nothing is written yet);
+    # main() then installs the handlers that clean a run's temporary files
+    for _sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(_sig, lambda signum, _frame: sys.exit(128 + signum))
 
-from railnet.errors import InputError
+import typer  # noqa: E402
+
+from railnet.errors import InputError  # noqa: E402
 
 app = typer.Typer(help="railnet: co-simulation of electrified railways (vehicle dynamics, DC traction power, ETCS).",
                   no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)

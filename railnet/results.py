@@ -104,7 +104,7 @@ class Results:
         parts = [c if keep is None else c[c["train_id"].isin(keep)] for c in self.iter_chunks("trains", cols)]
         parts = [p for p in parts if len(p)]
         if not parts:
-            return self._sources["trains"].read(cols)[list(columns)].iloc[:0]
+            return self._sources["trains"].empty(list(columns))
         df = pd.concat(parts, ignore_index=True).sort_values(["train_id", "t_s"], kind="stable")
         return df.reset_index(drop=True)[list(columns)]
 
@@ -229,7 +229,7 @@ def stream_supply_quality(res: Results, dt_s: float) -> dict[str, Any]:
     subs = {}
     for sid in list(series):
         subs.update(substation_loading(pd.concat(series.pop(sid), ignore_index=True), dt_s))
-    out = supply_quality(res.source("trains").read(cols).iloc[:0], pd.DataFrame(columns=sub_cols), dt_s)
+    out = supply_quality(res.source("trains").empty(cols), pd.DataFrame(columns=sub_cols), dt_s)
     n = {t: int(round(f["traction_s"] / dt_s)) for t, f in figs.items()}  # type: ignore[operator]
     n_all = sum(n.values())
     u = sum(float(f["u_mean_useful_v"]) * n[t] for t, f in figs.items() if n[t] and f["u_mean_useful_v"] is not None)

@@ -56,6 +56,10 @@ class TableSource:
     def iter_chunks(self, columns: Sequence[str] | None = None) -> Iterator[pd.DataFrame]:  # pragma: no cover
         raise NotImplementedError
 
+    def empty(self, columns: Sequence[str] | None = None) -> pd.DataFrame:
+        """A frame with the table's columns (or ``columns``) and no rows, without reading anything."""
+        return _empty_frame(self.schema, list(columns) if columns is not None else self.columns)
+
     def read(self, columns: Sequence[str] | None = None) -> pd.DataFrame:
         """The whole table as one DataFrame (columns as written; rows sorted by ``sort_by``, stable)."""
         cols = list(columns) if columns is not None else self.columns

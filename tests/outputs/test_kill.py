@@ -34,7 +34,7 @@ USER_FILE = "notes.txt"
 
 
 def _cmd(scn: Path, out: Path, fmt: str) -> list[str]:
-    return [sys.executable, "-c", "import sys; from cli import main; sys.argv[0] = 'railnet'; main()",
+    return [sys.executable, "-c", "import sys; sys.argv[0] = 'railnet'; from cli import main; main()",
             "run", str(scn), "--out", str(out), "--format", fmt]
 
 
@@ -84,9 +84,9 @@ def _kill_and_check(setup, tmp_path, sig: signal.Signals, with_earlier: bool, fr
     else:
         # -sig: the signal came during interpreter start-up, before railnet installed its handlers (nothing
         # written yet: the checks below hold all the same)
-        assert rc in (0, 128 + sig, -sig), err
-        if rc:
-            assert "interrupted" in err, err
+        assert rc in (0, 128 + sig, -sig), (rc, err)
+        if rc == 128 + sig:  # silent while starting up, else says what was kept
+            assert err == "" or "interrupted" in err, (rc, err)
         left = [n for n in _entries(out) if n.startswith(STAGING_PREFIX) or n.endswith(".tmp")]
         assert not left, f"temporary files left after {sig.name}: {left}"
     assert (out / USER_FILE).read_text() == "mine"
