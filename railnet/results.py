@@ -222,13 +222,14 @@ def stream_supply_quality(res: Results, dt_s: float) -> dict[str, Any]:
             finish(tid)
     for tid in list(pending):
         finish(tid)
-    series: dict[str, list[pd.DataFrame]] = {}
+    series: dict[str, list[np.ndarray]] = {}  # per substation: (3, n) blocks of t_s, power_w, current_a
     for chunk in res.iter_chunks("substations", sub_cols):
         for sid, g in chunk.groupby("id", sort=False):
-            series.setdefault(str(sid), []).append(g)
+            series.setdefault(str(sid), []).append(g[["t_s", "power_w", "current_a"]].to_numpy(float).T)
     subs = {}
     for sid in list(series):
-        subs.update(substation_loading(pd.concat(series.pop(sid), ignore_index=True), dt_s))
+        t, p, i = np.concatenate(series.pop(sid), axis=1)
+        subs.update(substation_loading(pd.DataFrame({"t_s": t, "id": sid, "power_w": p, "current_a": i}), dt_s))
     out = supply_quality(res.source("trains").empty(cols), pd.DataFrame(columns=sub_cols), dt_s)
     n = {t: int(round(f["traction_s"] / dt_s)) for t, f in figs.items()}  # type: ignore[operator]
     n_all = sum(n.values())
