@@ -307,9 +307,14 @@ class RunFiles:
     """The files of one complete run: ``files`` by name (summary.json included), ``tables`` by stem."""
 
     run_dir: Path
-    run_id: str
+    run_id: str | None  # None: a summary.json without run id (written by hand or by an older railnet)
     summary: dict[str, Any]
     files: dict[str, Path] = field(default_factory=dict)
+
+    @property
+    def verified(self) -> bool:
+        """True when every file was checked against the run's manifest."""
+        return self.run_id is not None
 
     @property
     def tables(self) -> dict[str, Path]:
@@ -322,7 +327,9 @@ def check_run_dir(run_dir: Path) -> RunFiles:
 
     Checks summary.json's run id and manifest against every file it lists (size; Parquet run id metadata,
     sha256 of others). Files not in the manifest (another format of an earlier run, the user's own) are ignored.
-    A commit interrupted by SIGKILL is completed first.
+    A commit interrupted by SIGKILL is completed first. A summary.json without run id and manifest (written by
+    hand or by an older railnet) gives the tables found by name (``run_id`` None), refused when a table is
+    there as both .parquet and .csv.
     """
     d = Path(run_dir)
     where = str(d)
@@ -341,9 +348,11 @@ def check_run_dir(run_dir: Path) -> RunFiles:
     if summary is None:
         raise InputError.single(str(d / SUMMARY), "", "not a readable JSON object")
     run_id, files = summary.get("run_id"), summary.get("files")
+    if run_id is None and files is None:
+        return _unverified(d, summary)
     if not isinstance(run_id, str) or not isinstance(files, dict):
-        raise InputError.single(str(d / SUMMARY), "run_id", "missing: written by a railnet without run ids, "
-                                "so its tables cannot be checked; run the scenario again")
+        raise InputError.single(str(d / SUMMARY), "run_id" if not isinstance(run_id, str) else "files",
+                                "must be the run id (text) and the manifest of the run's files (a map)")
     out = {SUMMARY: d / SUMMARY}
     for name, entry in files.items():
         if Path(name).name != name:
@@ -354,6 +363,22 @@ def check_run_dir(run_dir: Path) -> RunFiles:
                                     f"(summary.json is run {run_id}); run the scenario again")
         out[name] = d / name
     return RunFiles(d, run_id, summary, out)
+
+
+def _unverified(d: Path, summary: dict[str, Any]) -> RunFiles:
+    """A directory whose summary.json has no run id: tables by name, refused when a table is there in both
+    formats (which one belongs to the summary cannot be told)."""
+    out = {SUMMARY: d / SUMMARY}
+    stems = {p.stem for p in d.iterdir() if p.suffix in (".parquet", ".csv") and p.is_file()}
+    for stem in sorted(stems):
+        found = [d / f"{stem}{s}" for s in (".parquet", ".csv") if (d / f"{stem}{s}").is_file()]
+        if len(found) > 1:
+            raise InputError.single(str(d), stem, "both .parquet and .csv, and summary.json has no run id to tell "
+                                    "which belongs to it: the directory may mix two runs; run the scenario again")
+        out[found[0].name] = found[0]
+    if (d / "speed_forces.png").is_file():
+        out["speed_forces.png"] = d / "speed_forces.png"
+    return RunFiles(d, None, summary, out)
 
 
 def _clean_committed(target: Path) -> None:

@@ -61,9 +61,17 @@ def test_check_run_dir_errors(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(InputError, match="no summary.json"):
         check_run_dir(tmp_path / "empty")
-    (tmp_path / "empty" / "summary.json").write_text(json.dumps({"simulated_s": 1.0}))
-    with pytest.raises(InputError, match="run_id: missing"):
-        check_run_dir(tmp_path / "empty")
+    legacy = tmp_path / "empty"
+    (legacy / "summary.json").write_text(json.dumps({"simulated_s": 1.0}))
+    TRAINS.to_csv(legacy / "trains.csv", index=False)
+    rf = check_run_dir(legacy)  # no run id (hand-written): tables by name, not verified
+    assert rf.run_id is None and not rf.verified and rf.tables == {"trains": legacy / "trains.csv"}
+    TRAINS.to_parquet(legacy / "trains.parquet")
+    with pytest.raises(InputError, match="trains: both .parquet and .csv"):
+        check_run_dir(legacy)
+    (legacy / "summary.json").write_text(json.dumps({"simulated_s": 1.0, "run_id": 3, "files": {}}))
+    with pytest.raises(InputError, match="run_id: must be the run id"):
+        check_run_dir(legacy)
     out = tmp_path / "out"
     _write(out, "csv")
     (out / "events.csv").unlink()
