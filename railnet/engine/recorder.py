@@ -41,6 +41,11 @@ class Recorder:
         self.substations = self.store.table("substations", SUBSTATION_DTYPES)
         self.storage = self.store.table("storage", None)
         self.sub_ids = np.array(substation_ids, dtype=object)
+        k = len(self.sub_ids)
+        steps = max(1, -(-self.store.chunk_rows // max(k, 1)))  # a full buffer is at least one chunk
+        self.sub_t = np.zeros(steps)
+        self.sub_buf = np.zeros((4, steps, k))  # voltage_v, current_a, power_w, conducting per step
+        self.sub_pos = 0
 
     def record(self, mask: np.ndarray, t_s: float, head_m: np.ndarray, v_mps: np.ndarray, v_start: np.ndarray,
                acc: np.ndarray, dt_s: float, network: tuple[np.ndarray, np.ndarray] | None = None) -> None:
@@ -69,10 +74,24 @@ class Recorder:
     def record_substations(self, t_s: float, voltage_v: np.ndarray, current_a: np.ndarray, power_w: np.ndarray,
                            conducting: np.ndarray) -> None:
         """One row per substation at ``t_s`` (busbar voltage [V], current [A], power [W], diode conducting)."""
-        k = len(self.sub_ids)
-        self.substations.append({"t_s": np.full(k, t_s), "id": self.sub_ids, "voltage_v": np.array(voltage_v),
-                                 "current_a": np.array(current_a), "power_w": np.array(power_w),
-                                 "conducting": np.asarray(conducting).astype(bool)})
+        if self.sub_pos == len(self.sub_t):
+            self.flush_substations()
+        j = self.sub_pos
+        self.sub_t[j] = t_s
+        b = self.sub_buf
+        b[0, j], b[1, j], b[2, j], b[3, j] = voltage_v, current_a, power_w, conducting
+        self.sub_pos = j + 1
+
+    def flush_substations(self) -> None:
+        """Send the buffered substation rows to the store (time-major, substations in topology order)."""
+        n, k = self.sub_pos, len(self.sub_ids)
+        if n == 0:
+            return
+        b = self.sub_buf[:, :n].copy()  # the buffer is reused; the writer may keep the rows until its chunk is full
+        self.substations.append({"t_s": np.repeat(self.sub_t[:n], k), "id": np.tile(self.sub_ids, n),
+                                 "voltage_v": b[0].ravel(), "current_a": b[1].ravel(), "power_w": b[2].ravel(),
+                                 "conducting": b[3].ravel() != 0.0})
+        self.sub_pos = 0
 
     def record_storage(self, rows: dict[str, list]) -> None:
         """The storage bank's rows of one step (``StorageBank.records``)."""
@@ -81,6 +100,7 @@ class Recorder:
     def close(self) -> dict[str, TableSource]:
         """Flush everything; the finished tables (``trains``, ``substations``, ``storage``) as lazy sources."""
         self.flush()
+        self.flush_substations()
         if self.storage.schema is None and not self.storage._pending:
             self.storage.schema = arrow_schema(STORAGE_DTYPES)
         return {w.name: w.close() for w in (self.trains, self.substations, self.storage)}
