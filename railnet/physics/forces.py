@@ -1,7 +1,8 @@
 """Longitudinal forces of a fleet for one integration phase (Eq 3.1 with adhesion and blending).
 
 Commands are per train: a desired acceleration (``a_cmd``; +inf = full traction, -inf = full brake), or
-a fixed braking request (Eq 4.1, fraction of the available braking effort; NaN when not used), or
+a fixed braking request (Eq 4.1, fraction of the available braking effort, or of the electric brake curve with
+the ``electric_request`` blending; NaN when not used), or
 coasting, or holding at standstill. The result is the force set that acts, constant over the phase.
 Compiled with numba: :func:`forces_one` is the scalar law, :func:`resolve` the vectorised entry point.
 """
@@ -15,13 +16,15 @@ from numba import njit
 
 from railnet.physics.adhesion import adhesion_force_n, mueller_mu
 from railnet.physics.effort import effort_n
-from railnet.physics.resistance import G_MPS2, davis_n
+from railnet.physics.resistance import davis_n
 from railnet.physics.vehicle import (
     P_ADH,
     P_AMAX,
     P_DA,
     P_DB,
     P_DC,
+    P_EPK,
+    P_EREQ,
     P_F0,
     P_HASEB,
     P_KM,
@@ -35,13 +38,32 @@ from railnet.physics.vehicle import (
     P_REGEN,
     P_RHEO,
     P_TSI,
+    P_VPK,
     Fleet,
 )
+from railnet.units import G_MPS2
 
 # columns of a force row: tractive, electric brake, pneumatic brake, resistance, gradient [N], accel [m/s2],
 # available brake [N]
 F_T, F_EB, F_PB, F_R, F_G, F_A, F_BAV = range(7)
 N_FORCE = 7
+
+
+@njit(cache=True)
+def acceleration_mps2(tractive_n: float, brake_electric_n: float, brake_pneumatic_n: float, resistance_n: float,
+                      gradient_n: float, inertial_mass_kg: float) -> float:
+    """Eq 3.1: m_i a = F_t - F_eb - F_pb - R - m g i (gradient force positive uphill)."""
+    return (tractive_n - brake_electric_n - brake_pneumatic_n - resistance_n - gradient_n) / inertial_mass_kg
+
+
+@njit(cache=True)
+def phase_mean_speed_mps(v_mps: float, accel_mps2: float, duration_s: float) -> float:
+    """Mean speed [m/s] while moving over a phase of constant acceleration starting at ``v_mps``.
+
+    v + a T / 2 when the train is still moving at the end; v / 2 when it stops inside the phase (speed falls
+    linearly to zero, then it stands). The second case is exactly when v + a T / 2 < v / 2, hence the max.
+    """
+    return max(v_mps + 0.5 * accel_mps2 * duration_s, 0.5 * v_mps)
 
 
 @njit(cache=True)
@@ -80,6 +102,11 @@ def forces_one(P: np.ndarray, trac_row: np.ndarray, trac_tv: np.ndarray, trac_tf
     if not np.isnan(request):
         brake = min(max(request, 0.0), 1.0) * b_av
         ft = 0.0
+        if P[P_EREQ] > 0:
+            # thesis percen_fren: the request is a fraction of the electric brake curve (Fig 3.3), held at its
+            # peak below the speed of the peak, where the pneumatic brake fills in for the electric fade
+            curve = max(e_av, min(P[P_EPK], lim_mot)) if v < P[P_VPK] else e_av
+            brake = min(min(max(request, 0.0), 1.0) * curve, b_av)
     if coast or hold:
         ft = 0.0
         brake = 0.0
@@ -91,7 +118,7 @@ def forces_one(P: np.ndarray, trac_row: np.ndarray, trac_tv: np.ndarray, trac_tf
         ft = 0.0
         eb = 0.0
         pb = min(P[P_PNMAX], lim_all)
-    acc = (ft - eb - pb - resist - grav) / mi
+    acc = acceleration_mps2(ft, eb, pb, resist, grav, mi)
     if hold or ((not moving) and acc <= 0.0):
         # at standstill the brakes hold the train; resistance and brakes never push it backwards
         acc = ft = eb = pb = resist = grav = 0.0

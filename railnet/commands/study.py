@@ -1,0 +1,274 @@
+"""``railnet study``: the studies of thesis chapter 4 (feasibility 4.3, traffic 4.4, signalling 4.5)."""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from railnet.errors import InputError, Problem
+
+app = typer.Typer(help="Studies of thesis chapter 4: feasibility (4.3), traffic (4.4), signalling (4.5).",
+                  no_args_is_help=True)
+
+
+def _fail(exc: InputError) -> None:
+    for p in exc.problems:
+        typer.echo(str(p), err=True)
+    raise typer.Exit(2)
+
+
+def _out_dir(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        _fail(InputError(Problem("--out", "", f"must be a directory, {out} is a file")))
+
+
+def _span(text: str) -> tuple[float, float]:
+    try:
+        a, b = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise InputError(Problem("--span", "", f"expected FROM_KM:TO_KM, got {text!r}")) from None
+    return a, b
+
+
+@app.command("feasibility")
+def feasibility(
+    scenario: Annotated[Path | None, typer.Argument(
+        help="scenario with one mission run (kind: mission); or give --vehicle and --topology", show_default=False)
+    ] = None,
+    span: Annotated[str, typer.Option(help="span between two substations, FROM:TO [km]")] = "",
+    out: Annotated[Path, typer.Option(help="output directory")] = Path("out/feasibility"),
+    vehicle: Annotated[str | None, typer.Option(help="bundled vehicle name or file (without SCENARIO)")] = None,
+    topology: Annotated[str | None, typer.Option(help="bundled topology name or file (without SCENARIO)")] = None,
+    target_kmh: Annotated[float | None, typer.Option(
+        help="cruising speed [km/h] (without SCENARIO; default: vehicle top speed capped by the line)")] = None,
+    blending: Annotated[str | None, typer.Option(
+        help="override the vehicle's blending (without SCENARIO): electric_first, proportional, pneumatic_only, "
+             "electric_request (the thesis's E464 braking, docs/studies.md)")] = None,
+    requests: Annotated[str, typer.Option(
+        help="braking requests of Eq 4.1 [-], FROM:TO:STEP (TO included) or a comma list")] = "0.1:1.0:0.1",
+    positions: Annotated[str, typer.Option(
+        help="braking positions x/l of Eq 4.2 [-], FROM:TO:STEP or a comma list")] = "0:1:0.1",
+    without_storage: Annotated[bool, typer.Option(
+        help="also run every case without the batteries at the span's substations")] = True,
+    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+) -> None:
+    """Thesis 4.3 feasibility analysis: a train brakes in a span at every braking request x braking position, with
+    batteries in parallel with the span's two substations (the thesis's reversible system) and without.
+
+    Writes feasibility.csv (one row per case: braking distance/time, voltage peak, braking-phase energies, a
+    warning where braking starts below the target speed), feasibility_maps.png (Figs 4.13/4.18) and
+    feasibility_lines.png (Figs 4.11-4.12, 4.14-4.15).
+
+    Example: railnet study feasibility --vehicle etr1000 --topology direttissima --span 59:73.5 --workers 2
+    """
+    from railnet.io.writers import atomic_write, write_table
+    from railnet.studies import feasibility as fz
+    from railnet.studies.common import parse_grid
+    from railnet.studies.figures import feasibility_heatmaps_png, feasibility_lines_png
+
+    t0 = time.perf_counter()
+    try:
+        _out_dir(out)
+        if not span:
+            raise InputError(Problem("--span", "", "required: the span FROM_KM:TO_KM between two substations"))
+        sp = _span(span)
+        req = parse_grid(requests, "--requests", 0.0, 1.0)
+        if min(req) <= 0:
+            raise InputError(Problem("--requests", "", "braking requests must be > 0 (a fraction of the effort)"))
+        pos = parse_grid(positions, "--positions", 0.0, 1.0)
+        with tempfile.TemporaryDirectory(prefix="railnet-feasibility-") as tmp:
+            generated = None
+            if scenario is None:
+                if vehicle is None or topology is None:
+                    raise InputError(Problem("SCENARIO", "", "give a scenario file, or --vehicle and --topology"))
+                if blending not in (None, "electric_first", "proportional", "pneumatic_only", "electric_request"):
+                    raise InputError(Problem("--blending", "", "expected electric_first, proportional, "
+                                                               f"pneumatic_only or electric_request, got {blending!r}"))
+                generated = fz.mission_scenario(vehicle, topology, sp, Path(tmp) / "feasibility_scenario.yaml",
+                                                target_kmh, blending=blending)
+            df = fz.feasibility_sweep(scenario or generated, req, pos, sp, without_storage, workers)
+            if generated is not None:  # keep the generated mission beside the results, for reproduction
+                text = generated.read_text()
+                atomic_write(out / "feasibility_scenario.yaml", lambda p: p.write_text(text))
+    except InputError as exc:
+        _fail(exc)
+    write_table(out / "feasibility", df, "csv")
+    figs = [feasibility_heatmaps_png(df, out / "feasibility_maps.png"),
+            feasibility_lines_png(df, out / "feasibility_lines.png")]
+    for line in fz.summary_lines(df):
+        typer.echo(line)
+    typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s on {workers} worker(s): "
+               f"{out / 'feasibility.csv'}, " + ", ".join(str(f) for f in figs))
+
+
+@app.command("traffic")
+def traffic(
+    scenarios: Annotated[list[Path] | None, typer.Argument(
+        help="traffic scenario files (default: the ten bundled timetables/thesis/*.yaml)", show_default=False)] = None,
+    out: Annotated[Path, typer.Option(help="output directory")] = Path("out/traffic"),
+    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+) -> None:
+    """Thesis 4.4 traffic scenarios as one study: energy fluxes of the braking window and the state of charge of
+    every battery, per scenario.
+
+    Writes traffic.csv (one row per scenario, with what the thesis reports), traffic_batteries.csv (one row per
+    battery: SOC start/max/end and gain in %), traffic_energy.png, and soc_<scenario>.png per scenario.
+
+    Example: railnet study traffic --out out/traffic --workers 2
+    """
+    import pandas as pd
+
+    from railnet.io.writers import write_table
+    from railnet.studies.figures import bars_png, soc_png
+    from railnet.studies.traffic import THESIS_SOC_TEXT, traffic_study
+
+    t0 = time.perf_counter()
+    try:
+        _out_dir(out)
+        results = traffic_study(scenarios, workers)
+    except InputError as exc:
+        _fail(exc)
+    table = pd.DataFrame([r.row for r in results])
+    table["thesis_reports"] = table["scenario"].map(THESIS_SOC_TEXT).fillna("")
+    bats = pd.DataFrame([b for r in results for b in r.batteries])
+    write_table(out / "traffic", table, "csv")
+    write_table(out / "traffic_batteries", bats, "csv")
+    figs = [bars_png(table.set_index("scenario"), [
+        ("recovered_kwh", "recovered (to the line)"), ("storage_charge_kwh", "into the batteries"),
+        ("line_losses_in_window_kwh", "line losses"), ("rheostat_kwh", "rheostat"),
+        ("pneumatic_brake_kwh", "pneumatic brake")], out / "traffic_energy.png",
+        "energy in the braking window [kWh]", "thesis 4.4 traffic scenarios: energy fluxes while braking")]
+    for r in results:
+        if len(r.soc):
+            figs.append(soc_png(r.soc, out / f"soc_{r.row['scenario']}.png", f"{r.row['scenario']}: batteries"))
+    for _, row in table.iterrows():
+        b = bats[bats["scenario"] == row["scenario"]]
+        gains = ", ".join(f"{x.battery} {x.soc_gain_pct:+.1f}" for x in b.itertuples())
+        typer.echo(f"{row['scenario']}: recovered {row['recovered_kwh']:.0f} kWh, into batteries "
+                   f"{row['storage_charge_kwh']:.0f} kWh, rheostat {row['rheostat_kwh']:.0f} kWh; SOC gain % {gains}")
+    typer.echo(f"{len(table)} scenarios in {time.perf_counter() - t0:.1f} s: {out / 'traffic.csv'} and "
+               f"{len(figs)} figures")
+
+
+@app.command("signalling")
+def signalling(
+    out: Annotated[Path, typer.Option(help="output directory")] = Path("out/signalling"),
+    vehicles: Annotated[str, typer.Option(help="comma list of thesis vehicles: e464, etr1000")] = "e464,etr1000",
+    parts: Annotated[str, typer.Option(
+        help="comma list of parts: batteries (Figs 4.42-4.43), emergency (4.47-4.48), slowdown (4.44-4.46)")
+    ] = "batteries,emergency,slowdown",
+    routes: Annotated[str, typer.Option(
+        help="routes of the emergency part: short, medium, long")] = "short,medium,long",
+    interventions: Annotated[str, typer.Option(help="numbers of emergency interventions, comma list")] = "0,1,2,3",
+    batteries: Annotated[str, typer.Option(help="numbers of batteries of the batteries part, comma list")] = "0,1,2,3",
+    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+) -> None:
+    """Thesis 4.5 signalling impact: recovered energy with and without signalling for 0-3 batteries; energy saved
+    against the number of ETCS emergency interventions on short, medium and long routes; a sudden slowdown handled
+    by the driver, a service or an emergency intervention.
+
+    Writes signalling_batteries.csv, signalling_emergency.csv, signalling_slowdown.csv and a PNG per part and
+    vehicle. Saved energy = energy regenerated to the line minus the extra traction energy the interventions cost
+    (against the same route without them).
+
+    Example: railnet study signalling --vehicles e464 --parts emergency --routes short --workers 2
+    """
+    import pandas as pd
+
+    from railnet.io.writers import write_table
+    from railnet.studies import signalling as sg
+    from railnet.studies.common import run_pool
+    from railnet.studies.figures import bars_png, lines_png
+
+    t0 = time.perf_counter()
+    try:
+        _out_dir(out)
+        vs = [v.strip() for v in vehicles.split(",") if v.strip()]
+        ps = [p.strip() for p in parts.split(",") if p.strip()]
+        for p in ps:
+            if p not in ("batteries", "emergency", "slowdown"):
+                raise InputError(Problem("--parts", "", f"unknown part {p!r}, expected batteries, emergency, slowdown"))
+        if not vs or not ps:
+            raise InputError(Problem("--vehicles" if not vs else "--parts", "", "empty list"))
+        for v in vs:
+            sg.thesis_vehicle(v)
+        rs = [r.strip() for r in routes.split(",") if r.strip()]
+        for r in rs:
+            if r not in ("short", "medium", "long"):
+                raise InputError(Problem("--routes", "", f"unknown route {r!r}, expected short, medium, long"))
+        ns = sorted({0, *_ints(interventions, "--interventions", 0, 5)})  # 0: the reference of the saving
+        bs = _ints(batteries, "--batteries", 0, 4)
+        with tempfile.TemporaryDirectory(prefix="railnet-signalling-") as tmp:
+            work = Path(tmp)
+            cases: list[tuple[str, dict, str]] = []
+            for v in vs:
+                if "batteries" in ps:
+                    cases += [("batteries", lab, f) for lab, f in sg.batteries_cases(v, work, bs)]
+                if "emergency" in ps:
+                    cases += [("emergency", lab, f) for lab, f in sg.emergency_cases(v, work, rs, ns)]
+                if "slowdown" in ps:
+                    cases += [("slowdown", lab, f) for lab, f in sg.slowdown_cases(v, work)]
+            results = run_pool(sg.run_file, [f for _, _, f in cases], workers)
+    except InputError as exc:
+        _fail(exc)
+    figs = []
+    for part in ("batteries", "emergency", "slowdown"):
+        rows = [{**lab, **res} for (p, lab, _), res in zip(cases, results, strict=True) if p == part]
+        if not rows:
+            continue
+        df = pd.DataFrame(rows)
+        if part == "emergency":
+            base = df[df["interventions"] == 0].set_index(["vehicle", "route"])["traction_kwh"]
+            keys = list(zip(df["vehicle"], df["route"], strict=True))
+            extra = df["traction_kwh"].to_numpy() - base.loc[keys].to_numpy()
+            df["extra_traction_kwh"] = extra
+            df["saved_kwh"] = df["regen_to_line_kwh"] - extra
+        write_table(out / f"signalling_{part}", df, "csv")
+        for v, g in df.groupby("vehicle", sort=False):
+            if part == "batteries":
+                t = g.pivot_table(index="batteries", columns="signalling", values="recovered_pct_of_braking")
+                t = t.rename(columns={False: "without", True: "with"})
+                figs.append(bars_png(t.rename(index=lambda n: f"{n} batteries"),
+                                     [("without", "without signalling"), ("with", "with signalling")],
+                                     out / f"signalling_batteries_{v}.png", "recovered / braking work [%]",
+                                     f"{v}: recovered energy with and without signalling (Figs 4.42-4.43)"))
+                for n, h in g.groupby("batteries"):
+                    w, s = h[~h["signalling"]].iloc[0], h[h["signalling"]].iloc[0]
+                    typer.echo(f"{v} batteries {n}: recovered {w['recovered_pct_of_braking']:.1f} % of the braking "
+                               f"work without signalling, {s['recovered_pct_of_braking']:.1f} % with")
+            elif part == "emergency":
+                series = {f"{r} ({h['route_km'].iloc[0]:.0f} km)": (h["interventions"].to_numpy(),
+                                                                    h["saved_kwh"].to_numpy())
+                          for r, h in g.groupby("route", sort=False)}
+                figs.append(lines_png(series, out / f"signalling_emergency_{v}.png", "emergency interventions",
+                                      "saved energy [kWh]", f"{v}: saved energy (Figs 4.47-4.48)"))
+                for r, h in g.groupby("route", sort=False):
+                    typer.echo(f"{v} {r} route: saved " + ", ".join(
+                        f"{x.saved_kwh:.0f}" for x in h.itertuples()) + " kWh with " + ", ".join(
+                        str(x) for x in h["interventions"]) + " emergency interventions")
+            else:
+                t = g.set_index("handled_by")
+                figs.append(bars_png(t, [("traction_kwh", "traction"), ("regen_to_line_kwh", "recovered"),
+                                         ("rheostat_kwh", "rheostat"), ("pneumatic_brake_kwh", "pneumatic brake"),
+                                         ("line_losses_kwh", "line losses")],
+                                     out / f"signalling_slowdown_{v}.png", "energy [kWh]",
+                                     f"{v}: a sudden slowdown (Figs 4.44-4.46)"))
+                for x in g.itertuples():
+                    typer.echo(f"{v} slowdown by {x.handled_by}: recovered {x.regen_to_line_kwh:.0f} kWh, pneumatic "
+                               f"{x.pneumatic_brake_kwh:.0f} kWh")
+    typer.echo(f"{len(cases)} runs in {time.perf_counter() - t0:.1f} s on {workers} worker(s): {len(figs)} figures "
+               f"in {out}")
+
+
+def _ints(text: str, option: str, lo: int, hi: int) -> list[int]:
+    try:
+        vals = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError(Problem(option, "", f"expected a comma list of integers, got {text!r}")) from None
+    if not vals or any(not lo <= v <= hi for v in vals):
+        raise InputError(Problem(option, "", f"expected integers in {lo}..{hi}, got {text!r}"))
+    return vals
