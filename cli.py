@@ -60,10 +60,10 @@ def run(
     staging = RunStaging(out)
     try:
         scn = load_scenario(scenario)
-        staging.open()  # tables stream into DIR/.railnet-staging-<run id>, moved in as one set at the end
-        for note in staging.cleaned:
-            typer.echo(f"{out}: {note} (left by an earlier killed run)", err=True)
         try:
+            staging.open()  # tables stream into DIR/.railnet-staging-<run id>, moved in as one set at the end
+            for note in staging.cleaned:
+                typer.echo(f"{out}: {note} (left by an earlier killed run)", err=True)
             with progress_bar(until or None) as progress:
                 res = simulate(scn, dt_s=dt, until_s=until if until is not None else scn.spec.until_s,
                                progress=progress, tables=staging.store(fmt))
