@@ -56,6 +56,7 @@ class EngineConfig:
     storage_devices: list = field(default_factory=list)  # lineside railnet.model.storage.StorageDevice
     storage_source: str = "storage"
     signalling: object | None = None  # railnet.model.signalling.ScenarioSignalling (enabled) or None
+    tables: object | None = None  # railnet.io.tables.TableStore the time series stream to; None: in memory
 
 
 def earliest_end_s(routes: list[Route], vehicles: list[VehicleParams], depart_s: list[float]) -> list[float]:
@@ -109,8 +110,10 @@ class Engine:
                           ids, cfg.storage_source)
             if use_net else None)
         self.network = self.supply is not None
-        self.book = SupplyBook(self.supply, n, cfg.record, self.fleet.rheostat) if self.supply is not None else None
-        self.recorder = Recorder(ids, tracks, network=use_net)
+        self.recorder = Recorder(ids, tracks, network=use_net, store=cfg.tables,  # type: ignore[arg-type]
+                                 substation_ids=self.supply.sub_ids if self.supply is not None else ())
+        self.book = (SupplyBook(self.supply, n, cfg.record, self.fleet.rheostat, self.recorder)
+                     if self.supply is not None else None)
         self.stepper = Stepper(self)
         self.env = simpy.Environment()
         self.steps = 0
@@ -151,16 +154,17 @@ class Engine:
         self.steps = counter[0]
         st, book = self.state, self.book
         not_departed = [self.ids[i] for i in np.flatnonzero(st.status == WAITING)]
+        tables = self.recorder.close()
         return EngineOutput(
-            trains=self.recorder.frame() if self.cfg.record else None, ledger=self.ledger,
+            trains=tables["trains"], ledger=self.ledger,
             events=sorted(self.log.events + self.signalling_events(), key=lambda e: e.t_s),
             steps=self.steps, simulated_s=self.env.now * self.cfg.dt_s, arrival_s=self.arrival,
             depart_s=self.depart, stop_times=self.stop_times, max_speed_mps=st.vmax_seen, distance_m=st.s.copy(),
-            wall_s=time.perf_counter() - t0, substations=None if book is None else book.substation_frame(),
+            wall_s=time.perf_counter() - t0, substations=tables["substations"],
             network=self.network, supply_totals={} if book is None else dict(book.totals),
             solver={} if book is None else dict(book.counts),
             pantograph_v=(np.inf, -np.inf) if book is None else book.v_pant,
-            storage=None if book is None else book.storage_frame(),
+            storage=tables["storage"],
             storage_summary={} if book is None else book.storage_summary(),
             rail_max_v=None if book is None else book.rail_max_v, brake_applications=st.brake_count.copy(),
             stalled=list(self.stalled), not_departed=not_departed, end_reason=self._end_reason())
