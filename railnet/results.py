@@ -38,6 +38,9 @@ class Results:
             from railnet.report.plots import speed_forces_png
 
             written.append(speed_forces_png(self.trains, out / "speed_forces.png"))
+        from railnet.report.energy import write_energy_by_substation
+
+        written += [p for p in [write_energy_by_substation(out, self.summary)] if p is not None]
         write_json(out / "summary.json", self.summary)
         written.append(out / "summary.json")
         return written

@@ -28,6 +28,7 @@ from railnet.physics.resistance import curve_resistance_per_mille
 from railnet.physics.vehicle import P_MI, P_RHEO, Fleet, VehicleParams
 
 ARRIVAL_TOLERANCE_M = 1.0
+CURTAIL_TOL_W = 1.0  # a shortfall of traction power below this is solver round-off, not curtailment [W]
 CLOCK_PRIORITY = 2  # after simpy's NORMAL (1): every event due at a tick is handled before the step
 
 
@@ -413,7 +414,10 @@ class Engine:
         L.add("pant_draw", np.where(on_net, np.maximum(sup.accepted_w, 0.0), 0.0) * dt)
         L.add("pant_return", np.where(on_net, np.maximum(-sup.accepted_w, 0.0), 0.0) * dt)
         L.add("rheostat_line", np.where(on_net, sup.rheostat_w, 0.0) * dt)
-        L.add("curtailed", np.where(on_net, sup.curtailed_w, 0.0) * dt)
+        # curtailed: traction power demanded but not supplied (low-voltage limitation or the network's scaling),
+        # above solver round-off; the same test counts curtailed_steps (docs/outputs.md)
+        cut = np.where(on_net & (sup.curtailed_w > CURTAIL_TOL_W), sup.curtailed_w, 0.0)
+        L.add("curtailed", cut * dt)
         for k, val in (("substations", sup.source_w), ("grid_return", sup.grid_return_w),
                        ("substation_losses", sup.substation_losses_w), ("line_losses", sup.line_losses_w),
                        ("storage_charge", sup.storage_charge_w), ("storage_discharge", sup.storage_discharge_w)):
@@ -423,7 +427,7 @@ class Engine:
         c = self.solver_counts
         c["snapshots"] += 1
         c["non_converged_steps"] += int(not sup.converged)
-        c["curtailed_steps"] += int(sup.curtailed)
+        c["curtailed_steps"] += int(cut.any())
         v = sup.voltage_v[on_net]
         v = v[np.isfinite(v) & (v > 0)]
         if len(v):

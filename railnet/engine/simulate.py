@@ -189,6 +189,9 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         from railnet.report.supply_quality import supply_quality
 
         summary["supply_quality"] = supply_quality(trains_df, res.substations, eng.cfg.dt_s)
+    from railnet.report.energy import add_energy_figures
+
+    add_energy_figures(summary, res.substations, scn.topology, eng.cfg.storage_devices)
     summary["wall_s"] = time.perf_counter() - t_start
     summary["real_time_factor"] = summary["simulated_s"] / max(summary["wall_s"], 1e-9)
     return res

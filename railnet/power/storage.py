@@ -340,6 +340,7 @@ class StorageBank:
         # running state
         self.ledger = StorageLedger()
         self._tp = TurningPoints(self.soc)
+        self.device_j = np.zeros((3, self.n))  # per device: line-side charge, line-side discharge, stored change [J]
         self._plan: dict | None = None
         self.last: StorageStep | None = None
 
@@ -487,6 +488,7 @@ class StorageBank:
         led.add("storage_discharge", float(np.maximum(-port_p, 0.0).sum()) * dt_s)
         led.add("storage_losses", float(loss.sum()))
         led.add("storage_stored_change", float(stored.sum()))
+        self.device_j += np.stack([np.maximum(port_p, 0.0), np.maximum(-port_p, 0.0), stored / dt_s]) * dt_s
         led.add("onboard_regen_absorbed", float(np.maximum(plan["pre"], 0.0).sum()) * dt_s)
         led.add("onboard_supplied_offline", float(np.maximum(-plan["pre"], 0.0).sum()) * dt_s)
         soc = self.soc
@@ -514,8 +516,11 @@ class StorageBank:
 
     # ------------------------------------------------------------------ outputs
     def cycles(self) -> dict[str, dict]:
-        """Per device: equivalent full cycles and rainflow counts of its SOC history (see TurningPoints.summary)."""
-        return {d: self._tp.summary(k) for k, d in enumerate(self.ids)}
+        """Per device: equivalent full cycles and rainflow counts of its SOC history (see TurningPoints.summary),
+        and its line-side ``charge_kwh`` / ``discharge_kwh`` and ``stored_change_kwh``."""
+        kwh = self.device_j / 3.6e6
+        return {d: {**self._tp.summary(k), "charge_kwh": float(kwh[0, k]), "discharge_kwh": float(kwh[1, k]),
+                    "stored_change_kwh": float(kwh[2, k])} for k, d in enumerate(self.ids)}
 
     def records(self, t_s: float, step: StorageStep | None = None) -> dict[str, list]:
         """Rows of the ``storage`` table for one step: ``t_s, id, soc, voltage_v, current_a, power_w`` (device
