@@ -201,6 +201,10 @@ def study_feasibility(
     typer.echo(df.to_string(index=False))
 
 
+from railnet.commands.cost import cost as _cost  # noqa: E402
+
+app.command("cost")(_cost)
+
 try:
     from railnet.commands import etcs as _etcs
 

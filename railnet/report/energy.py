@@ -84,6 +84,11 @@ def add_energy_figures(summary: dict[str, Any], substations: pd.DataFrame, topol
     dev = summary.get("storage", {}).get("devices", {})
     stored_total = float(summary.get("storage", {}).get("ledger_kwh", {}).get("storage_stored_change", 0.0))
     summary["energy_kwh"].update(net_energy_kwh(summary["energy_kwh"], stored_total))
+    for d in storage_devices:  # what the cost analysis needs (railnet cost --from-run)
+        b = getattr(d, "battery", None)
+        if b is not None and d.id in dev:
+            dev[d.id].update(nominal_voltage_v=b.nominal_voltage_v, capacity_ah=b.capacity_ah,
+                             nominal_energy_kwh=b.energy_kwh)
     el = topology.line.electrical
     if el is None or substations is None or substations.empty:
         return

@@ -102,6 +102,15 @@ def npv_annuity_eur(investment_eur: float, yearly_saving_eur: float, rate: float
     return -investment_eur + yearly_saving_eur * (1.0 - (1.0 + rate) ** -years) / rate
 
 
+def _life_years(inp: CostInputs, e_batt_j: float) -> float:
+    """Service life of one battery [years]: its calendar life or its cycle life, whichever ends first."""
+    efc_per_cycle = inp.efc_per_cycle if inp.efc_per_cycle is not None else inp.recovered_energy_j / e_batt_j
+    efc_per_year = inp.cycles_per_day * inp.days_per_year * efc_per_cycle
+    if inp.cycle_life_efc is not None and efc_per_year > 0:
+        return min(inp.life_years, inp.cycle_life_efc / efc_per_year)
+    return inp.life_years
+
+
 def _yearly(inp: CostInputs, e_batt_j: float) -> tuple[list[float], list[int], list[float]]:
     """Per year of the horizon (the last one possibly partial): energy saved [J], batteries replaced, share of the
     year covered. Capacity fades linearly with equivalent full cycles since the last replacement; a battery is
@@ -110,9 +119,7 @@ def _yearly(inp: CostInputs, e_batt_j: float) -> tuple[list[float], list[int], l
     cycles_per_year = inp.cycles_per_day * inp.days_per_year
     efc_per_cycle = inp.efc_per_cycle if inp.efc_per_cycle is not None else inp.recovered_energy_j / e_batt_j
     efc_per_year = cycles_per_year * efc_per_cycle
-    life = inp.life_years
-    if inp.cycle_life_efc is not None and efc_per_year > 0:
-        life = min(life, inp.cycle_life_efc / efc_per_year)
+    life = _life_years(inp, e_batt_j)
     swaps = [k * life for k in range(1, int(horizon / life) + 2) if k * life < horizon - 1e-9]
     saved, replaced, shares = [], [], []
     for y in range(math.ceil(horizon - 1e-9)):
@@ -135,7 +142,9 @@ def cost_analysis(inp: CostInputs, source: str = "cost") -> dict[str, float | in
     ``lifetime_saving_mwh`` and ``cost_saving_eur`` are over the horizon (one battery life by default), after
     capacity fade; ``payback_years`` is the thesis's simple payback: investment / first year's cost saving (None
     when nothing is saved); ``discounted_payback_years``: when the discounted cash flow, replacements included,
-    turns positive (None: not within the horizon). Raises InputError for inputs out of range.
+    turns positive (None: not within the horizon); ``npv_eur`` includes the ``residual_value_eur`` of the battery
+    in service at the end of the horizon (straight-line over its life); ``battery_life_years``: calendar or cycle
+    life, whichever ends first. Raises InputError for inputs out of range.
     """
     probs = inp.problems()
     if probs:
@@ -152,6 +161,12 @@ def cost_analysis(inp: CostInputs, source: str = "cost") -> dict[str, float | in
         if disc_payback is None and flow > 0 and npv + flow >= 0:
             disc_payback = y + shares[y] * (-npv / flow)  # linear within the year
         npv += flow
+    # the battery in service at the end of the horizon keeps the value of its remaining life (straight line)
+    horizon = inp.horizon_years if inp.horizon_years is not None else inp.life_years
+    life = _life_years(inp, e_batt)
+    age = horizon - life * math.floor(horizon / life - 1e-9)
+    residual = max(1.0 - age / life, 0.0) * (repl_cost if sum(replaced) else investment)
+    npv += residual / (1.0 + r) ** horizon
     first_year_eur = saved[0] * eur_per_j / shares[0]
     return {
         "battery_energy_kwh": e_batt / J_PER_KWH,
@@ -163,7 +178,9 @@ def cost_analysis(inp: CostInputs, source: str = "cost") -> dict[str, float | in
         "discounted_payback_years": disc_payback,
         "replacements": sum(replaced),
         "replacement_cost_eur": sum(replaced) * repl_cost,
-        "horizon_years": inp.horizon_years if inp.horizon_years is not None else inp.life_years,
+        "residual_value_eur": residual,
+        "battery_life_years": life,
+        "horizon_years": horizon,
     }
 
 
