@@ -11,7 +11,8 @@ import typer
 from railnet.errors import InputError
 
 app = typer.Typer(help="railnet: co-simulation of electrified railways (vehicle dynamics, DC traction power, ETCS).",
-                  no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
+                  no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
+                  rich_markup_mode=None)  # help texts are plain: "[s]" and "a:b:step" print as written
 
 
 def _fail(exc: InputError) -> None:
@@ -60,10 +61,9 @@ def run(
     except OSError as exc:
         typer.echo(f"{out}: cannot write the results: {exc.strerror or exc}", err=True)
         raise typer.Exit(1) from None
-    s = res.summary
-    typer.echo(f"{s['scenario']}: {s['simulated_s']:.1f} s simulated in {s['steps']} steps; "
-               f"drawn {s['energy_kwh']['traction']:.1f} kWh, regenerated {s['energy_kwh']['regen_to_line']:.1f} kWh; "
-               f"results in {out}")
+    from railnet.report.balance import print_energy_balance
+
+    print_energy_balance(res.summary, out)
 
 
 @app.command()
@@ -106,25 +106,18 @@ def list_cmd() -> None:
 
 @app.command()
 def report(run_dir: Annotated[Path, typer.Argument(help="output directory of `railnet run`")]) -> None:
-    """Figures of a finished run: per-train speed/current/voltage/power panels and substation loading (PNG).
+    """Write report.html into a finished run's directory: energy balance, trains, substations and storage tables,
+    speed, time-distance, pantograph voltage/current, voltage envelope, substation power and SOC figures (the
+    figures also as report_*.png beside it).
 
-    Example: railnet report out/etr1000
+    Example: railnet report out/sim1
     """
-    import json
+    from railnet.report.html import build_report
 
-    from railnet.report.figures import read_table, substations_png, train_panels_png
-
-    summary_path = run_dir / "summary.json"
-    if not summary_path.is_file():
-        _fail(InputError.single(str(run_dir), "", "no summary.json: not a complete railnet run directory"))
-    summary = json.loads(summary_path.read_text())
-    trains = read_table(run_dir, "trains")
-    if trains is None or trains.empty:
-        _fail(InputError.single(str(run_dir), "trains", "no trains table (trains.parquet or trains.csv)"))
-    written = [train_panels_png(trains, tid, run_dir / f"report_{tid}.png") for tid in summary["trains"]]
-    subs = read_table(run_dir, "substations")
-    if subs is not None and not subs.empty:
-        written.append(substations_png(subs, run_dir / "report_substations.png"))
+    try:
+        written = build_report(run_dir)
+    except InputError as exc:
+        _fail(exc)
     for p in written:
         typer.echo(str(p))
 

@@ -1,68 +1,233 @@
-"""Report figures of a run directory: per-train time panels (speed, pantograph current, voltage, power) and
-substation loading, like thesis Figs 4.6-4.9."""
+"""Report figures of a run (matplotlib, Agg): each builder takes the run's long tables and returns a Figure;
+:func:`save_png` writes it atomically. Text is never parsed as mathtext (ids such as ``$\\foo{$`` print as
+written). Figures stay legible with many trains: legends sit outside the axes and are dropped above
+:data:`MAX_LEGEND` entries (then colours follow the departure order); every substation is drawn (lines up to
+:data:`MAX_LINES`, a heat map above).
+
+Units shown: time [min], speed [km/h], position [km], voltage [V], current [A], power [MW], SOC [%].
+"""
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from railnet.io.writers import atomic_write
 
+MAX_LEGEND = 12  # more series than this: no legend, colours by order
+MAX_LINES = 8  # more substations than this: heat map instead of lines
+MPL_RC = {"text.parse_math": False, "font.size": 8, "axes.titlesize": 9, "axes.grid": True, "grid.alpha": 0.3}
 
-def train_panels_png(trains: pd.DataFrame, train_id: str, path: Path) -> Path:
-    """Speed [m/s], pantograph current [A], voltage [V] and power [MW] against time for one train."""
+
+@contextmanager
+def pyplot() -> Iterator[Any]:
+    """matplotlib.pyplot on the Agg backend with mathtext off for every text (user strings are literal)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    g = trains[trains["train_id"] == train_id]
-    t = g["t_s"] - g["t_s"].iloc[0]
-    panels = [("speed_mps", "speed [m/s]", 1.0), ("pantograph_current_a", "pantograph current [A]", 1.0),
+    with plt.rc_context(MPL_RC):
+        yield plt
+
+
+def save_png(fig: Any, path: Path, dpi: int = 100) -> Path:
+    """Write ``fig`` as PNG at ``path`` atomically and close it."""
+    import matplotlib.pyplot as plt
+
+    with plt.rc_context(MPL_RC):
+        atomic_write(path, lambda p: fig.savefig(p, format="png", dpi=dpi, bbox_inches="tight"))
+    plt.close(fig)
+    return path
+
+
+def _colours(n: int) -> list[Any]:
+    import matplotlib
+
+    if n <= 10:
+        return [matplotlib.colormaps["tab10"](i) for i in range(n)]
+    cmap = matplotlib.colormaps["viridis"]
+    return [cmap(i / max(n - 1, 1)) for i in range(n)]
+
+
+def _legend(ax: Any, n: int, what: str) -> None:
+    """Legend outside the axes (right) for up to MAX_LEGEND series; otherwise a note instead."""
+    if n == 0:
+        return
+    if n <= MAX_LEGEND:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+    else:
+        ax.text(1.01, 1.0, f"{n} {what}\n(no legend;\ncolour: order\nof departure)", transform=ax.transAxes,
+                va="top", fontsize=7)
+
+
+def _train_order(trains: pd.DataFrame) -> list[str]:
+    """Train ids in order of first appearance (departure)."""
+    first = trains.groupby("train_id", sort=False)["t_s"].min().sort_values(kind="stable")
+    return [str(t) for t in first.index]
+
+
+def _by_train(trains: pd.DataFrame) -> Iterator[tuple[str, pd.DataFrame, Any]]:
+    order = _train_order(trains)
+    groups = dict(tuple(trains.groupby(trains["train_id"].astype(str), sort=False)))
+    for tid, col in zip(order, _colours(len(order)), strict=True):
+        yield tid, groups[tid], col
+
+
+def speed_figure(trains: pd.DataFrame) -> Any:
+    """Speed [km/h] against time [min], one line per train."""
+    with pyplot() as plt:
+        fig, ax = plt.subplots(figsize=(10, 3.6))
+        n = 0
+        for tid, g, col in _by_train(trains):
+            ax.plot(g["t_s"] / 60.0, g["speed_mps"] * 3.6, lw=1.0, color=col, label=tid)
+            n += 1
+        ax.set_xlabel("time [min]")
+        ax.set_ylabel("speed [km/h]")
+        ax.set_title("Speed of every train")
+        _legend(ax, n, "trains")
+        return fig
+
+
+def time_distance_figure(trains: pd.DataFrame) -> Any:
+    """Time-distance diagram: head position [km] against time [min], one line per train."""
+    with pyplot() as plt:
+        fig, ax = plt.subplots(figsize=(10, 4.5))
+        n = 0
+        for tid, g, col in _by_train(trains):
+            ax.plot(g["t_s"] / 60.0, g["position_m"] / 1000.0, lw=1.0, color=col, label=tid)
+            n += 1
+        ax.set_xlabel("time [min]")
+        ax.set_ylabel("position [km]")
+        ax.set_title("Time-distance diagram")
+        _legend(ax, n, "trains")
+        return fig
+
+
+def pantograph_figure(trains: pd.DataFrame) -> Any:
+    """Pantograph voltage [V] and current [A] against time [min], every train."""
+    with pyplot() as plt:
+        fig, (ax_v, ax_i) = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
+        n = 0
+        for tid, g, col in _by_train(trains):
+            ax_v.plot(g["t_s"] / 60.0, g["pantograph_voltage_v"], lw=0.8, color=col, label=tid)
+            ax_i.plot(g["t_s"] / 60.0, g["pantograph_current_a"], lw=0.8, color=col, label=tid)
+            n += 1
+        ax_v.set_ylabel("pantograph voltage [V]")
+        ax_i.set_ylabel("pantograph current [A]\n(+ drawn, - returned)")
+        ax_i.set_xlabel("time [min]")
+        ax_v.set_title("Pantograph voltage and current")
+        _legend(ax_v, n, "trains")
+        return fig
+
+
+def substations_figure(subs: pd.DataFrame, order: Sequence[str] | None = None) -> Any:
+    """Busbar power [MW] against time [min] of every substation (in ``order``, line order): lines up to
+    MAX_LINES substations, a heat map (substation x time) above."""
+    ids = list(order) if order else list(dict.fromkeys(subs["id"].astype(str)))
+    groups = dict(tuple(subs.groupby(subs["id"].astype(str), sort=False)))
+    ids = [s for s in ids if s in groups]
+    with pyplot() as plt:
+        if len(ids) <= MAX_LINES:
+            fig, ax = plt.subplots(figsize=(10, 3.6))
+            for sid, col in zip(ids, _colours(len(ids)), strict=True):
+                g = groups[sid]
+                ax.plot(g["t_s"] / 60.0, g["power_w"] / 1e6, lw=1.0, color=col, label=sid)
+            ax.set_xlabel("time [min]")
+            ax.set_ylabel("busbar power [MW]")
+            ax.set_title(f"Substation power, all {len(ids)} substations")
+            _legend(ax, len(ids), "substations")
+            return fig
+        t = np.unique(subs["t_s"].to_numpy(dtype=float))
+        grid = np.full((len(ids), len(t)), np.nan)
+        for r, sid in enumerate(ids):
+            g = groups[sid]
+            grid[r, np.searchsorted(t, g["t_s"].to_numpy(dtype=float))] = g["power_w"].to_numpy(dtype=float) / 1e6
+        fig, ax = plt.subplots(figsize=(10, max(3.0, 0.22 * len(ids) + 1.2)))
+        im = ax.imshow(grid, aspect="auto", interpolation="nearest", cmap="magma_r",
+                       extent=(t[0] / 60.0, t[-1] / 60.0, len(ids) - 0.5, -0.5))
+        ax.set_yticks(range(len(ids)), ids, fontsize=max(4, min(8, int(200 / len(ids)))))
+        ax.grid(False)
+        ax.set_xlabel("time [min]")
+        ax.set_title(f"Substation busbar power, all {len(ids)} substations (line order)")
+        fig.colorbar(im, ax=ax, label="busbar power [MW]", pad=0.01)
+        return fig
+
+
+def soc_figure(storage: pd.DataFrame) -> Any:
+    """State of charge [%] against time [min] of every storage device."""
+    groups = dict(tuple(storage.groupby(storage["id"].astype(str), sort=False)))
+    with pyplot() as plt:
+        fig, ax = plt.subplots(figsize=(10, 3.2))
+        for (sid, g), col in zip(groups.items(), _colours(len(groups)), strict=True):
+            ax.plot(g["t_s"] / 60.0, g["soc"] * 100.0, lw=1.0, color=col, label=sid)
+        ax.set_xlabel("time [min]")
+        ax.set_ylabel("state of charge [%]")
+        ax.set_title(f"State of charge, all {len(groups)} storage devices")
+        _legend(ax, len(groups), "devices")
+        return fig
+
+
+def voltage_envelope(trains: pd.DataFrame, bin_m: float = 500.0) -> pd.DataFrame:
+    """Lowest and highest pantograph voltage [V] seen by any train per ``bin_m`` of line and track:
+    columns ``track, km`` (bin centre), ``min_voltage_v, max_voltage_v, samples``."""
+    v = trains["pantograph_voltage_v"].to_numpy(dtype=float)
+    ok = np.isfinite(v) & (v > 0)
+    d = pd.DataFrame({"track": trains["track"].astype(str).to_numpy()[ok],
+                      "bin": np.floor(trains["position_m"].to_numpy(dtype=float)[ok] / bin_m), "v": v[ok]})
+    if d.empty:
+        return pd.DataFrame(columns=["track", "km", "min_voltage_v", "max_voltage_v", "samples"])
+    agg = d.groupby(["track", "bin"], sort=True)["v"].agg(["min", "max", "size"]).reset_index()
+    return pd.DataFrame({"track": agg["track"], "km": (agg["bin"] + 0.5) * bin_m / 1000.0,
+                         "min_voltage_v": agg["min"], "max_voltage_v": agg["max"], "samples": agg["size"]})
+
+
+def voltage_envelope_figure(envelope: pd.DataFrame, substation_km: Sequence[float] = ()) -> Any:
+    """Voltage envelope along the line (per track: lowest and highest pantograph voltage [V] against km), with
+    the substations' positions as vertical lines."""
+    with pyplot() as plt:
+        fig, ax = plt.subplots(figsize=(10, 3.6))
+        tracks = list(dict.fromkeys(envelope["track"]))
+        for tr, col in zip(tracks, _colours(len(tracks)), strict=True):
+            g = envelope[envelope["track"] == tr]
+            ax.plot(g["km"], g["max_voltage_v"], color=col, lw=1.0, label=f"track {tr} highest")
+            ax.plot(g["km"], g["min_voltage_v"], color=col, lw=1.0, ls="--", label=f"track {tr} lowest")
+        for k, km in enumerate(substation_km):
+            ax.axvline(km, color="0.6", lw=0.6, zorder=0, label="substation" if k == 0 else None)
+        lo, hi = ax.get_ylim()
+        if hi - lo < 50.0:  # a flat envelope (e.g. every train at the limiter): show it on a readable axis
+            mid = 0.5 * (lo + hi)
+            ax.set_ylim(mid - 100.0, mid + 100.0)
+        ax.set_xlabel("position [km]")
+        ax.set_ylabel("pantograph voltage [V]")
+        ax.set_title("Voltage envelope along the line (lowest and highest pantograph voltage)")
+        _legend(ax, 2 * len(tracks) + (1 if len(substation_km) else 0), "series")
+        return fig
+
+
+def train_panels_figure(g: pd.DataFrame, title: str, soc: pd.DataFrame | None = None) -> Any:
+    """One train: speed [km/h], pantograph current [A], voltage [V], power [MW] (and on-board SOC [%]) against
+    time since departure [min]."""
+    t0 = g["t_s"].iloc[0]
+    panels = [("speed_mps", "speed [km/h]", 3.6), ("pantograph_current_a", "pantograph current [A]", 1.0),
               ("pantograph_voltage_v", "pantograph voltage [V]", 1.0),
               ("power_pantograph_w", "pantograph power [MW]", 1e-6)]
     panels = [p for p in panels if p[0] in g]
-    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.2 * len(panels)), sharex=True)
-    axes = [axes] if len(panels) == 1 else list(axes)
-    for ax, (col, label, k) in zip(axes, panels, strict=True):
-        ax.plot(t, g[col] * k, lw=1.2)
-        ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel("time since departure [s]")
-    axes[0].set_title(str(train_id))
-    fig.tight_layout()
-    atomic_write(path, lambda p: fig.savefig(p, format="png", dpi=90))
-    plt.close(fig)
-    return path
-
-
-def substations_png(subs: pd.DataFrame, path: Path) -> Path:
-    """Busbar power [MW] against time per substation (the busiest eight)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    top = subs.groupby("id")["power_w"].max().sort_values(ascending=False).index[:8]
-    fig, ax = plt.subplots(figsize=(9, 3.5))
-    for sid in top:
-        g = subs[subs["id"] == sid]
-        ax.plot(g["t_s"], g["power_w"] / 1e6, lw=1.0, label=str(sid))
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("substation power [MW]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, ncol=4)
-    fig.tight_layout()
-    atomic_write(path, lambda p: fig.savefig(p, format="png", dpi=90))
-    plt.close(fig)
-    return path
-
-
-def read_table(run_dir: Path, stem: str) -> pd.DataFrame | None:
-    """Read ``stem.parquet`` or ``stem.csv`` from a run directory (None if neither exists)."""
-    for suffix, reader in ((".parquet", pd.read_parquet), (".csv", pd.read_csv)):
-        p = run_dir / f"{stem}{suffix}"
-        if p.is_file():
-            return reader(p)
-    return None
+    with pyplot() as plt:
+        n = len(panels) + (1 if soc is not None and len(soc) else 0)
+        fig, axes = plt.subplots(n, 1, figsize=(9, 1.9 * n), sharex=True)
+        axes = [axes] if n == 1 else list(axes)
+        for ax, (col, label, k) in zip(axes, panels, strict=False):
+            ax.plot((g["t_s"] - t0) / 60.0, g[col] * k, lw=1.0)
+            ax.set_ylabel(label)
+        if soc is not None and len(soc):
+            axes[-1].plot((soc["t_s"] - t0) / 60.0, soc["soc"] * 100.0, lw=1.0, color="tab:green")
+            axes[-1].set_ylabel("on-board SOC [%]")
+        axes[-1].set_xlabel("time since departure [min]")
+        axes[0].set_title(title)
+        return fig

@@ -1,0 +1,65 @@
+"""The energy balance of a run as rows (label, kWh, note), shared by the terminal table of ``railnet run`` and the
+HTML report. Figures come from summary.json ``energy_kwh`` (docs/outputs.md)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+# (section, label, key of energy_kwh, note)
+ROWS: tuple[tuple[str, str, str, str], ...] = (
+    ("supply", "substations gave", "substations", "energy out of the substations' sources"),
+    ("supply", "returned to the grid", "grid_return", "reversible substations"),
+    ("supply", "substation losses", "substation_losses", "equivalent resistances"),
+    ("supply", "line losses", "line_losses", "contact line and rails"),
+    ("storage", "storage charged from the line", "storage_charge", "at the converters' line terminals"),
+    ("storage", "storage discharged to the line", "storage_discharge", ""),
+    ("storage", "storage losses", "storage_losses", "converters and devices"),
+    ("storage", "change of stored energy", "storage_stored_change", "+ ends fuller, - ends emptier"),
+    ("storage", "substations net of storage", "substations_net",
+     "substations - grid return - change of stored energy"),
+    ("trains", "drawn at the pantographs", "traction", "traction and auxiliaries"),
+    ("trains", "regenerated into the line", "regen_to_line", "returned at the pantographs"),
+    ("trains", "auxiliaries", "aux", "part of the drawn energy"),
+    ("trains", "burnt in the rheostats", "rheostat", "regeneration the line could not take"),
+    ("trains", "mechanical (pneumatic) braking", "mech_brake", ""),
+    ("trains", "traction curtailed", "curtailed", "demanded but not supplied"),
+    ("check", "residual of the electrical ledger", "residual", "~0"),
+)
+
+
+def balance_rows(summary: dict[str, Any]) -> list[tuple[str, str, float, str]]:
+    """``[(section, label, kWh, note)]`` for the keys the run has; storage rows only for runs with storage."""
+    e = summary.get("energy_kwh") or {}
+    has_storage = bool(summary.get("storage"))
+    out = []
+    for section, label, key, note in ROWS:
+        if key not in e or (section == "storage" and not has_storage):
+            continue
+        out.append((section, label, float(e[key]), note))
+    return out
+
+
+def print_energy_balance(summary: dict[str, Any], out_dir: Any) -> None:
+    """Print the run's energy balance as a rich table (stdout) with one line naming the results directory."""
+    from rich.console import Console
+    from rich.table import Table
+
+    s = summary
+    t = Table(title=f"{s.get('scenario', '')}: {s.get('simulated_s', 0.0):.1f} s simulated in {s.get('steps', 0)} "
+                    f"steps ({s.get('supply', '')})", title_justify="left")
+    t.add_column("energy balance")
+    t.add_column("kWh", justify="right")
+    t.add_column("")
+    last = None
+    for section, label, kwh, note in balance_rows(s):
+        if last is not None and section != last:
+            t.add_section()
+        last = section
+        t.add_row(label, f"{kwh:,.1f}", note)
+    console = Console(markup=False, emoji=False, highlight=False)
+    console.print(t)
+    solver = s.get("solver") or {}
+    if solver.get("non_converged_steps") or solver.get("curtailed_steps"):
+        console.print(f"solver: {solver.get('non_converged_steps', 0)} non-converged steps, "
+                      f"{solver.get('curtailed_steps', 0)} steps with curtailed traction")
+    console.print(f"results in {out_dir}")

@@ -1,0 +1,250 @@
+"""``railnet report DIR``: a self-contained HTML report of a finished run (report.html, figures embedded) with the
+figures also written as PNG beside it. Every user string is HTML-escaped; every file written stays inside DIR
+(names derived from ids are sanitised)."""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import html
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from railnet.errors import InputError
+from railnet.io.writers import atomic_write
+from railnet.report import figures as F
+from railnet.report.balance import balance_rows
+
+MAX_TRAIN_PANELS = 10  # per-train panels only for runs with at most this many trains
+TABLES = ("trains", "substations", "storage", "events")
+
+
+@dataclass
+class RunData:
+    """What a run directory holds: summary.json and the long tables (empty frames when absent)."""
+
+    run_dir: Path
+    summary: dict[str, Any]
+    tables: dict[str, pd.DataFrame] = field(default_factory=dict)
+
+    def table(self, name: str) -> pd.DataFrame:
+        return self.tables.get(name, pd.DataFrame())
+
+
+def safe_name(text: str, max_len: int = 48) -> str:
+    """A file-name fragment from a user id: ``[A-Za-z0-9_.-]`` only, no leading dot, bounded length; a short
+    hash of the id is appended whenever anything was changed, so two ids never share a name."""
+    s = re.sub(r"[^A-Za-z0-9_.-]+", "_", str(text)).lstrip(".")[:max_len] or "id"
+    if s != text:
+        s += "-" + hashlib.sha1(str(text).encode("utf-8")).hexdigest()[:8]
+    return s
+
+
+def _inside(run_dir: Path, name: str) -> Path:
+    p = (run_dir / name).resolve()
+    if p.parent != run_dir.resolve():
+        raise InputError.single(str(run_dir), "", f"refusing to write {name!r} outside the run directory")
+    return p
+
+
+def _table_file(run_dir: Path, stem: str) -> Path | None:
+    """``stem.parquet`` or ``stem.csv``; if both are there (a run of the other format left one), the newer."""
+    found = [p for p in (run_dir / f"{stem}.parquet", run_dir / f"{stem}.csv") if p.is_file()]
+    return max(found, key=lambda p: p.stat().st_mtime_ns) if found else None
+
+
+def _check_run_dir(run_dir: Path) -> None:
+    """The shared run-directory check when the code base has one (mixed or incomplete directories refused)."""
+    check = None
+    for mod in ("railnet.io.rundir", "railnet.results"):
+        try:
+            check = getattr(__import__(mod, fromlist=["check_run_dir"]), "check_run_dir", None)
+        except ImportError:
+            continue
+        if check is not None:
+            break
+    if check is not None:
+        check(run_dir)
+
+
+def load_run(run_dir: Path) -> RunData:
+    """Read summary.json and the tables of a run directory; InputError (naming the file) if it is not a complete
+    run or a table cannot be read."""
+    run_dir = Path(run_dir)
+    sp = run_dir / "summary.json"
+    if not run_dir.is_dir():
+        raise InputError.single(str(run_dir), "", "not a directory")
+    if not sp.is_file():
+        raise InputError.single(str(run_dir), "", "no summary.json: not a complete railnet run directory")
+    _check_run_dir(run_dir)
+    try:
+        summary = json.loads(sp.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError.single(str(sp), "", f"cannot be read as JSON: {exc}") from None
+    if not isinstance(summary, dict) or "energy_kwh" not in summary:
+        raise InputError.single(str(sp), "energy_kwh", "missing: not a railnet summary")
+    data = RunData(run_dir, summary)
+    for stem in TABLES:
+        p = _table_file(run_dir, stem)
+        if p is None:
+            continue
+        try:
+            data.tables[stem] = pd.read_parquet(p) if p.suffix == ".parquet" else pd.read_csv(p)
+        except Exception as exc:  # noqa: BLE001 - any reader failure is a damaged file for the user
+            raise InputError.single(str(p), "", f"cannot be read: {exc}") from None
+    trains = data.table("trains")
+    if trains.empty:
+        raise InputError.single(str(run_dir), "trains", "no trains table (trains.parquet or trains.csv) or empty")
+    missing = {"train_id", "t_s", "position_m", "speed_mps"} - set(trains.columns)
+    if missing:
+        raise InputError.single(str(_table_file(run_dir, "trains")), "", f"missing columns {sorted(missing)}")
+    return data
+
+
+# ----------------------------------------------------------------------------- HTML pieces
+def _e(x: Any) -> str:
+    return html.escape(str(x), quote=True)
+
+
+def _num(x: Any, fmt: str = ",.1f") -> str:
+    if x is None or (isinstance(x, float) and x != x):
+        return "-"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, int | float):
+        return format(x, fmt)
+    return _e(x)
+
+
+def _html_table(headers: list[str], rows: list[list[str]], cls: str) -> str:
+    """Cells are already escaped/formatted."""
+    head = "".join(f"<th>{_e(h)}</th>" for h in headers)
+    body = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in rows)
+    return f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
+def _balance_html(summary: dict[str, Any]) -> str:
+    rows = [[_e(label), _num(kwh), _e(note)] for _, label, kwh, note in balance_rows(summary)]
+    return _html_table(["", "kWh", "note"], rows, "balance")
+
+
+def _trains_html(summary: dict[str, Any]) -> str:
+    rows = []
+    for tid, t in (summary.get("trains") or {}).items():
+        rows.append([_e(tid), _e(t.get("vehicle", "")), _e(t.get("track", "")), _num(t.get("depart_s"), ",.0f"),
+                     _num(t.get("arrival_s"), ",.0f"), _num((t.get("distance_m") or 0.0) / 1000.0, ",.2f"),
+                     _num(t.get("max_speed_kmh"), ",.0f"), _num(t.get("energy_drawn_kwh")),
+                     _num(t.get("energy_regenerated_kwh")), _num(t.get("energy_rheostat_kwh")),
+                     _num(t.get("energy_aux_kwh"))])
+    return _html_table(["train", "vehicle", "track", "departure [s]", "arrival [s]", "distance [km]",
+                        "top speed [km/h]", "drawn [kWh]", "regenerated [kWh]", "rheostat [kWh]",
+                        "auxiliaries [kWh]"], rows, "trains")
+
+
+def _substations_html(summary: dict[str, Any]) -> str:
+    subs = summary.get("substations") or {}
+    rows = [[_e(sid), _num(s.get("km"), ",.2f"), _num(s.get("energy_out_kwh")), _num(s.get("energy_returned_kwh")),
+             _e(s.get("storage_ids", "")), _num(s.get("storage_stored_change_kwh")), _num(s.get("energy_net_kwh")),
+             _num((s.get("peak_power_w") or 0.0) / 1e6, ",.2f"), _num(s.get("rms_current_a"), ",.0f")]
+            for sid, s in subs.items()]
+    return _html_table(["substation", "km", "energy out [kWh]", "returned [kWh]", "storage", "stored change [kWh]",
+                        "net [kWh]", "peak power [MW]", "RMS current [A]"], rows, "substations")
+
+
+def _storage_html(summary: dict[str, Any]) -> str:
+    devs = (summary.get("storage") or {}).get("devices") or {}
+    rows = [[_e(d), _num(100.0 * v.get("soc_final", 0.0), ".1f"), _num(v.get("charge_kwh")),
+             _num(v.get("discharge_kwh")), _num(v.get("stored_change_kwh")), _num(v.get("equivalent_full_cycles"),
+                                                                                     ".3f"),
+             _num(v.get("rainflow_cycles"), ".1f"), _num(100.0 * v.get("max_depth", 0.0), ".1f")]
+            for d, v in devs.items()]
+    return _html_table(["device", "final SOC [%]", "charged [kWh]", "discharged [kWh]", "stored change [kWh]",
+                        "equivalent full cycles", "rainflow cycles", "deepest cycle [% SOC]"], rows, "storage")
+
+
+CSS = """body{font-family:sans-serif;margin:2em;max-width:80em;color:#222}
+table{border-collapse:collapse;margin:0.5em 0 1.5em 0;font-size:0.9em}
+th,td{border:1px solid #ccc;padding:0.2em 0.6em;text-align:right}th{background:#f0f0f0}
+td:first-child,th:first-child{text-align:left}figure{margin:0 0 1.5em 0}img{max-width:100%}
+figcaption{font-size:0.85em;color:#555}.note{color:#555;font-size:0.9em}"""
+
+
+def build_report(run_dir: Path) -> list[Path]:
+    """Write report.html and the figures' PNGs into ``run_dir``; returns the paths written (report.html last)."""
+    data = load_run(Path(run_dir))
+    out = data.run_dir
+    s = data.summary
+    trains = data.table("trains")
+    subs = data.table("substations")
+    storage = data.table("storage")
+    figs: list[tuple[str, Path, str]] = []  # (title, path, caption)
+
+    def add(title: str, name: str, fig: Any, caption: str) -> None:
+        figs.append((title, F.save_png(fig, _inside(out, name)), caption))
+
+    n_trains = trains["train_id"].nunique()
+    add("Speed", "report_speed.png", F.speed_figure(trains), f"{n_trains} trains, speed in km/h.")
+    if n_trains > 1:
+        add("Time-distance diagram", "report_time_distance.png", F.time_distance_figure(trains),
+            "Head position of every train against time.")
+    has_v = "pantograph_voltage_v" in trains and trains["pantograph_voltage_v"].notna().any()
+    if has_v and "pantograph_current_a" in trains:
+        add("Pantograph voltage and current", "report_pantograph.png", F.pantograph_figure(trains),
+            "Every train; current positive when drawn.")
+        env = F.voltage_envelope(trains)
+        km = [v.get("km") for v in (s.get("substations") or {}).values() if v.get("km") is not None]
+        add("Voltage envelope along the line", "report_voltage_envelope.png", F.voltage_envelope_figure(env, km),
+            "Lowest and highest pantograph voltage per 500 m of each track over the whole run; grey lines: "
+            "substations.")
+    if not subs.empty:
+        order = list((s.get("substations") or {}).keys()) or None
+        n_subs = subs["id"].nunique()
+        add("Substation power", "report_substations.png", F.substations_figure(subs, order),
+            f"All {n_subs} substations, busbar power.")
+    if not storage.empty and "soc" in storage:
+        add("State of charge", "report_soc.png", F.soc_figure(storage),
+            f"All {storage['id'].nunique()} storage devices.")
+    panel_note = ""
+    if n_trains <= MAX_TRAIN_PANELS:
+        groups = dict(tuple(trains.groupby(trains["train_id"].astype(str), sort=False)))
+        for tid in F._train_order(trains):
+            onboard = storage[storage["id"].astype(str) == f"{tid}:onboard"] if not storage.empty else None
+            add(f"Train {tid}", f"report_train_{safe_name(tid)}.png",
+                F.train_panels_figure(groups[tid], str(tid), onboard), "Against time since departure.")
+    else:
+        panel_note = f"Per-train panels are drawn for runs of up to {MAX_TRAIN_PANELS} trains; this run has {n_trains}."
+
+    parts = [f"<h1>railnet report: {_e(s.get('scenario', ''))}</h1>",
+             f"<p>Topology {_e(s.get('topology', ''))}; supply: {_e(s.get('supply', ''))}; "
+             f"{_num(s.get('simulated_s'), ',.1f')} s simulated in {_num(s.get('steps'), ',d')} steps of "
+             f"{_num(s.get('dt_s'), 'g')} s; pantograph voltage {_num(s.get('min_pantograph_voltage_v'), ',.0f')}"
+             f" - {_num(s.get('max_pantograph_voltage_v'), ',.0f')} V.</p>"]
+    solver = s.get("solver") or {}
+    if solver.get("non_converged_steps") or solver.get("curtailed_steps"):
+        parts.append(f"<p class=\"note\">Solver: {_num(solver.get('non_converged_steps', 0), 'd')} non-converged "
+                     f"steps, {_num(solver.get('curtailed_steps', 0), 'd')} steps with curtailed traction.</p>")
+    parts += ["<h2>Energy balance</h2>", _balance_html(s), "<h2>Trains</h2>", _trains_html(s)]
+    if s.get("substations"):
+        parts += ["<h2>Substations</h2>", _substations_html(s),
+                  '<p class="note">Net = energy out - returned - change of energy stored in the devices at that '
+                  "busbar (docs/outputs.md).</p>"]
+    if (s.get("storage") or {}).get("devices"):
+        parts += ["<h2>Storage devices</h2>", _storage_html(s)]
+    parts.append("<h2>Figures</h2>")
+    for title, path, caption in figs:
+        b64 = base64.b64encode(path.read_bytes()).decode("ascii")
+        parts.append(f'<figure><img alt="{_e(title)}" src="data:image/png;base64,{b64}">'
+                     f"<figcaption>{_e(title)}: {_e(caption)} ({_e(path.name)})</figcaption></figure>")
+    if panel_note:
+        parts.append(f'<p class="note">{_e(panel_note)}</p>')
+    doc = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+           f"<title>railnet report: {_e(s.get('scenario', ''))}</title><style>{CSS}</style></head><body>\n"
+           + "\n".join(parts) + "\n</body></html>\n")
+    report = _inside(out, "report.html")
+    atomic_write(report, lambda p: p.write_text(doc, encoding="utf-8"))
+    return [p for _, p, _ in figs] + [report]
