@@ -10,34 +10,30 @@ from railnet.io.writers import atomic_write
 
 
 def speed_forces_png(trains: pd.DataFrame, path: Path) -> Path:
-    """Speed [km/h] and forces [kN] against distance [km] per train, one PNG."""
-    import matplotlib
+    """Speed [km/h] and forces [kN] against distance run [km] per train, one PNG. One colour per train; the
+    force panel's line styles are traction (solid), electric brake (dashed), pneumatic brake (dotted)."""
+    from matplotlib.lines import Line2D
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from railnet.report.figures import _by_train, _legend, pyplot, save_png
 
-    fig, (ax_v, ax_f) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
-    for tid, g in trains.groupby("train_id", sort=True):
-        km = (g["position_m"] - g["position_m"].iloc[0]).abs() / 1000.0
-        ax_v.plot(km, g["speed_mps"] * 3.6, label=str(tid))
-        ax_f.plot(km, g["tractive_force_n"] / 1e3, label=f"{tid} traction")
-        ax_f.plot(km, -g["brake_electric_n"] / 1e3, label=f"{tid} electric brake")
-        ax_f.plot(km, -g["brake_pneumatic_n"] / 1e3, label=f"{tid} pneumatic brake")
-    ax_v.set_ylabel("speed [km/h]")
-    ax_f.set_ylabel("force [kN]")
-    ax_f.set_xlabel("distance run [km]")
-    ax_v.grid(True, alpha=0.3)
-    ax_f.grid(True, alpha=0.3)
-    ax_v.legend(loc="best", fontsize=8)
-    ax_f.legend(loc="best", fontsize=7, ncol=2)
-    fig.tight_layout()
-
-    def save(p: Path) -> None:
-        fig.savefig(p, format="png", dpi=100)
-
-    atomic_write(path, save)
-    plt.close(fig)
-    return path
+    with pyplot() as plt:
+        fig, (ax_v, ax_f) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+        n = 0
+        for tid, g, col in _by_train(trains):
+            km = (g["position_m"] - g["position_m"].iloc[0]).abs() / 1000.0
+            ax_v.plot(km, g["speed_mps"] * 3.6, color=col, lw=1.0, label=tid)
+            ax_f.plot(km, g["tractive_force_n"] / 1e3, color=col, lw=1.0)
+            ax_f.plot(km, -g["brake_electric_n"] / 1e3, color=col, lw=1.0, ls="--")
+            ax_f.plot(km, -g["brake_pneumatic_n"] / 1e3, color=col, lw=1.0, ls=":")
+            n += 1
+        ax_v.set_ylabel("speed [km/h]")
+        ax_f.set_ylabel("force [kN]")
+        ax_f.set_xlabel("distance run [km]")
+        _legend(ax_v, n, "trains")
+        ax_f.legend([Line2D([], [], color="0.3", ls=ls) for ls in ("-", "--", ":")],
+                    ["traction", "electric brake", "pneumatic brake"], loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                    fontsize=7, frameon=False)
+        return save_png(fig, path)
 
 
 def feasibility_png(df: pd.DataFrame, path: Path) -> Path:

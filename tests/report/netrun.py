@@ -23,9 +23,9 @@ NET_LINE: dict[str, Any] = {
 
 
 def net_scenario(root: Path, run_ids: tuple[str, ...] = ("T1", "T2"), storage: bool = True,
-                 **extra: Any) -> Path:
+                 line: dict[str, Any] | None = None, **extra: Any) -> Path:
     """Scenario file: trains A -> C on track 1, 90 s apart, with a battery at S1 when ``storage``."""
-    (root / "line.yaml").write_text(yaml.safe_dump(NET_LINE, sort_keys=False))
+    (root / "line.yaml").write_text(yaml.safe_dump(line or NET_LINE, sort_keys=False))
     (root / "vehicle.yaml").write_text(yaml.safe_dump(SIMPLE_VEHICLE, sort_keys=False))
     runs = [{"id": rid, "vehicle": "v", "track": "1", "depart_s": 90.0 * k,
              "profile": {"kind": "timetable", "from": "A", "to": "C", "stops": []}}
@@ -39,7 +39,7 @@ def net_scenario(root: Path, run_ids: tuple[str, ...] = ("T1", "T2"), storage: b
     return p
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Output directory of the two-train battery run (CSV tables)."""
     import railnet
