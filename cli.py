@@ -197,6 +197,9 @@ def study_feasibility(
 from railnet.commands.cost import cost as _cost  # noqa: E402
 
 app.command("cost")(_cost)
+from railnet.commands.schema import schema as _schema  # noqa: E402
+
+app.command("schema")(_schema)
 
 try:
     from railnet.commands import etcs as _etcs
