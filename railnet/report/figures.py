@@ -140,7 +140,7 @@ def substations_figure(subs: pd.DataFrame, order: Sequence[str] | None = None) -
                 ax.plot(g["t_s"] / 60.0, g["power_w"] / 1e6, lw=1.0, color=col, label=sid)
             ax.set_xlabel("time [min]")
             ax.set_ylabel("busbar power [MW]")
-            ax.set_title(f"Substation power, all {len(ids)} substations")
+            ax.set_title("Substation busbar power" + (f", all {len(ids)} substations" if len(ids) > 1 else ""))
             _legend(ax, len(ids), "substations")
             return fig
         t = np.unique(subs["t_s"].to_numpy(dtype=float))
@@ -168,7 +168,7 @@ def soc_figure(storage: pd.DataFrame) -> Any:
             ax.plot(g["t_s"] / 60.0, g["soc"] * 100.0, lw=1.0, color=col, label=sid)
         ax.set_xlabel("time [min]")
         ax.set_ylabel("state of charge [%]")
-        ax.set_title(f"State of charge, all {len(groups)} storage devices")
+        ax.set_title("State of charge" + (f", all {len(groups)} storage devices" if len(groups) > 1 else ""))
         _legend(ax, len(groups), "devices")
         return fig
 
@@ -187,9 +187,9 @@ def voltage_envelope(trains: pd.DataFrame, bin_m: float = 500.0) -> pd.DataFrame
                          "min_voltage_v": agg["min"], "max_voltage_v": agg["max"], "samples": agg["size"]})
 
 
-def voltage_envelope_figure(envelope: pd.DataFrame, substation_km: Sequence[float] = ()) -> Any:
-    """Voltage envelope along the line (per track: lowest and highest pantograph voltage [V] against km), with
-    the substations' positions as vertical lines."""
+def voltage_envelope_figure(envelope: pd.DataFrame, substations: Sequence[tuple[str, float]] = ()) -> Any:
+    """Voltage envelope along the line (per track: lowest and highest pantograph voltage [V] against km) over the
+    stretch the trains ran (+ 2 km), with the substations (id, km) there as labelled vertical lines."""
     with pyplot() as plt:
         fig, ax = plt.subplots(figsize=(10, 3.6))
         tracks = list(dict.fromkeys(envelope["track"]))
@@ -197,16 +197,22 @@ def voltage_envelope_figure(envelope: pd.DataFrame, substation_km: Sequence[floa
             g = envelope[envelope["track"] == tr]
             ax.plot(g["km"], g["max_voltage_v"], color=col, lw=1.0, label=f"track {tr} highest")
             ax.plot(g["km"], g["min_voltage_v"], color=col, lw=1.0, ls="--", label=f"track {tr} lowest")
-        for k, km in enumerate(substation_km):
-            ax.axvline(km, color="0.6", lw=0.6, zorder=0, label="substation" if k == 0 else None)
         lo, hi = ax.get_ylim()
         if hi - lo < 50.0:  # a flat envelope (e.g. every train at the limiter): show it on a readable axis
             mid = 0.5 * (lo + hi)
-            ax.set_ylim(mid - 100.0, mid + 100.0)
+            lo, hi = mid - 100.0, mid + 100.0
+            ax.set_ylim(lo, hi)
+        x0, x1 = (float(envelope["km"].min()) - 2.0, float(envelope["km"].max()) + 2.0) if len(envelope) else (0, 1)
+        shown = [(sid, km) for sid, km in substations if x0 <= km <= x1]
+        for k, (sid, km) in enumerate(shown):
+            ax.axvline(km, color="0.6", lw=0.6, zorder=0, label="substation" if k == 0 else None)
+            if len(shown) <= 30:
+                ax.text(km, hi, f" {sid}", rotation=90, va="top", ha="right", fontsize=6, color="0.4")
+        ax.set_xlim(x0, x1)
         ax.set_xlabel("position [km]")
         ax.set_ylabel("pantograph voltage [V]")
         ax.set_title("Voltage envelope along the line (lowest and highest pantograph voltage)")
-        _legend(ax, 2 * len(tracks) + (1 if len(substation_km) else 0), "series")
+        _legend(ax, 2 * len(tracks) + (1 if shown else 0), "series")
         return fig
 
 

@@ -188,7 +188,7 @@ def build_report(run_dir: Path) -> list[Path]:
         figs.append((title, F.save_png(fig, _inside(out, name)), caption))
 
     n_trains = trains["train_id"].nunique()
-    add("Speed", "report_speed.png", F.speed_figure(trains), f"{n_trains} trains, speed in km/h.")
+    add("Speed", "report_speed.png", F.speed_figure(trains), f"Every train ({n_trains}), speed in km/h.")
     if n_trains > 1:
         add("Time-distance diagram", "report_time_distance.png", F.time_distance_figure(trains),
             "Head position of every train against time.")
@@ -197,18 +197,18 @@ def build_report(run_dir: Path) -> list[Path]:
         add("Pantograph voltage and current", "report_pantograph.png", F.pantograph_figure(trains),
             "Every train; current positive when drawn.")
         env = F.voltage_envelope(trains)
-        km = [v.get("km") for v in (s.get("substations") or {}).values() if v.get("km") is not None]
-        add("Voltage envelope along the line", "report_voltage_envelope.png", F.voltage_envelope_figure(env, km),
-            "Lowest and highest pantograph voltage per 500 m of each track over the whole run; grey lines: "
-            "substations.")
+        sites = [(str(k), float(v["km"])) for k, v in (s.get("substations") or {}).items() if v.get("km") is not None]
+        add("Voltage envelope along the line", "report_voltage_envelope.png", F.voltage_envelope_figure(env, sites),
+            "Lowest and highest pantograph voltage per 500 m of each track over the whole run, where trains ran; "
+            "grey lines: substations.")
     if not subs.empty:
         order = list((s.get("substations") or {}).keys()) or None
         n_subs = subs["id"].nunique()
         add("Substation power", "report_substations.png", F.substations_figure(subs, order),
-            f"All {n_subs} substations, busbar power.")
+            f"Busbar power of every substation ({n_subs}).")
     if not storage.empty and "soc" in storage:
         add("State of charge", "report_soc.png", F.soc_figure(storage),
-            f"All {storage['id'].nunique()} storage devices.")
+            f"Every storage device ({storage['id'].nunique()}).")
     panel_note = ""
     if n_trains <= MAX_TRAIN_PANELS:
         groups = dict(tuple(trains.groupby(trains["train_id"].astype(str), sort=False)))

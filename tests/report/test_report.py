@@ -129,7 +129,7 @@ def test_voltage_envelope_is_the_min_and_max_per_bin(run_dir):
         assert row["min_voltage_v"] == pytest.approx(sel["pantograph_voltage_v"].min())
         assert row["max_voltage_v"] == pytest.approx(sel["pantograph_voltage_v"].max())
         assert row["samples"] == len(sel)
-    ax = F.voltage_envelope_figure(env, [0.0, 12.0, 24.0, 36.0]).axes[0]
+    ax = F.voltage_envelope_figure(env, [("S0", 0.0), ("S1", 12.0), ("S2", 24.0), ("S3", 36.0)]).axes[0]
     assert ax.get_ylim()[0] <= env["min_voltage_v"].min() and ax.get_ylim()[1] >= env["max_voltage_v"].max()
 
 
