@@ -223,7 +223,7 @@ def train_panels_figure(g: pd.DataFrame, title: str, soc: pd.DataFrame | None = 
     panels = [("speed_mps", "speed [km/h]", 3.6), ("pantograph_current_a", "pantograph current [A]", 1.0),
               ("pantograph_voltage_v", "pantograph voltage [V]", 1.0),
               ("power_pantograph_w", "pantograph power [MW]", 1e-6)]
-    panels = [p for p in panels if p[0] in g]
+    panels = [p for p in panels if p[0] in g and g[p[0]].notna().any()]  # no empty panels on an ideal supply
     with pyplot() as plt:
         n = len(panels) + (1 if soc is not None and len(soc) else 0)
         fig, axes = plt.subplots(n, 1, figsize=(9, 1.9 * n), sharex=True)

@@ -1,0 +1,45 @@
+"""What the terminal shows: the energy balance at the end of ``railnet run``, help texts with their units and
+``a:b:step`` as written, figures with ids that look like mathtext."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+from typer.testing import CliRunner
+
+from cli import app
+from railnet.report.plots import speed_forces_png
+from report.netrun import net_scenario
+
+runner = CliRunner()
+
+
+def test_run_prints_the_energy_balance_table(tmp_path):
+    scn = net_scenario(tmp_path, ("T1",))
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["run", str(scn), "--out", str(out), "--format", "csv", "--no-plot"])
+    assert r.exit_code == 0, r.output
+    e = json.loads((out / "summary.json").read_text())["energy_kwh"]
+    for label, key in (("substations gave", "substations"), ("drawn at the pantographs", "traction"),
+                       ("regenerated into the line", "regen_to_line"), ("line losses", "line_losses"),
+                       ("burnt in the rheostats", "rheostat"), ("substations net of storage", "substations_net"),
+                       ("change of stored energy", "storage_stored_change")):
+        line = next(ln for ln in r.stdout.splitlines() if label in ln)
+        assert f"{e[key]:,.1f}" in line, (label, line)
+    assert (out / "energy_by_substation.csv").is_file()
+
+
+def test_help_texts_keep_units_and_ranges_as_written():
+    run_help = runner.invoke(app, ["run", "--help"], terminal_width=160).stdout
+    assert "time step [s]" in run_help and "stop the clock at this time [s]" in run_help
+    feas = runner.invoke(app, ["study", "feasibility", "--help"], terminal_width=160).stdout
+    assert "a:b:step" in feas and "\N{NEGATIVE SQUARED LATIN CAPITAL LETTER B}" not in feas
+
+
+def test_speed_forces_png_takes_an_id_that_looks_like_mathtext(tmp_path):
+    t = pd.DataFrame({"train_id": ["$\\foo{$"] * 3, "t_s": [0.0, 1.0, 2.0], "position_m": [0.0, 1.0, 3.0],
+                      "speed_mps": [0.0, 1.0, 2.0], "tractive_force_n": [1e5] * 3, "brake_electric_n": [0.0] * 3,
+                      "brake_pneumatic_n": [0.0] * 3})
+    p = speed_forces_png(t, tmp_path / "speed_forces.png")
+    assert p.stat().st_size > 1000
