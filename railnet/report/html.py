@@ -72,9 +72,9 @@ def _check_run_dir(run_dir: Path) -> None:
         check(run_dir)
 
 
-def load_run(run_dir: Path) -> RunData:
+def load_run(run_dir: Path, check_consistent: bool = True) -> RunData:
     """Read summary.json and the tables of a run directory; InputError (naming the file) if it is not a complete
-    run or a table cannot be read."""
+    run, a table cannot be read or (``check_consistent``) the tables do not match summary.json."""
     run_dir = Path(run_dir)
     sp = run_dir / "summary.json"
     if not run_dir.is_dir():
@@ -103,7 +103,33 @@ def load_run(run_dir: Path) -> RunData:
     missing = {"train_id", "t_s", "position_m", "speed_mps"} - set(trains.columns)
     if missing:
         raise InputError.single(str(_table_file(run_dir, "trains")), "", f"missing columns {sorted(missing)}")
+    if check_consistent:
+        _check_tables_match_summary(data)
     return data
+
+
+def _check_tables_match_summary(data: RunData) -> None:
+    """Refuse tables that cannot belong to this summary.json (a directory mixing two runs): trains or
+    substations summary.json does not know, or rows past the simulated time."""
+    s = data.summary
+    where = str(data.run_dir)
+    trains = data.table("trains")
+    known = {str(k) for k in (s.get("trains") or {})}
+    extra = sorted(set(trains["train_id"].astype(str)) - known)
+    if known and extra:
+        raise InputError.single(where, "trains", f"the trains table has trains summary.json does not list "
+                                f"({', '.join(extra[:5])}): the directory mixes two runs")
+    t_end = float(s.get("simulated_s") or 0.0) + float(s.get("dt_s") or 0.0) + 1e-6
+    for name in ("trains", "substations", "storage"):
+        t = data.table(name)
+        if len(t) and "t_s" in t and float(t["t_s"].max()) > t_end:
+            raise InputError.single(where, name, f"rows up to t = {float(t['t_s'].max()):.1f} s but summary.json "
+                                    f"simulated {s.get('simulated_s')} s: the directory mixes two runs")
+    subs = data.table("substations")
+    known_subs = {str(k) for k in (s.get("substations") or {})}
+    if known_subs and len(subs) and not set(subs["id"].astype(str)) <= known_subs:
+        raise InputError.single(where, "substations", "the substations table has substations summary.json does "
+                                "not list: the directory mixes two runs")
 
 
 # ----------------------------------------------------------------------------- HTML pieces

@@ -155,7 +155,8 @@ def _synthetic_run(root: Path, train_ids: list[str], n_subs: int, n_t: int = 30)
     pd.DataFrame([{"t_s": ti, "id": sid, "voltage_v": 3600.0, "current_a": 10.0 * i, "power_w": 1e5 * i,
                    "conducting": True} for ti in t for i, sid in enumerate(sub_ids)]).to_csv(
         root / "substations.csv", index=False)
-    summary = {"scenario": "synthetic", "topology": "t", "simulated_s": float(n_t), "steps": n_t, "dt_s": 1.0,
+    summary = {"scenario": "synthetic", "topology": "t", "simulated_s": float(n_t + len(train_ids)), "steps": n_t,
+               "dt_s": 1.0,
                "supply": "dc network", "energy_kwh": {"substations": 1.0, "traction": 1.0, "residual": 0.0},
                "trains": {tid: {"vehicle": "v"} for tid in train_ids},
                "substations": {sid: {"km": float(i), "energy_out_kwh": 1.0} for i, sid in enumerate(sub_ids)},
@@ -222,3 +223,14 @@ def test_report_on_a_bad_directory_is_a_clear_error(tmp_path, setup):
         (d / "summary.json").write_bytes(b"\xff\xfe{")
     r = runner.invoke(app, ["report", str(d)])
     assert r.exit_code == 2 and str(d) in r.stderr and "Traceback" not in r.output
+
+
+def test_a_directory_mixing_two_runs_is_refused(tmp_path, run_dir):
+    run = tmp_path / "run"
+    shutil.copytree(run_dir, run)
+    s = json.loads((run / "summary.json").read_text())
+    s["trains"].pop("T2")
+    s["simulated_s"] = 300.0
+    (run / "summary.json").write_text(json.dumps(s))
+    r = runner.invoke(app, ["report", str(run)])
+    assert r.exit_code == 2 and "mixes two runs" in r.stderr
