@@ -124,3 +124,15 @@ def test_model_rejects_bad_inputs_naming_the_field():
     with pytest.raises(InputError) as e:
         cost_analysis(CostInputs(recovered_energy_j=1e6, cycles_per_day=1, discount_rate=float("nan")))
     assert "discount_rate" in str(e.value)
+
+
+def test_several_batteries_add_up_and_pay_back_together():
+    from railnet.commands.cost import total
+
+    a = cost_analysis(CostInputs(400e6, 15))
+    b = cost_analysis(CostInputs(200e6, 18))
+    t = total({"a": a, "b": b})
+    assert t["investment_eur"] == pytest.approx(2 * 470_640.0)
+    assert t["cost_saving_eur"] == pytest.approx(a["cost_saving_eur"] + b["cost_saving_eur"])
+    yearly = (a["cost_saving_eur"] + b["cost_saving_eur"]) / 15.0
+    assert t["payback_years"] == pytest.approx(2 * 470_640.0 / yearly)
