@@ -46,43 +46,40 @@ class CostInputs:
     replacement_cost_fraction: float = 1.0  # replacement cost as a share of the investment
 
     def problems(self) -> list[tuple[str, str]]:
-        """``[(field, message)]`` for every input out of range (NaN and inf included)."""
+        """``[(field, message)]`` for every input out of its range (NaN and inf included)."""
         out: list[tuple[str, str]] = []
-
-        def need(name: str, ok: bool, what: str) -> None:
+        for name, (lo, lo_in, hi, hi_in, unit) in RANGES.items():
             v = getattr(self, name)
-            if v is None:
-                return
-            if not (isinstance(v, int | float) and math.isfinite(v)) or not ok:
+            if v is None and name in OPTIONAL:
+                continue
+            ok = (isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+                  and (v >= lo if lo_in else v > lo) and (v <= hi if hi_in else v < hi))
+            if name == "stacks_parallel":
+                ok = ok and isinstance(v, int)
+            if not ok:
+                if math.isinf(hi):
+                    what = f"{'>=' if lo_in else '>'} {lo:g}{unit}"
+                else:
+                    what = f"in {'[' if lo_in else '('}{lo:g}, {hi:g}{']' if hi_in else ')'}{unit}"
                 out.append((name, f"must be {what}, got {v!r}"))
-
-        f = self
-        finite = lambda x: x is not None and math.isfinite(x)  # noqa: E731
-        need("recovered_energy_j", finite(f.recovered_energy_j) and f.recovered_energy_j > 0, "> 0 J")
-        need("cycles_per_day", finite(f.cycles_per_day) and f.cycles_per_day > 0, "> 0 a day")
-        need("nominal_voltage_v", finite(f.nominal_voltage_v) and f.nominal_voltage_v > 0, "> 0 V")
-        need("stack_capacity_ah", finite(f.stack_capacity_ah) and f.stack_capacity_ah > 0, "> 0 Ah")
-        need("stacks_parallel", isinstance(f.stacks_parallel, int) and f.stacks_parallel >= 1, "an integer >= 1")
-        need("battery_price_eur_per_kwh", finite(f.battery_price_eur_per_kwh) and f.battery_price_eur_per_kwh >= 0,
-             ">= 0 EUR/kWh")
-        need("battery_efficiency", finite(f.battery_efficiency) and 0 < f.battery_efficiency <= 1, "in (0, 1]")
-        need("energy_price_eur_per_mwh", finite(f.energy_price_eur_per_mwh) and f.energy_price_eur_per_mwh > 0,
-             "> 0 EUR/MWh")
-        need("life_years", finite(f.life_years) and 0 < f.life_years <= 100, "in (0, 100] years")
-        need("days_per_year", finite(f.days_per_year) and 0 < f.days_per_year <= 366, "in (0, 366] days")
-        need("horizon_years", f.horizon_years is None or (finite(f.horizon_years) and 0 < f.horizon_years <= 100),
-             "in (0, 100] years")
-        need("discount_rate", finite(f.discount_rate) and -0.5 < f.discount_rate <= 1, "in (-0.5, 1] a year")
-        need("cycle_life_efc", f.cycle_life_efc is None or (finite(f.cycle_life_efc) and f.cycle_life_efc > 0),
-             "> 0 equivalent full cycles")
-        need("efc_per_cycle", f.efc_per_cycle is None or (finite(f.efc_per_cycle) and f.efc_per_cycle >= 0),
-             ">= 0")
-        need("eol_capacity_fraction", finite(f.eol_capacity_fraction) and 0 < f.eol_capacity_fraction <= 1,
-             "in (0, 1]")
-        need("usable_fraction", finite(f.usable_fraction) and 0 < f.usable_fraction <= 1, "in (0, 1]")
-        need("replacement_cost_fraction", finite(f.replacement_cost_fraction) and f.replacement_cost_fraction >= 0,
-             ">= 0")
         return out
+
+
+INF = math.inf
+# field: (lower bound, lower included, upper bound, upper included, unit)
+RANGES: dict[str, tuple[float, bool, float, bool, str]] = {
+    "recovered_energy_j": (0, False, INF, False, " J"), "cycles_per_day": (0, False, INF, False, " a day"),
+    "nominal_voltage_v": (0, False, INF, False, " V"), "stack_capacity_ah": (0, False, INF, False, " Ah"),
+    "stacks_parallel": (1, True, INF, False, " (an integer)"),
+    "battery_price_eur_per_kwh": (0, True, INF, False, " EUR/kWh"), "battery_efficiency": (0, False, 1, True, ""),
+    "energy_price_eur_per_mwh": (0, False, INF, False, " EUR/MWh"), "life_years": (0, False, 100, True, " years"),
+    "days_per_year": (0, False, 366, True, " days"), "horizon_years": (0, False, 100, True, " years"),
+    "discount_rate": (-0.5, False, 1, True, " a year"),
+    "cycle_life_efc": (0, False, INF, False, " equivalent full cycles"), "efc_per_cycle": (0, True, INF, False, ""),
+    "eol_capacity_fraction": (0, False, 1, True, ""), "usable_fraction": (0, False, 1, True, ""),
+    "replacement_cost_fraction": (0, True, INF, False, ""),
+}
+OPTIONAL = {"horizon_years", "cycle_life_efc", "efc_per_cycle"}
 
 
 def battery_energy_j(voltage_v: float, stack_capacity_ah: float, stacks_parallel: int) -> float:
