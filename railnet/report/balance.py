@@ -47,16 +47,18 @@ def print_energy_balance(summary: dict[str, Any], out_dir: Any) -> None:
     s = summary
     t = Table(title=f"{s.get('scenario', '')}: {s.get('simulated_s', 0.0):.1f} s simulated in {s.get('steps', 0)} "
                     f"steps ({s.get('supply', '')})", title_justify="left")
+    console = Console(markup=False, emoji=False, highlight=False)
+    notes = console.width >= 100  # the explanations only where they fit on one line
     t.add_column("energy balance")
     t.add_column("kWh", justify="right")
-    t.add_column("")
+    if notes:
+        t.add_column("")
     last = None
     for section, label, kwh, note in balance_rows(s):
         if last is not None and section != last:
             t.add_section()
         last = section
-        t.add_row(label, f"{kwh:,.1f}", note)
-    console = Console(markup=False, emoji=False, highlight=False)
+        t.add_row(label, f"{kwh:,.1f}", *([note] if notes else []))
     console.print(t)
     solver = s.get("solver") or {}
     if solver.get("non_converged_steps") or solver.get("curtailed_steps"):
