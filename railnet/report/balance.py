@@ -45,9 +45,10 @@ def print_energy_balance(summary: dict[str, Any], out_dir: Any) -> None:
     from rich.table import Table
 
     s = summary
-    t = Table(title=f"{s.get('scenario', '')}: {s.get('simulated_s', 0.0):.1f} s simulated in {s.get('steps', 0)} "
-                    f"steps ({s.get('supply', '')})", title_justify="left")
     console = Console(markup=False, emoji=False, highlight=False)
+    console.print(f"{s.get('scenario', '')}: {s.get('simulated_s', 0.0):.1f} s simulated in {s.get('steps', 0)} "
+                  f"steps ({s.get('supply', '')})")
+    t = Table()
     notes = console.width >= 100  # the explanations only where they fit on one line
     t.add_column("energy balance")
     t.add_column("kWh", justify="right")
@@ -58,7 +59,7 @@ def print_energy_balance(summary: dict[str, Any], out_dir: Any) -> None:
         if last is not None and section != last:
             t.add_section()
         last = section
-        t.add_row(label, f"{kwh:,.1f}", *([note] if notes else []))
+        t.add_row(label, f"{kwh + 0.0:,.1f}" if abs(kwh) >= 0.05 else "0.0", *([note] if notes else []))
     console.print(t)
     solver = s.get("solver") or {}
     if solver.get("non_converged_steps") or solver.get("curtailed_steps"):
