@@ -27,6 +27,11 @@ ROWS: tuple[tuple[str, str, str, str], ...] = (
 )
 
 
+def kwh_text(kwh: float) -> str:
+    """kWh to one decimal, thousands separated; round-off shows as 0.0 (never -0.0)."""
+    return f"{kwh:,.1f}" if abs(kwh) >= 0.05 else "0.0"
+
+
 def balance_rows(summary: dict[str, Any]) -> list[tuple[str, str, float, str]]:
     """``[(section, label, kWh, note)]`` for the keys the run has; storage rows only for runs with storage."""
     e = summary.get("energy_kwh") or {}
@@ -59,7 +64,7 @@ def print_energy_balance(summary: dict[str, Any], out_dir: Any) -> None:
         if last is not None and section != last:
             t.add_section()
         last = section
-        t.add_row(label, f"{kwh + 0.0:,.1f}" if abs(kwh) >= 0.05 else "0.0", *([note] if notes else []))
+        t.add_row(label, kwh_text(kwh), *([note] if notes else []))
     console.print(t)
     solver = s.get("solver") or {}
     if solver.get("non_converged_steps") or solver.get("curtailed_steps"):

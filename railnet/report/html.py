@@ -18,7 +18,7 @@ import pandas as pd
 from railnet.errors import InputError
 from railnet.io.writers import atomic_write
 from railnet.report import figures as F
-from railnet.report.balance import balance_rows
+from railnet.report.balance import balance_rows, kwh_text
 
 MAX_TRAIN_PANELS = 10  # per-train panels only for runs with at most this many trains
 TABLES = ("trains", "substations", "storage", "events")
@@ -155,7 +155,7 @@ def _html_table(headers: list[str], rows: list[list[str]], cls: str) -> str:
 
 
 def _balance_html(summary: dict[str, Any]) -> str:
-    rows = [[_e(label), _num(kwh), _e(note)] for _, label, kwh, note in balance_rows(summary)]
+    rows = [[_e(label), kwh_text(kwh), _e(note)] for _, label, kwh, note in balance_rows(summary)]
     return _html_table(["", "kWh", "note"], rows, "balance")
 
 
