@@ -12,6 +12,7 @@ Energies in kWh (as in summary.json), powers in W, currents in A.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -37,48 +38,67 @@ def net_energy_kwh(energy_kwh: dict[str, float], stored_change_kwh: float) -> di
     return {"storage_stored_change": float(stored_change_kwh), "substations_net": float(net)}
 
 
-def substation_rows(substations: pd.DataFrame, dt_s: float, sites: list[dict[str, Any]],
+SUBSTATION_INPUT_COLUMNS = ["t_s", "id", "power_w", "current_a", "conducting"]
+
+
+def substation_rows(substations: pd.DataFrame | Iterable[pd.DataFrame], dt_s: float, sites: list[dict[str, Any]],
                     device_stored_kwh: dict[str, float], device_site: dict[str, str]) -> list[dict[str, Any]]:
     """One row per substation of ``sites`` (``id``, ``km``, ``reversible``, in line order) from the long
-    ``substations`` table (``t_s, id, power_w, current_a, conducting``, each sample held for ``dt_s`` [s]).
+    ``substations`` table (``t_s, id, power_w, current_a``, optional ``conducting``; each sample held for ``dt_s``
+    [s]), given whole or as chunks (a streamed table), accumulated per substation.
 
     ``device_site`` maps a lineside storage device to the substation whose busbar it sits on; its
     ``device_stored_kwh`` is subtracted from that substation's energy in ``energy_net_kwh``."""
-    groups = dict(tuple(substations.groupby("id", sort=False))) if len(substations) else {}
+    chunks = [substations] if isinstance(substations, pd.DataFrame) else substations
+    # per id: [energy out J, energy returned J, max power, sum p, sum p^2, max |i|, sum i^2, conducting, samples]
+    acc: dict[str, np.ndarray] = {}
+    for c in chunks:
+        if not len(c):
+            continue
+        p = c["power_w"].to_numpy(dtype=float)
+        i = c["current_a"].to_numpy(dtype=float)
+        cond = c["conducting"].to_numpy(dtype=bool) if "conducting" in c else np.ones(len(c), dtype=bool)
+        f = pd.DataFrame({"id": c["id"].astype(str).to_numpy(), "out": np.maximum(p, 0.0) * dt_s,
+                          "ret": np.maximum(-p, 0.0) * dt_s, "p": p, "p2": p * p, "ai": np.abs(i), "i2": i * i,
+                          "cond": cond.astype(float), "n": 1.0})
+        g = f.groupby("id", sort=False).agg(out=("out", "sum"), ret=("ret", "sum"), pmax=("p", "max"),
+                                           p=("p", "sum"), p2=("p2", "sum"), imax=("ai", "max"), i2=("i2", "sum"),
+                                           cond=("cond", "sum"), n=("n", "sum"))
+        for sid, row in zip(g.index, g.to_numpy(), strict=True):
+            a = acc.get(sid)
+            if a is None:
+                acc[sid] = row.copy()
+            else:
+                a[[0, 1, 3, 4, 6, 7, 8]] += row[[0, 1, 3, 4, 6, 7, 8]]
+                a[2], a[5] = max(a[2], row[2]), max(a[5], row[5])
     rows = []
     for site in sites:
-        sid = site["id"]
-        g = groups.get(sid)
+        sid = str(site["id"])
         devs = sorted(d for d, s in device_site.items() if s == sid)
         stored = float(sum(device_stored_kwh.get(d, 0.0) for d in devs))
-        if g is None or g.empty:
-            p = i = np.zeros(0)
-            cond = np.zeros(0, dtype=bool)
-        else:
-            p = g["power_w"].to_numpy(dtype=float)
-            i = g["current_a"].to_numpy(dtype=float)
-            cond = g["conducting"].to_numpy(dtype=bool) if "conducting" in g else np.ones(len(g), dtype=bool)
-        e_out = float(np.maximum(p, 0.0).sum() * dt_s / 3.6e6)
-        e_ret = float(np.maximum(-p, 0.0).sum() * dt_s / 3.6e6)
+        a = acc.get(sid)
+        e_out, e_ret = (float(a[0] / 3.6e6), float(a[1] / 3.6e6)) if a is not None else (0.0, 0.0)
+        n = float(a[8]) if a is not None else 0.0
         rows.append({
             "id": sid, "km": float(site["km"]), "reversible": bool(site.get("reversible", False)),
             "energy_out_kwh": e_out, "energy_returned_kwh": e_ret, "storage_ids": " ".join(devs),
             "storage_stored_change_kwh": stored, "energy_net_kwh": e_out - e_ret - stored,
-            "peak_power_w": _fin(float(p.max())) if len(p) else None,
-            "mean_power_w": _fin(float(p.mean())) if len(p) else None,
-            "rms_power_w": _fin(float(np.sqrt(np.mean(p**2)))) if len(p) else None,
-            "peak_current_a": _fin(float(np.abs(i).max())) if len(i) else None,
-            "rms_current_a": _fin(float(np.sqrt(np.mean(i**2)))) if len(i) else None,
-            "conducting_share": _fin(float(cond.mean())) if len(cond) else None,
+            "peak_power_w": _fin(float(a[2])) if n else None,
+            "mean_power_w": _fin(float(a[3] / n)) if n else None,
+            "rms_power_w": _fin(float(np.sqrt(a[4] / n))) if n else None,
+            "peak_current_a": _fin(float(a[5])) if n else None,
+            "rms_current_a": _fin(float(np.sqrt(a[6] / n))) if n else None,
+            "conducting_share": _fin(float(a[7] / n)) if n else None,
         })
     return rows
 
 
-def add_energy_figures(summary: dict[str, Any], substations: pd.DataFrame, topology: Any,
-                       storage_devices: list[Any]) -> None:
+def add_energy_figures(summary: dict[str, Any], substations: pd.DataFrame | Iterable[pd.DataFrame] | None,
+                       topology: Any, storage_devices: list[Any]) -> None:
     """The hook of ``simulate``'s assembly: adds ``energy_kwh.storage_stored_change``,
     ``energy_kwh.substations_net`` and ``substations`` (the per-substation rows keyed by id) to ``summary``.
 
+    ``substations``: the long substations table, whole or as chunks (None or empty: no network, no rows);
     ``topology``: the run's Topology (substation ids, km, reversibility); ``storage_devices``: the lineside
     StorageDevice specs of the run (their ``substation`` places them at a busbar)."""
     dev = summary.get("storage", {}).get("devices", {})
@@ -90,7 +110,7 @@ def add_energy_figures(summary: dict[str, Any], substations: pd.DataFrame, topol
             dev[d.id].update(nominal_voltage_v=b.nominal_voltage_v, capacity_ah=b.capacity_ah,
                              nominal_energy_kwh=b.energy_kwh)
     el = topology.line.electrical
-    if el is None or substations is None or substations.empty:
+    if el is None or substations is None or summary.get("supply") != "dc network":
         return
     sites = [{"id": s.id, "km": s.km, "reversible": s.reversible} for s in el.substations]
     device_site = {d.id: d.substation for d in storage_devices if getattr(d, "substation", None)}

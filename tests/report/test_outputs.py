@@ -75,3 +75,15 @@ def test_curtailment_has_one_meaning(tmp_path):
 def test_no_curtailment_reports_zero_steps_and_zero_energy(tmp_path):
     s = railnet.simulate(railnet.load_scenario(net_scenario(tmp_path, ("T1",), storage=False))).summary
     assert (s["energy_kwh"]["curtailed"] > 0) == (s["solver"]["curtailed_steps"] > 0)
+
+
+def test_substation_rows_from_chunks_equal_the_whole_table(run_dir):
+    from railnet.report.energy import substation_rows
+
+    df = pd.read_csv(run_dir / "substations.csv")
+    sites = [{"id": f"S{i}", "km": 12.0 * i} for i in range(4)]
+    whole = substation_rows(df, 1.0, sites, {"B1": -3.0}, {"B1": "S1"})
+    chunked = substation_rows((df.iloc[k:k + 97] for k in range(0, len(df), 97)), 1.0, sites, {"B1": -3.0},
+                              {"B1": "S1"})
+    for a, b in zip(whole, chunked, strict=True):
+        assert a == pytest.approx(b, rel=1e-12)
