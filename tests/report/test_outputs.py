@@ -86,4 +86,5 @@ def test_substation_rows_from_chunks_equal_the_whole_table(run_dir):
     chunked = substation_rows((df.iloc[k:k + 97] for k in range(0, len(df), 97)), 1.0, sites, {"B1": -3.0},
                               {"B1": "S1"})
     for a, b in zip(whole, chunked, strict=True):
-        assert a == pytest.approx(b, rel=1e-12)
+        for k, v in a.items():
+            assert (b[k] == pytest.approx(v, rel=1e-12)) if isinstance(v, float) else b[k] == v, k
