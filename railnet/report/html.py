@@ -58,18 +58,15 @@ def _table_file(run_dir: Path, stem: str) -> Path | None:
     return max(found, key=lambda p: p.stat().st_mtime_ns) if found else None
 
 
-def _check_run_dir(run_dir: Path) -> None:
-    """The shared run-directory check when the code base has one (mixed or incomplete directories refused)."""
-    check = None
-    for mod in ("railnet.io.rundir", "railnet.results"):
-        try:
-            check = getattr(__import__(mod, fromlist=["check_run_dir"]), "check_run_dir", None)
-        except ImportError:
-            continue
-        if check is not None:
-            break
-    if check is not None:
-        check(run_dir)
+def _checked_tables(run_dir: Path) -> dict[str, Path] | None:
+    """The run's table files as the shared run-directory check lists them (it refuses mixed or incomplete
+    directories), or None where the code base has no such check."""
+    try:
+        from railnet.io.rundir import check_run_dir  # type: ignore[attr-defined]
+    except ImportError:
+        return None
+    tables = getattr(check_run_dir(run_dir), "tables", None)
+    return {str(k): Path(v) for k, v in tables.items()} if isinstance(tables, dict) else None
 
 
 def load_run(run_dir: Path, check_consistent: bool = True) -> RunData:
@@ -81,7 +78,7 @@ def load_run(run_dir: Path, check_consistent: bool = True) -> RunData:
         raise InputError.single(str(run_dir), "", "not a directory")
     if not sp.is_file():
         raise InputError.single(str(run_dir), "", "no summary.json: not a complete railnet run directory")
-    _check_run_dir(run_dir)
+    listed = _checked_tables(run_dir)
     try:
         summary = json.loads(sp.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -90,7 +87,7 @@ def load_run(run_dir: Path, check_consistent: bool = True) -> RunData:
         raise InputError.single(str(sp), "energy_kwh", "missing: not a railnet summary")
     data = RunData(run_dir, summary)
     for stem in TABLES:
-        p = _table_file(run_dir, stem)
+        p = listed.get(stem) if listed is not None else _table_file(run_dir, stem)
         if p is None:
             continue
         try:
