@@ -1,5 +1,5 @@
 """The energy balance of a run as rows (label, kWh, note), shared by the terminal table of ``railnet run`` and the
-HTML report. Figures come from summary.json ``energy_kwh`` (docs/outputs.md)."""
+HTML report. Figures come from summary.json ``energy_kwh`` and ``energy_kwh_net`` (docs/outputs.md)."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def kwh_text(kwh: float) -> str:
 
 def balance_rows(summary: dict[str, Any]) -> list[tuple[str, str, float, str]]:
     """``[(section, label, kWh, note)]`` for the keys the run has; storage rows only for runs with storage."""
-    e = summary.get("energy_kwh") or {}
+    e = {**(summary.get("energy_kwh") or {}), **(summary.get("energy_kwh_net") or {})}
     has_storage = bool(summary.get("storage"))
     out = []
     for section, label, key, note in ROWS:

@@ -95,15 +95,15 @@ def substation_rows(substations: pd.DataFrame | Iterable[pd.DataFrame], dt_s: fl
 
 def add_energy_figures(summary: dict[str, Any], substations: pd.DataFrame | Iterable[pd.DataFrame] | None,
                        topology: Any, storage_devices: list[Any]) -> None:
-    """The hook of ``simulate``'s assembly: adds ``energy_kwh.storage_stored_change``,
-    ``energy_kwh.substations_net`` and ``substations`` (the per-substation rows keyed by id) to ``summary``.
+    """The hook of ``simulate``'s assembly: adds ``energy_kwh_net`` (``storage_stored_change``,
+    ``substations_net``) and ``substations`` (the per-substation rows keyed by id) to ``summary``.
 
     ``substations``: the long substations table, whole or as chunks (None or empty: no network, no rows);
     ``topology``: the run's Topology (substation ids, km, reversibility); ``storage_devices``: the lineside
     StorageDevice specs of the run (their ``substation`` places them at a busbar)."""
     dev = summary.get("storage", {}).get("devices", {})
     stored_total = float(summary.get("storage", {}).get("ledger_kwh", {}).get("storage_stored_change", 0.0))
-    summary["energy_kwh"].update(net_energy_kwh(summary["energy_kwh"], stored_total))
+    summary["energy_kwh_net"] = net_energy_kwh(summary["energy_kwh"], stored_total)
     for d in storage_devices:  # what the cost analysis needs (railnet cost --from-run)
         b = getattr(d, "battery", None)
         if b is not None and d.id in dev:

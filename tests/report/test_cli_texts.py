@@ -20,7 +20,8 @@ def test_run_prints_the_energy_balance_table(tmp_path):
     out = tmp_path / "out"
     r = runner.invoke(app, ["run", str(scn), "--out", str(out), "--format", "csv", "--no-plot"])
     assert r.exit_code == 0, r.output
-    e = json.loads((out / "summary.json").read_text())["energy_kwh"]
+    s = json.loads((out / "summary.json").read_text())
+    e = {**s["energy_kwh"], **s["energy_kwh_net"]}
     for label, key in (("substations gave", "substations"), ("drawn at the pantographs", "traction"),
                        ("regenerated into the line", "regen_to_line"), ("line losses", "line_losses"),
                        ("burnt in the rheostats", "rheostat"), ("substations net of storage", "substations_net"),

@@ -16,7 +16,7 @@ from report.netrun import NET_LINE, net_scenario
 
 def test_net_energy_is_substations_corrected_by_the_change_of_stored_energy(run_dir):
     s = json.loads((run_dir / "summary.json").read_text())
-    e = s["energy_kwh"]
+    e = {**s["energy_kwh"], **s["energy_kwh_net"]}
     led = s["storage"]["ledger_kwh"]
     assert e["storage_stored_change"] == pytest.approx(led["storage_stored_change"], rel=1e-12)
     assert e["substations_net"] == pytest.approx(e["substations"] - e["grid_return"] - e["storage_stored_change"])
@@ -43,7 +43,7 @@ def test_energy_by_substation_csv_adds_up_to_the_ledger(run_dir):
     t = pd.read_csv(run_dir / "energy_by_substation.csv", keep_default_na=False)
     assert list(t.columns) == SUBSTATION_TABLE_COLUMNS
     assert list(t["id"]) == ["S0", "S1", "S2", "S3"] and list(t["km"]) == [0.0, 12.0, 24.0, 36.0]
-    e = s["energy_kwh"]
+    e = {**s["energy_kwh"], **s["energy_kwh_net"]}
     # busbar energy = energy of the sources - their internal losses (no reversible substation here)
     assert t["energy_out_kwh"].sum() - t["energy_returned_kwh"].sum() == pytest.approx(
         e["substations"] - e["substation_losses"] - e["grid_return"], rel=1e-9)

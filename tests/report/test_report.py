@@ -93,7 +93,7 @@ def test_report_holds_every_figure_and_table_not_empty(report, run_dir):
     balance = {row[0]: row[1] for row in r.tables[0]}
     s = json.loads((run_dir / "summary.json").read_text())
     assert balance["substations gave"] == f"{s['energy_kwh']['substations']:,.1f}"
-    assert balance["substations net of storage"] == f"{s['energy_kwh']['substations_net']:,.1f}"
+    assert balance["substations net of storage"] == f"{s['energy_kwh_net']['substations_net']:,.1f}"
     assert [row[0] for row in r.tables[1]] == ["T1", "T2"]
     assert [row[0] for row in r.tables[2]] == ["S0", "S1", "S2", "S3"]
     assert [row[0] for row in r.tables[3]] == ["B1"]
