@@ -35,7 +35,9 @@ def test_help_texts_keep_units_and_ranges_as_written():
     run_help = runner.invoke(app, ["run", "--help"], terminal_width=160).stdout
     assert "time step [s]" in run_help and "stop the clock at this time [s]" in run_help
     feas = runner.invoke(app, ["study", "feasibility", "--help"], terminal_width=160).stdout
-    assert "a:b:step" in feas and "\N{NEGATIVE SQUARED LATIN CAPITAL LETTER B}" not in feas
+    # rich markup would eat "[km]" and turn ":b:"-like text into emoji; the help is plain text
+    assert "FROM:TO [km]" in feas and "FROM:TO:STEP" in feas and "0.1:1.0:0.1" in feas
+    assert "\N{NEGATIVE SQUARED LATIN CAPITAL LETTER B}" not in feas
 
 
 def test_speed_forces_png_takes_an_id_that_looks_like_mathtext(tmp_path):
