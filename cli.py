@@ -19,7 +19,8 @@ from railnet.commands import study as study_commands  # noqa: E402
 from railnet.errors import InputError  # noqa: E402
 
 app = typer.Typer(help="railnet: co-simulation of electrified railways (vehicle dynamics, DC traction power, ETCS).",
-                  no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
+                  no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
+                  rich_markup_mode=None)  # help texts are plain: "[s]" and "a:b:step" print as written
 app.add_typer(study_commands.app, name="study")
 
 
@@ -80,10 +81,9 @@ def run(
     except Interrupted as exc:
         typer.echo(f"interrupted ({exc}): {staging.kept()}; temporary files removed", err=True)
         raise typer.Exit(exc.exit_code) from None
-    s = res.summary
-    typer.echo(f"{s['scenario']}: {s['simulated_s']:.1f} s simulated in {s['steps']} steps; "
-               f"drawn {s['energy_kwh']['traction']:.1f} kWh, regenerated {s['energy_kwh']['regen_to_line']:.1f} kWh; "
-               f"results in {out}")
+    from railnet.report.balance import print_energy_balance
+
+    print_energy_balance(res.summary, out)
 
 
 @app.command()
@@ -126,30 +126,18 @@ def list_cmd() -> None:
 
 @app.command()
 def report(run_dir: Annotated[Path, typer.Argument(help="output directory of `railnet run`")]) -> None:
-    """Figures of a finished run: per-train speed/current/voltage/power panels and substation loading (PNG).
+    """Write report.html into a finished run's directory: energy balance, trains, substations and storage tables,
+    speed, time-distance, pantograph voltage/current, voltage envelope, substation power and SOC figures (the
+    figures also as report_*.png beside it).
 
-    Example: railnet report out/etr1000
+    Example: railnet report out/sim1
     """
-    import json
-
-    from railnet.io.rundir import check_run_dir
-    from railnet.report.figures import read_table, substations_png, train_panels_png
+    from railnet.report.html import build_report
 
     try:
-        check_run_dir(run_dir)  # refuses a directory mixing two runs
+        written = build_report(run_dir)  # refuses a directory mixing two runs (railnet.io.rundir)
     except InputError as exc:
         _fail(exc)
-    summary_path = run_dir / "summary.json"
-    if not summary_path.is_file():
-        _fail(InputError.single(str(run_dir), "", "no summary.json: not a complete railnet run directory"))
-    summary = json.loads(summary_path.read_text())
-    trains = read_table(run_dir, "trains")
-    if trains is None or trains.empty:
-        _fail(InputError.single(str(run_dir), "trains", "no trains table (trains.parquet or trains.csv)"))
-    written = [train_panels_png(trains, tid, run_dir / f"report_{tid}.png") for tid in summary["trains"]]
-    subs = read_table(run_dir, "substations")
-    if subs is not None and not subs.empty:
-        written.append(substations_png(subs, run_dir / "report_substations.png"))
     for p in written:
         typer.echo(str(p))
 
@@ -173,6 +161,13 @@ def bench(
     except InputError as exc:
         _fail(exc)
 
+
+from railnet.commands.cost import cost as _cost  # noqa: E402
+
+app.command("cost")(_cost)
+from railnet.commands.schema import schema as _schema  # noqa: E402
+
+app.command("schema")(_schema)
 
 try:
     from railnet.commands import etcs as _etcs

@@ -128,6 +128,11 @@ class Results:
             for name in self.table_names:
                 names.append(self._stage_table(st, name, format).name)
             names.append(write_table(st.path / "energy", self.energy, "csv").name)
+            from railnet.report.energy import write_energy_by_substation
+
+            per_sub = write_energy_by_substation(st.path, self.summary)  # flat per-substation energy table
+            if per_sub is not None:
+                names.append(per_sub.name)
             if plot and set(PLOT_COLUMNS) <= set(self._sources["trains"].columns) and self._has_rows("trains"):
                 names.append(self._plot(st.path / "speed_forces.png").name)
             self.summary["run_id"] = st.run_id

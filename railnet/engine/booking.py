@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from railnet.engine.kernels import Bound, book_supply
+from railnet.engine.kernels import CURTAIL_TOL_W, Bound, book_supply
 from railnet.engine.recorder import Recorder
 from railnet.engine.supply import NetworkSupply, SupplyResult
 from railnet.units import J_PER_KWH
@@ -47,8 +47,9 @@ class SupplyBook:
         c = self.counts
         c["snapshots"] += 1
         c["non_converged_steps"] += int(not sup.converged)
-        short = on_net & (sup.trains.curtailed_w > 0.0)  # also what the low-voltage limitation curtails
-        if sup.curtailed or short.any():
+        # also what the low-voltage limitation curtails; the same test as the curtailed energy (book_supply)
+        short = on_net & (sup.trains.curtailed_w > CURTAIL_TOL_W)
+        if short.any():
             c["curtailed_steps"] += 1
             self.last_curtailed_t[short] = t0 + dt
         if self.record:

@@ -49,6 +49,7 @@ LEDGER_KEYS = ("traction_work", "brake_electric", "brake_pneumatic", "resistance
 A_FT, A_EB, A_PB, A_R, A_G, A_PW, A_PP, A_RH, A_PN = range(9)
 N_ACC = 9
 STALL_DISTANCE_M = 1.0  # a RUNNING train advancing less than this within the stall time is stalled
+CURTAIL_TOL_W = 1.0  # a traction shortfall below this [W] is solver round-off, not curtailment
 # move() result bits
 MOVED_STOPPED, MOVED_STALLED = 1, 2
 
@@ -467,7 +468,8 @@ def book_supply(J, on_net, sup, dt, onboard_w, with_onboard, has_rheostat):  # p
         J[i, J_PRET] += max(-p, 0.0) * dt
         if has_rheostat[i]:
             J[i, J_RHEO_LINE] += sup.rheostat_w[i] * dt
-        J[i, J_CURT] += sup.curtailed_w[i] * dt
+        if sup.curtailed_w[i] > CURTAIL_TOL_W:  # below: solver round-off (the test of curtailed_steps)
+            J[i, J_CURT] += sup.curtailed_w[i] * dt
         if with_onboard:
             J[i, J_ONBOARD] += onboard_w[i] * dt
         u = sup.voltage_v[i]

@@ -202,6 +202,10 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         summary["storage"] = out.storage_summary
     if out.network and out.trains.columns and any(len(c) for c in res.iter_chunks("trains", ["t_s"])):
         summary["supply_quality"] = stream_supply_quality(res, eng.cfg.dt_s)
+    from railnet.report.energy import add_energy_figures
+
+    add_energy_figures(summary, res.iter_chunks("substations") if out.network else None, scn.topology,
+                       eng.cfg.storage_devices)
     summary["wall_s"] = time.perf_counter() - t_start
     summary["real_time_factor"] = summary["simulated_s"] / max(summary["wall_s"], 1e-9)
     return res
