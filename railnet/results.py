@@ -94,6 +94,15 @@ class Results:
     storage = property(lambda self: self.table("storage"), lambda self, v: self.set_table("storage", v))
     events = property(lambda self: self.table("events"), lambda self, v: self.set_table("events", v))
 
+    @property
+    def stops(self) -> pd.DataFrame:
+        """Scheduled against actual times per stop of timetabled runs (empty, with its columns, otherwise)."""
+        if "stops" in self._sources:
+            return self.table("stops")
+        from railnet.engine.stops import STOP_COLUMNS
+
+        return pd.DataFrame(columns=list(STOP_COLUMNS))
+
     def trains_subset(self, columns: Sequence[str], train_ids: Sequence[str] | None = None) -> pd.DataFrame:
         """Some columns of ``trains`` (optionally some trains), read chunk by chunk, sorted by (train_id, t_s)."""
         if "trains" in self._cache:
