@@ -48,10 +48,10 @@ def test_bad_rolling_stock(files, tmp_path, edit, needles):
 @pytest.mark.parametrize(("edit", "needles"), [
     (lambda t: t.update(length_km="long"), ["line.yaml: length_km:", "valid number"]),
     (lambda t: t.pop("name"), ["line.yaml: name: required field is missing"]),
-    (lambda t: t.update(length_km=-5), ["line.yaml: length_km:", "greater than 0"]),
+    (lambda t: t.update(length_km=-5), ["line.yaml: length_km:", "must be within (0, 10000] km, got -5"]),
     (lambda t: t["stations"].append({"name": "Z", "km": 99.0}), ["line.yaml: stations[3].km: must be within 0..60"]),
-    (lambda t: t.update(gradients=[[5, 1], [2, 3]]), ["line.yaml: gradients:", "increasing km order"]),
-    (lambda t: t.update(tracks=[{"id": "1"}, {"id": "1"}]), ["line.yaml: tracks:", "duplicate track id"]),
+    (lambda t: t.update(gradients=[[5, 1], [2, 3]]), ["line.yaml: gradients[1]:", "increasing km order"]),
+    (lambda t: t.update(tracks=[{"id": "1"}, {"id": "1"}]), ["line.yaml: tracks[1].id:", "duplicate track id"]),
 ])
 def test_bad_topology(files, tmp_path, edit, needles):
     line = copy.deepcopy(LEVEL_LINE)

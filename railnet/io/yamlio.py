@@ -1,4 +1,10 @@
-"""Safe YAML reading with errors that name the file."""
+"""Safe YAML reading with errors that name the file.
+
+Input rules enforced here, before any model sees the data: a regular file of at most :data:`MAX_FILE_BYTES`,
+UTF-8 text, valid YAML, at most :data:`MAX_DEPTH` levels of nesting and :data:`MAX_NODES` nodes (aliases counted
+each time they are used), no key given twice in one mapping, and (by default) a mapping at the top. Messages
+never quote the file's content beyond a key name: a reference to another kind of file must not echo that file.
+"""
 
 from __future__ import annotations
 
@@ -7,24 +13,104 @@ from typing import Any
 
 import yaml
 
-from railnet.errors import InputError
+from railnet.errors import InputError, format_loc
+
+MAX_FILE_BYTES = 20 * 1024 * 1024
+MAX_DEPTH = 64
+MAX_NODES = 2_000_000
 
 
-def read_yaml(path: str | Path) -> Any:
-    """Load a YAML file safely; a missing file or a syntax error becomes an :class:`InputError`."""
-    p = Path(path)
+class _Loader(yaml.SafeLoader):
+    """The safe loader; duplicate keys are found on the node tree before construction (see :func:`_check_nodes`)."""
+
+
+def _key(node: yaml.Node) -> str | None:
+    return node.value if isinstance(node, yaml.ScalarNode) else None
+
+
+def _check_nodes(root: yaml.Node, file: str) -> None:
+    """Depth, size and duplicate keys of a composed document, iteratively (no recursion on hostile input)."""
+    stack: list[tuple[yaml.Node, tuple[str | int, ...]]] = [(root, ())]
+    visited = 0
+    while stack:
+        node, loc = stack.pop()
+        visited += 1
+        if visited > MAX_NODES:
+            raise InputError.single(file, "", f"too large: more than {MAX_NODES:,} YAML nodes (aliases counted "
+                                              f"at each use)")
+        if len(loc) > MAX_DEPTH:
+            raise InputError.single(file, format_loc(loc[:MAX_DEPTH]), f"nested deeper than {MAX_DEPTH} levels")
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[str, int] = {}
+            for k, v in node.value:
+                name = _key(k)
+                if name is not None and name != "<<":
+                    if name in seen:
+                        raise InputError.single(file, format_loc((*loc, name)),
+                                                f"duplicate key (also at line {seen[name] + 1}; a key may be given "
+                                                f"once per mapping)")
+                    seen[name] = k.start_mark.line
+                stack.append((v, (*loc, name if name is not None else "?")))
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((v, (*loc, i)) for i, v in enumerate(node.value))
+
+
+def parse_yaml(text: str, file: str) -> Any:
+    """Parse YAML text (one document) with the rules of this module; errors name ``file`` and a line."""
     try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError.single(str(p), "", "file not found") from None
-    except OSError as exc:
-        raise InputError.single(str(p), "", f"cannot read file: {exc.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
+        loader = _Loader(text)
+        try:
+            node = loader.get_single_node()
+            if node is None:
+                return None
+            _check_nodes(node, file)
+            return loader.construct_document(node)
+        finally:
+            loader.dispose()
+    except RecursionError:
+        raise InputError.single(file, "", f"nested deeper than {MAX_DEPTH} levels") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise InputError.single(str(p), "", f"invalid YAML{where}: {getattr(exc, 'problem', exc)}") from None
+        problem = str(getattr(exc, "problem", None) or "not valid YAML")[:120]
+        raise InputError.single(file, "", f"invalid YAML{where}: {problem}") from None
+
+
+def read_text(path: str | Path) -> str:
+    """A regular UTF-8 text file of bounded size; errors name the file and never show its content."""
+    p = Path(path)
+    f = str(p)
+    try:
+        if not p.exists():
+            raise InputError.single(f, "", "file not found")
+        if not p.is_file():
+            raise InputError.single(f, "", "not a regular file")
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise InputError.single(f, "", f"file too large: {size:,} bytes, at most {MAX_FILE_BYTES:,}")
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise InputError.single(f, "", f"cannot read file: {exc.strerror or exc}") from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise InputError.single(f, "", f"not a UTF-8 text file (byte 0x{raw[exc.start]:02x} at line {line}); "
+                                       "save it as UTF-8") from None
+
+
+def read_yaml(path: str | Path, mapping: bool = True) -> Any:
+    """Load a YAML file safely (see the module docstring); every failure is an :class:`InputError`."""
+    f = str(path)
+    data = parse_yaml(read_text(path), f)
     if data is None:
-        raise InputError.single(str(p), "", "file is empty, expected a YAML mapping")
+        raise InputError.single(f, "", "file is empty, expected a YAML mapping")
+    if mapping and not isinstance(data, dict):
+        raise InputError.single(f, "", f"expected a YAML mapping of fields, got a {_kind(data)}: "
+                                       "not a railnet input file")
     return data
+
+
+def _kind(data: Any) -> str:
+    return {list: "list", str: "text", int: "number", float: "number", bool: "boolean"}.get(type(data),
+                                                                                       type(data).__name__)

@@ -16,7 +16,7 @@ from typing import Annotated
 
 from pydantic import AfterValidator, BeforeValidator, Field, field_validator, model_validator
 
-from railnet.model.base import Strict
+from railnet.model.base import SafeId, Strict, bounded
 
 
 def _ge0(v: float) -> float:
@@ -47,18 +47,27 @@ def _str_list(v: object) -> object:
 
 NonNeg = Annotated[float, AfterValidator(_ge0)]
 Pos = Annotated[float, AfterValidator(_gt0)]
-TrackId = Annotated[str, BeforeValidator(_as_str)]
-TrackList = Annotated[list[str], BeforeValidator(_str_list)]
+TrackId = SafeId
+TrackList = Annotated[list[SafeId], BeforeValidator(_str_list)]
+Km = bounded(0.0, 10_000.0, "km")
+# physical ranges (generous: they reject nonsense such as 1e30, not unusual installations)
+Ohm = bounded(0.0, 1000.0, "ohm")
+PosOhm = bounded(0.0, 1000.0, "ohm", lo_open=True)
+OhmPerKm = bounded(0.0, 100.0, "ohm/km", lo_open=True)
+SiemensPerKm = bounded(0.0, 1000.0, "S/km")
+Volt = bounded(100.0, 50_000.0, "V")
+Watt = bounded(0.0, 1e9, "W", lo_open=True)
+Amp = bounded(0.0, 1e6, "A", lo_open=True)
 
 
 class TrackElectrical(Strict):
     """Per-track override: conductor resistance and electrified extent (km; default the whole line)."""
 
-    contact_line_ohm_per_km: Pos | None = None
-    rail_ohm_per_km: Pos | None = None
-    rail_earth_siemens_per_km: NonNeg | None = None
-    from_km: NonNeg | None = None
-    to_km: NonNeg | None = None
+    contact_line_ohm_per_km: OhmPerKm | None = None
+    rail_ohm_per_km: OhmPerKm | None = None
+    rail_earth_siemens_per_km: SiemensPerKm | None = None
+    from_km: Km | None = None
+    to_km: Km | None = None
 
     @model_validator(mode="after")
     def _extent(self) -> TrackElectrical:
@@ -76,15 +85,15 @@ class Substation(Strict):
     """
 
     id: TrackId
-    km: NonNeg
-    voltage_v: Pos
-    resistance_ohm: Pos
+    km: Km
+    voltage_v: Volt
+    resistance_ohm: PosOhm
     reversible: bool = False
     return_efficiency: Annotated[float, AfterValidator(_eff)] = 1.0
-    max_power_w: Pos | None = None
-    max_current_a: Pos | None = None
+    max_power_w: Watt | None = None
+    max_current_a: Amp | None = None
     tracks: TrackList | None = None
-    feeder_resistance_ohm: NonNeg = Field(0.0, description="busbar to each fed track's contact line at km")
+    feeder_resistance_ohm: Ohm = Field(0.0, description="busbar to each fed track's contact line at km")
 
     @field_validator("tracks")
     @classmethod
@@ -101,8 +110,8 @@ class ParallelingPost(Strict):
     """
 
     id: TrackId | None = None
-    km: NonNeg
-    resistance_ohm: NonNeg = 0.0
+    km: Km
+    resistance_ohm: Ohm = 0.0
     tracks: TrackList | None = None
 
     @field_validator("tracks")
@@ -116,9 +125,9 @@ class ParallelingPost(Strict):
 class Switch(Strict):
     """A point where two tracks' contact lines join (turnout, crossover) at ``km``; station-area graphs."""
 
-    km: NonNeg
+    km: Km
     tracks: TrackList = Field(min_length=2, max_length=2)
-    resistance_ohm: NonNeg = 0.0
+    resistance_ohm: Ohm = 0.0
 
 
 class SectionInsulator(Strict):
@@ -128,8 +137,8 @@ class SectionInsulator(Strict):
     """
 
     track: TrackId
-    km: NonNeg
-    length_m: NonNeg = 0.0
+    km: Km
+    length_m: bounded(0.0, 100_000.0, "m") = 0.0  # type: ignore[valid-type]
 
 
 class Feeder(Strict):
@@ -139,10 +148,10 @@ class Feeder(Strict):
     id: TrackId | None = None
     substation: TrackId | None = None
     from_track: TrackId | None = None
-    from_km: NonNeg | None = None
+    from_km: Km | None = None
     track: TrackId
-    km: NonNeg
-    resistance_ohm: NonNeg
+    km: Km
+    resistance_ohm: Ohm
 
     @model_validator(mode="after")
     def _origin(self) -> Feeder:
@@ -161,12 +170,12 @@ class Electrical(Strict):
     given, in which case the loop is their sum.
     """
 
-    contact_line_ohm_per_km: Pos
-    rail_ohm_per_km: Pos | None = None
-    rail_earth_siemens_per_km: NonNeg | None = Field(
+    contact_line_ohm_per_km: OhmPerKm
+    rail_ohm_per_km: OhmPerKm | None = None
+    rail_earth_siemens_per_km: SiemensPerKm | None = Field(
         None, description="running rails' leakage conductance to earth per km of track [S/km] (rail potential; "
         "none = 0, insulated)")
-    negative_earth_ohm: NonNeg | None = Field(
+    negative_earth_ohm: Ohm | None = Field(
         None, description="substations' negative busbars to earth [ohm] (rail potential; none = floating, 0 = solid)")
     tracks: dict[TrackId, TrackElectrical] = Field(default_factory=dict)
     substations: list[Substation] = Field(min_length=1)
@@ -186,6 +195,11 @@ class Electrical(Strict):
         for i, sid in enumerate(ids):
             if ids.index(sid) != i:
                 raise ValueError(f"substations[{i}].id: duplicate substation id {sid!r}")
+        for what, items in (("paralleling_posts", self.paralleling_posts), ("feeders", self.feeders)):
+            named = [x.id for x in items]
+            for i, x in enumerate(named):
+                if x is not None and named.index(x) != i:
+                    raise ValueError(f"{what}[{i}].id: duplicate id {x!r}")
         for i, f in enumerate(self.feeders):
             if f.substation is not None and f.substation not in ids:
                 raise ValueError(f"feeders[{i}].substation: unknown substation {f.substation!r}, expected one of {ids}")

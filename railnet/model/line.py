@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from railnet.model.base import Strict
+from railnet.model.base import SafeId, SafeName, Strict, bounded
 from railnet.model.electrical import Electrical
 from railnet.model.signalling import Signalling
 from railnet.model.storage import StorageDevice, storage_problems
@@ -21,60 +21,62 @@ if TYPE_CHECKING:
     import networkx as nx
 
 KMH = 1.0 / 3.6
+MAX_LENGTH_KM = 10_000.0
+MAX_SPEED_KMH = 600.0
+Km = bounded(0.0, MAX_LENGTH_KM, "km")
+SpeedKmh = bounded(0.0, MAX_SPEED_KMH, "km/h", lo_open=True)
+PerMille = bounded(-100.0, 100.0, "per mille")
 
 
 def _ordered(points: list[tuple[float, ...]], what: str) -> list[tuple[float, ...]]:
+    """Entries in strictly increasing km order; the error names the entry ("[3]: ...")."""
     for i in range(1, len(points)):
         if points[i][0] <= points[i - 1][0]:
-            raise ValueError(f"{what} must be in increasing km order, entry {i} at km {points[i][0]} "
+            raise ValueError(f"[{i}]: {what} must be in increasing km order, entry {i} at km {points[i][0]} "
                              f"follows km {points[i - 1][0]}")
     return points
+
+
+def within_line(points: list[tuple[float, ...]], length_km: float, what: str) -> list[tuple[str, str]]:
+    """(path, message) of [from_km, value] entries starting beyond the line's end."""
+    return [(f"{what}[{i}]", f"km {p[0]} is beyond the end of the line (length_km {length_km})")
+            for i, p in enumerate(points) if p[0] > length_km + 1e-9]
 
 
 class Track(Strict):
     """One track of the line. ``direction`` is the normal running direction along the chainage."""
 
-    id: str
+    id: SafeId
     direction: Literal["increasing", "decreasing", "both"] = "both"
-    speed_limits: list[tuple[float, float]] | None = Field(
+    speed_limits: list[tuple[Km, SpeedKmh]] | None = Field(
         default=None, description="[from_km, km/h] pairs overriding the line's limits on this track")
-
-    @field_validator("id", mode="before")
-    @classmethod
-    def _id_str(cls, v: object) -> object:
-        return str(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
 
     @field_validator("speed_limits")
     @classmethod
     def _limits(cls, v: list[tuple[float, float]] | None) -> list[tuple[float, float]] | None:
-        if v is None:
-            return v
-        for _km, kmh in v:
-            if kmh <= 0:
-                raise ValueError(f"speed limit must be > 0 km/h, got {kmh}")
-        return _ordered(v, "speed_limits")
+        return v if v is None else _ordered(v, "speed_limits")
 
 
 class Curve(Strict):
     """A curve of constant radius between two chainages (km)."""
 
-    from_km: float
-    to_km: float
-    radius_m: float = Field(gt=0)
+    from_km: Km
+    to_km: Km
+    radius_m: bounded(50.0, 100_000.0, "m")  # type: ignore[valid-type]
 
     @model_validator(mode="after")
     def _span(self) -> Curve:
         if self.to_km <= self.from_km:
-            raise ValueError(f"to_km must be > from_km ({self.from_km}), got {self.to_km}")
+            raise ValueError(f"to_km: must be > from_km ({self.from_km}), got {self.to_km}")
         return self
 
 
 class Station(Strict):
     """A station: reference km and optional stopping point (km of the train head when stopped) per track."""
 
-    name: str
-    km: float
-    stops: dict[str, float] = Field(default_factory=dict,
+    name: SafeName
+    km: Km
+    stops: dict[str, Km] = Field(default_factory=dict,
                                     description="track id -> km of the stopping point; default: the station km")
 
     @field_validator("stops", mode="before")
@@ -92,12 +94,12 @@ class Line(Strict):
     name: str
     description: str = ""
     notes: list[str] = Field(default_factory=list, description="provenance: sources, estimates, synthetic parts")
-    length_km: float = Field(gt=0)
+    length_km: bounded(0.0, MAX_LENGTH_KM, "km", lo_open=True)  # type: ignore[valid-type]
     tracks: list[Track] = Field(min_length=1)
-    gradients: list[tuple[float, float]] = Field(
+    gradients: list[tuple[Km, PerMille]] = Field(
         default_factory=list, description="[from_km, per mille] pairs, positive uphill in increasing km")
     curves: list[Curve] = Field(default_factory=list)
-    speed_limits: list[tuple[float, float]] = Field(default_factory=list, description="[from_km, km/h] pairs")
+    speed_limits: list[tuple[Km, SpeedKmh]] = Field(default_factory=list, description="[from_km, km/h] pairs")
     stations: list[Station] = Field(default_factory=list)
     electrical: Electrical | None = None
     storage: list[StorageDevice] = Field(default_factory=list, description="lineside energy storage devices")
@@ -106,36 +108,45 @@ class Line(Strict):
     @field_validator("gradients")
     @classmethod
     def _grad(cls, v: list[tuple[float, float]]) -> list[tuple[float, float]]:
-        for _, pm in v:
-            if abs(pm) > 100:
-                raise ValueError(f"gradient must be within -100..100 per mille, got {pm}")
         return _ordered(v, "gradients")
 
     @field_validator("speed_limits")
     @classmethod
     def _limits(cls, v: list[tuple[float, float]]) -> list[tuple[float, float]]:
-        for _, kmh in v:
-            if kmh <= 0:
-                raise ValueError(f"speed limit must be > 0 km/h, got {kmh}")
         return _ordered(v, "speed_limits")
+
+    @field_validator("curves")
+    @classmethod
+    def _curves(cls, v: list[Curve]) -> list[Curve]:
+        for i in range(1, len(v)):
+            if v[i].from_km < v[i - 1].to_km:
+                raise ValueError(f"[{i}].from_km: curves must be in km order without overlap, km {v[i].from_km} "
+                                 f"starts before the previous curve ends at km {v[i - 1].to_km}")
+        return v
 
     @model_validator(mode="after")
     def _consistency(self) -> Line:
         ids = [t.id for t in self.tracks]
-        dup = {i for i in ids if ids.count(i) > 1}
-        if dup:
-            raise ValueError(f"tracks: duplicate track id {sorted(dup)[0]!r}")
+        for i, t in enumerate(ids):
+            if ids.index(t) != i:
+                raise ValueError(f"tracks[{i}].id: duplicate track id {t!r}")
+        for path, msg in (within_line(self.gradients, self.length_km, "gradients")
+                          + within_line(self.speed_limits, self.length_km, "speed_limits")
+                          + [p for i, t in enumerate(self.tracks)
+                             for p in within_line(t.speed_limits or [], self.length_km, f"tracks[{i}].speed_limits")]):
+            raise ValueError(f"{path}: {msg}")
         for i, st in enumerate(self.stations):
             if not 0.0 <= st.km <= self.length_km:
                 raise ValueError(f"stations[{i}].km: must be within 0..{self.length_km}, got {st.km}")
             for tid, km in st.stops.items():
                 if tid not in ids:
-                    raise ValueError(f"stations[{i}].stops: unknown track {tid!r}, expected one of {ids}")
+                    raise ValueError(f"stations[{i}].stops.{tid}: unknown track {tid!r}, expected one of {ids}")
                 if not 0.0 <= km <= self.length_km:
                     raise ValueError(f"stations[{i}].stops.{tid}: must be within 0..{self.length_km}, got {km}")
         for i, c in enumerate(self.curves):
-            if c.from_km < 0 or c.to_km > self.length_km:
-                raise ValueError(f"curves[{i}]: must lie within 0..{self.length_km} km")
+            if c.to_km > self.length_km + 1e-9:
+                raise ValueError(f"curves[{i}].to_km: must lie within the line (0..{self.length_km} km), got "
+                                 f"{c.to_km}")
         if self.electrical is not None:
             for path, msg in self.electrical.problems(ids, self.length_km):
                 raise ValueError(f"electrical.{path}: {msg}")
@@ -151,9 +162,9 @@ class Line(Strict):
             for path, msg in self.signalling.problems(ids, self.length_km):
                 raise ValueError(f"signalling.{path}: {msg}")
         names = [s.name for s in self.stations]
-        dup = {n for n in names if names.count(n) > 1}
-        if dup:
-            raise ValueError(f"stations: duplicate station name {sorted(dup)[0]!r}")
+        for i, n in enumerate(names):
+            if names.index(n) != i:
+                raise ValueError(f"stations[{i}].name: duplicate station name {n!r}")
         return self
 
 

@@ -19,29 +19,47 @@ KINDS = ("scenario", "topology", "rollingstock", "etcs_frame")
 
 
 def infer_kind(data: Any) -> str | None:
-    """Guess what a parsed YAML document is from its keys."""
+    """Guess what a parsed YAML document is from its keys: the kind whose fields it shares most (None on a tie
+    or when it shares none). A file with a key missing or misspelt is still recognised by its other keys."""
     if not isinstance(data, dict):
         return None
+    from railnet.signalling.frame import FrameSpec
+
     if "runs" in data:
         return "scenario"
-    if "tracks" in data or "length_km" in data:
-        return "topology"
-    if "traction" in data or "resistance" in data:
-        return "rollingstock"
-    if "train" in data and "target" in data:
-        return "etcs_frame"
-    return None
+    fields = {"scenario": ScenarioFile, "topology": Line, "rollingstock": Vehicle, "etcs_frame": FrameSpec}
+    keys = {str(k) for k in data}
+    score = {kind: len(keys & (set(m.model_fields) | {f.alias for f in m.model_fields.values() if f.alias}))
+             - (1 if "name" in keys and "name" in m.model_fields else 0)  # every kind has a name
+             for kind, m in fields.items()}
+    best = max(score.values())
+    kinds = [k for k, v in score.items() if v == best]
+    return kinds[0] if best > 0 and len(kinds) == 1 else None
+
+
+_KIND_KEYS = {"topology": "'name', 'length_km' and 'tracks'", "rollingstock": "'name', 'traction' and 'resistance'",
+              "scenario": "'name', 'topology', 'vehicles' and 'runs'"}
+
+
+def _read_kind(path: str | Path, kind: str) -> Any:
+    """Read a file that must be of ``kind``; another kind of file is named as such, without its content."""
+    data = read_yaml(path)
+    found = infer_kind(data)
+    if found != kind:
+        what = f"a {found} file" if found else "not a railnet input file"
+        raise InputError.single(str(path), "", f"expected a {kind} file (with {_KIND_KEYS[kind]}), this is {what}")
+    return data
 
 
 def load_topology(path: str | Path) -> Topology:
     """Read and validate a topology (line) file."""
-    data = read_yaml(path)
+    data = _read_kind(path, "topology")
     return Topology(validate(Line, data, str(path)), str(path))
 
 
 def load_vehicle(path: str | Path) -> Vehicle:
     """Read and validate a rolling-stock file."""
-    return validate(Vehicle, read_yaml(path), str(path))
+    return validate(Vehicle, _read_kind(path, "rollingstock"), str(path))
 
 
 @dataclass
@@ -67,34 +85,93 @@ def _resolve(ref: str, base: Path, bundled: Path, file: str, where: str, what: s
                                              f"scenario nor a bundled name in {bundled})") from None
 
 
-def _check_runs(spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]:
+def _direction_problem(topo: Topology, run_track: str, direction: int, what: str) -> str | None:
+    """A run against its track's running direction (``tracks[].direction`` of the topology), or None."""
+    try:
+        t = topo.track(run_track)
+    except KeyError:
+        return None
+    if t.direction == "both" or (t.direction == "increasing") == (direction > 0):
+        return None
+    return (f"{what} runs towards {'increasing' if direction > 0 else 'decreasing'} km, but track {run_track!r} "
+            f"of {topo.name} is run towards {t.direction} km (its 'direction'); use a track of that direction or "
+            f"give the track direction: both")
+
+
+def _check_runs(spec: ScenarioFile, topo: Topology, vehicles: dict[str, Vehicle], file: str) -> list[Problem]:
+    """Runs against the line: tracks, stations, stops in running order, running direction, train length."""
     probs: list[Problem] = []
     names = {s.name for s in topo.line.stations}
+    length_m = topo.length_m
     for i, run in enumerate(spec.runs):
+        where = f"runs[{i}]"
         if run.track not in topo.track_ids:
-            probs.append(Problem(file, f"runs[{i}].track", f"unknown track {run.track!r}, expected one of "
-                                                           f"{topo.track_ids}"))
+            probs.append(Problem(file, f"{where}.track", f"unknown track {run.track!r}, expected one of "
+                                                          f"{topo.track_ids}"))
+            continue
+        veh = vehicles.get(run.vehicle)
         p = run.profile
+        route_m = None
         if isinstance(p, TimetableProfile):
+            bad = False
             for key, st in (("from", p.origin), ("to", p.destination)):
                 if st not in names:
-                    probs.append(Problem(file, f"runs[{i}].profile.{key}",
-                                         f"unknown station {st!r} on {topo.name}"))
+                    probs.append(Problem(file, f"{where}.profile.{key}", f"unknown station {st!r} on {topo.name}"))
+                    bad = True
             for j, s in enumerate(p.stops):
                 if s.station not in names:
-                    probs.append(Problem(file, f"runs[{i}].profile.stops[{j}].station",
+                    probs.append(Problem(file, f"{where}.profile.stops[{j}].station",
                                          f"unknown station {s.station!r} on {topo.name}"))
+                    bad = True
             if p.origin == p.destination:
-                probs.append(Problem(file, f"runs[{i}].profile.to", "must differ from 'from'"))
+                probs.append(Problem(file, f"{where}.profile.to", "must differ from 'from'"))
+                bad = True
+            if bad:
+                continue
+            c0 = topo.station(p.origin).stop_km(run.track) * 1000.0
+            c1 = topo.station(p.destination).stop_km(run.track) * 1000.0
+            if c1 == c0:
+                probs.append(Problem(file, f"{where}.profile.to", f"{p.destination!r} stops at the same km as "
+                                                                  f"{p.origin!r} on track {run.track!r}"))
+                continue
+            d = 1 if c1 > c0 else -1
+            route_m = abs(c1 - c0)
+            last = 0.0
+            for j, st in enumerate(p.stops):  # the checks of route planning (railnet.driving.plan), done here
+                s_m = d * (topo.station(st.station).stop_km(run.track) * 1000.0 - c0)
+                if not 0.0 < s_m < route_m:
+                    probs.append(Problem(file, f"{where}.profile.stops[{j}].station",
+                                         f"{st.station!r} is not between {p.origin!r} and {p.destination!r}"))
+                elif s_m <= last:
+                    probs.append(Problem(file, f"{where}.profile.stops[{j}].station",
+                                         f"stops must be listed in running order, each once ({st.station!r} is not "
+                                         "beyond the previous stop)"))
+                last = max(last, s_m)
+            msg = _direction_problem(topo, run.track, d, f"{p.origin} -> {p.destination}")
+            if msg:
+                probs.append(Problem(file, f"{where}.track", msg))
         elif isinstance(p, MissionProfile):
+            d = 1 if p.direction == "increasing" else -1
             if not 0 <= p.start_km <= topo.line.length_km:
-                probs.append(Problem(file, f"runs[{i}].profile.start_km",
-                                     f"must be within 0..{topo.line.length_km}, got {p.start_km}"))
+                probs.append(Problem(file, f"{where}.profile.start_km",
+                                     f"must be within 0..{topo.line.length_km} km, got {p.start_km}"))
+                continue
+            route_m = length_m - p.start_km * 1000.0 if d > 0 else p.start_km * 1000.0
             if p.brake_at_km is not None:
-                ahead = (p.brake_at_km - p.start_km) * (1 if p.direction == "increasing" else -1)
+                ahead = (p.brake_at_km - p.start_km) * d
                 if ahead <= 0 or not 0 <= p.brake_at_km <= topo.line.length_km:
-                    probs.append(Problem(file, f"runs[{i}].profile.brake_at_km",
+                    probs.append(Problem(file, f"{where}.profile.brake_at_km",
                                          f"must lie ahead of start_km within the line, got {p.brake_at_km}"))
+            msg = _direction_problem(topo, run.track, d, f"a mission towards {p.direction} km")
+            if msg:
+                probs.append(Problem(file, f"{where}.profile.direction", msg))
+        if veh is not None:
+            if veh.length_m > length_m:
+                probs.append(Problem(file, f"{where}.vehicle", f"the train ({veh.length_m:g} m) is longer than the "
+                                                               f"line ({length_m:g} m)"))
+            elif route_m is not None and veh.length_m > route_m:
+                probs.append(Problem(file, f"{where}.vehicle", f"the train ({veh.length_m:g} m) is longer than its "
+                                                               f"route ({route_m:g} m)"))
     return probs
 
 
@@ -110,14 +187,26 @@ def _check_storage(spec: ScenarioFile, topo: Topology, file: str) -> list[Proble
                                                             [x.id for x in el.substations], extents)]
 
 
-def _check_signalling(spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]:
-    """Constraints must name existing signals and tracks; conditional emergency stops must lie ahead of their trains."""
+def _check_signalling(spec: ScenarioFile, topo: Topology, vehicles: dict[str, Vehicle], file: str
+                      ) -> list[Problem]:
+    """Constraints must name existing signals, tracks and runs and lie on the line; conditional emergency stops
+    must lie ahead of their trains; constraints need signalling enabled and a signalled line (they act through the
+    block system: without it they would be silently ignored, so they are an error)."""
     from railnet.model.signalling import EmergencyStopSpec, RedSignalSpec, SpeedRestrictionSpec, check_targets
 
     sig = spec.signalling
     assert sig is not None
-    signals = {sid for t in (topo.line.signalling.tracks if topo.line.signalling else []) for sid, _ in t.signal_list()}
+    line_sig = topo.line.signalling
+    signals = {sid for t in (line_sig.tracks if line_sig else []) for sid, _ in t.signal_list()}
     probs: list[Problem] = []
+    run_ids = [r.id for r in spec.runs]
+    if sig.constraints and not sig.enabled:
+        probs.append(Problem(file, "signalling.constraints", "constraints act only with signalling enabled: true "
+                                                             "(remove them or enable signalling)"))
+    elif sig.constraints and not (line_sig and line_sig.tracks):
+        probs.append(Problem(file, "signalling.constraints", f"constraints need a signalled line, {topo.name} has no "
+                                                             "signalling tracks (signalling.tracks of the topology)"))
+    length = topo.line.length_km
     for k, c in enumerate(sig.constraints):
         where = f"signalling.constraints[{k}]"
         if isinstance(c, RedSignalSpec) and c.signal not in signals:
@@ -127,26 +216,64 @@ def _check_signalling(spec: ScenarioFile, topo: Topology, file: str) -> list[Pro
                 and c.track not in topo.track_ids:
             probs.append(Problem(file, f"{where}.track",
                                  f"unknown track {c.track!r}, expected one of {topo.track_ids}"))
+        kms = [("from_km", c.from_km), ("to_km", c.to_km)] if isinstance(c, SpeedRestrictionSpec) else \
+            [("km", c.km)] if isinstance(c, EmergencyStopSpec) and c.km is not None else []
+        for key, km in kms:
+            if km > length + 1e-9:
+                probs.append(Problem(file, f"{where}.{key}", f"must lie within the line (0..{length} km), got {km}"))
+    for j, tid in enumerate(sig.driver.late_trains):
+        if tid not in run_ids:
+            probs.append(Problem(file, f"signalling.driver.late_trains[{j}]",
+                                 f"unknown run {tid!r}, expected one of {run_ids}"))
+    model = sig.national_model or (line_sig.national_model if line_sig is not None else "subset026")
+    if sig.enabled and model != "subset026":
+        for key, veh in vehicles.items():
+            if veh.braked_mass_percent is None and any(r.vehicle == key for r in spec.runs):
+                probs.append(Problem(file, "signalling.national_model",
+                                     f"{model} needs the braked mass percentage of every vehicle (rolling stock "
+                                     f"field braked_mass_percent); missing for vehicle {key!r}"))
     names = {s.name for s in topo.line.stations}
     starts = {}
     for r in spec.runs:
         p = r.profile
+        if r.track not in topo.track_ids:
+            continue
         if isinstance(p, MissionProfile):
             starts[r.id] = (r.track, p.start_km, 1 if p.direction == "increasing" else -1)
         elif p.origin in names and p.destination in names:
             a, b = topo.station(p.origin).stop_km(r.track), topo.station(p.destination).stop_km(r.track)
             starts[r.id] = (r.track, a, 1 if b >= a else -1)
     try:
-        check_targets(sig, starts, file)
+        check_targets(sig, starts, file, run_ids=run_ids)
     except InputError as exc:
         probs += exc.problems
+    return probs
+
+
+def _check_power(spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]:
+    """The on-board limiter and the low-voltage limitation against the line's substation no-load voltages."""
+    el = topo.line.electrical
+    ps = spec.power
+    if el is None or ps.supply != "auto":
+        return []
+    vs = [s.voltage_v for s in el.substations]
+    top, low = max(vs), min(vs)
+    probs = []
+    if not top < ps.max_voltage_v <= 1.5 * top:
+        probs.append(Problem(file, "power.max_voltage_v", f"must be above the highest substation no-load voltage "
+                                                          f"of {topo.name} ({top:g} V) and at most 1.5 times it "
+                                                          f"({1.5 * top:g} V), got {ps.max_voltage_v:g} V"))
+    if ps.lv_limitation and ps.lv_zero_v >= low:
+        probs.append(Problem(file, "power.lv_zero_v", f"must be below the lowest substation no-load voltage of "
+                                                      f"{topo.name} ({low:g} V), got {ps.lv_zero_v:g} V (no train "
+                                                      "could ever draw current)"))
     return probs
 
 
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario with its topology and vehicles (paths relative to the scenario)."""
     file = str(path)
-    spec = validate(ScenarioFile, read_yaml(path), file)
+    spec = validate(ScenarioFile, _read_kind(path, "scenario"), file)
     base = Path(path).resolve().parent
     topo_path = _resolve(spec.topology, base, paths.topologies_dir(), file, "topology", "topology")
     topo = load_topology(topo_path)
@@ -169,11 +296,12 @@ def load_scenario(path: str | Path) -> Scenario:
         except (KeyError, ValueError) as exc:
             problems.append(Problem(file, f"vehicles.{key}", str(exc).strip("'\"")))
         models[key] = veh
-    problems += _check_runs(spec, topo, file)
+    problems += _check_runs(spec, topo, models, file)
+    problems += _check_power(spec, topo, file)
     if spec.storage:
         problems += _check_storage(spec, topo, file)
     if spec.signalling is not None:
-        problems += _check_signalling(spec, topo, file)
+        problems += _check_signalling(spec, topo, models, file)
     if problems:
         raise InputError(problems)
     return Scenario(spec, topo, vehicles, file, models)

@@ -9,32 +9,43 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from railnet.model.base import Strict
+from railnet.model.base import Strict, bounded
 from railnet.model.storage import OnBoardStorage
+
+# physical ranges (generous: they reject nonsense such as 1e30 t, not unusual trains)
+MassT = bounded(0.0, 200_000.0, "t", lo_open=True)
+LengthM = bounded(0.0, 10_000.0, "m", lo_open=True)
+SpeedKmh = bounded(0.0, 600.0, "km/h", lo_open=True)
+ForceKn = bounded(0.0, 10_000.0, "kN", lo_open=True)
+PowerKw = bounded(0.0, 100_000.0, "kW", lo_open=True)
+MAX_TABLE_POINTS = 10_000
 
 
 class Unit(Strict):
     """A vehicle of a consist (locomotive, coach, car)."""
 
     name: str
-    count: int = Field(default=1, ge=1)
-    mass_t: float = Field(gt=0)
-    length_m: float = Field(gt=0)
+    count: int = Field(default=1, ge=1, le=1000)
+    mass_t: MassT
+    length_m: LengthM
     electric_brake: bool = Field(default=False, description="its axles carry traction and electric braking")
     notes: str = ""
 
 
 def _table_ok(table: list[tuple[float, float]], what: str) -> list[tuple[float, float]]:
-    if len(table) < 2:
-        raise ValueError(f"{what} needs at least 2 [km/h, kN] points")
+    if not 2 <= len(table) <= MAX_TABLE_POINTS:
+        raise ValueError(f"{what} needs 2..{MAX_TABLE_POINTS} [km/h, kN] points, got {len(table)}")
     if table[0][0] != 0.0:
         raise ValueError(f"{what} must start at 0 km/h (the curve must cover zero speed), got {table[0][0]}")
     for i in range(1, len(table)):
         if table[i][0] <= table[i - 1][0]:
-            raise ValueError(f"{what} speeds must increase, entry {i} ({table[i][0]} km/h) is not above the previous")
-    for kmh, kn in table:
-        if kn < 0:
-            raise ValueError(f"{what} forces must be >= 0 kN, got {kn} at {kmh} km/h")
+            raise ValueError(f"[{i}]: {what} speeds must increase, entry {i} ({table[i][0]} km/h) is not above the "
+                             "previous")
+    for i, (kmh, kn) in enumerate(table):
+        if not 0 <= kmh <= 600:
+            raise ValueError(f"[{i}]: {what} speeds must be within [0, 600] km/h, got {kmh}")
+        if not 0 <= kn <= 10_000:
+            raise ValueError(f"[{i}]: {what} forces must be within [0, 10000] kN, got {kn} at {kmh} km/h")
     return table
 
 
@@ -49,11 +60,11 @@ class EffortCurve(Strict):
     """
 
     table_kmh_kn: list[tuple[float, float]] | None = None
-    max_force_kn: float | None = Field(default=None, gt=0)
-    force_at_base_kn: float | None = Field(default=None, gt=0)
+    max_force_kn: ForceKn | None = None
+    force_at_base_kn: ForceKn | None = None
     power_kw: float | dict[str, float] | None = None
-    isopower_end_kmh: float | None = Field(default=None, gt=0)
-    max_speed_kmh: float | None = Field(default=None, gt=0, description="no effort above this speed")
+    isopower_end_kmh: SpeedKmh | None = None
+    max_speed_kmh: SpeedKmh | None = Field(default=None, description="no effort above this speed")
 
     @field_validator("table_kmh_kn")
     @classmethod
@@ -63,10 +74,11 @@ class EffortCurve(Strict):
     @field_validator("power_kw")
     @classmethod
     def _power(cls, v: float | dict[str, float] | None) -> float | dict[str, float] | None:
-        vals = v.values() if isinstance(v, dict) else ([] if v is None else [v])
-        for p in vals:
-            if p <= 0:
-                raise ValueError(f"power must be > 0 kW, got {p}")
+        vals = v.items() if isinstance(v, dict) else ([] if v is None else [("", v)])
+        for key, p in vals:
+            if not 0 < p <= 100_000:
+                raise ValueError(f"{key + ': ' if key and key.isidentifier() else ''}power must be within "
+                                 f"(0, 100000] kW, got {p}")
         if isinstance(v, dict) and not v:
             raise ValueError("power map by supply system must not be empty")
         return v
@@ -185,11 +197,11 @@ class Vehicle(Strict):
     name: str
     description: str = ""
     notes: list[str] = Field(default_factory=list, description="sources and which values are estimates")
-    mass_t: float | None = Field(default=None, gt=0)
-    mass_kg: float | None = Field(default=None, gt=0)
-    length_m: float = Field(gt=0)
+    mass_t: MassT | None = None
+    mass_kg: bounded(0.0, 2e8, "kg", lo_open=True) | None = None  # type: ignore[valid-type]
+    length_m: LengthM
     rotating_mass_percent: float = Field(default=6.0, ge=0, le=50, description="m_i = m (1 + p/100)")
-    max_speed_kmh: float = Field(gt=0)
+    max_speed_kmh: SpeedKmh
     motored_mass_fraction: float | None = Field(default=None, gt=0, le=1,
                                                 description="share of the weight on axles that carry traction")
     units: list[Unit] = Field(default_factory=list)
@@ -200,10 +212,12 @@ class Vehicle(Strict):
     blending: Blending = Field(default_factory=Blending)
     adhesion: Adhesion = Field(default_factory=Adhesion)
     efficiency: Efficiency = Field(default_factory=Efficiency)
-    auxiliary_power_kw: float = Field(default=0.0, ge=0)
-    max_acceleration_mps2: float | None = Field(default=None, gt=0, description="comfort limit for driving")
-    service_deceleration_mps2: float = Field(default=0.6, gt=0, description="deceleration used by the driver")
-    supply_systems: list[str] = Field(default_factory=lambda: ["3kV_DC"])
+    auxiliary_power_kw: bounded(0.0, 10_000.0, "kW") = 0.0  # type: ignore[valid-type]
+    max_acceleration_mps2: bounded(0.0, 5.0, "m/s2", lo_open=True) | None = Field(  # type: ignore[valid-type]
+        default=None, description="comfort limit for driving")
+    service_deceleration_mps2: bounded(0.0, 5.0, "m/s2", lo_open=True) = Field(  # type: ignore[valid-type]
+        default=0.6, description="deceleration used by the driver")
+    supply_systems: list[str] = Field(default_factory=lambda: ["3kV_DC"], min_length=1)
     storage: OnBoardStorage | None = Field(default=None, description="on-board energy storage")
     braked_mass_percent: float | None = Field(default=None, gt=0, le=300,
                                               description="brake percentage lambda (ETCS conversion model, RFI A1/A2)")

@@ -6,9 +6,13 @@ from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from railnet.model.base import Strict
+from railnet.model.base import SafeId, SafeName, Strict, bounded
 from railnet.model.signalling import ScenarioSignalling
 from railnet.model.storage import StorageDevice
+
+MAX_TIME_S = 7 * 86400.0  # the engine's horizon (railnet.engine.core.EngineConfig.max_time_s)
+Seconds = bounded(0.0, MAX_TIME_S, "s")
+Km = bounded(0.0, 10_000.0, "km")
 
 
 class VehicleRef(Strict):
@@ -16,16 +20,17 @@ class VehicleRef(Strict):
 
     file: str
     supply_system: str = "3kV_DC"
-    traction_power_kw: float | None = Field(default=None, gt=0, description="overrides the vehicle's power figure")
-    auxiliary_power_kw: float | None = Field(default=None, ge=0)
+    traction_power_kw: bounded(0.0, 100_000.0, "kW", lo_open=True) | None = Field(  # type: ignore[valid-type]
+        default=None, description="overrides the vehicle's power figure")
+    auxiliary_power_kw: bounded(0.0, 10_000.0, "kW") | None = None  # type: ignore[valid-type]
     note: str = ""
 
 
 class StopSpec(Strict):
     """An intermediate stop of a timetable run."""
 
-    station: str
-    dwell_s: float = Field(default=60.0, ge=0)
+    station: SafeName
+    dwell_s: bounded(0.0, 86_400.0, "s") = 60.0  # type: ignore[valid-type]
 
 
 class MissionProfile(Strict):
@@ -36,13 +41,13 @@ class MissionProfile(Strict):
     """
 
     kind: Literal["mission"]
-    start_km: float
+    start_km: Km
     direction: Literal["increasing", "decreasing"] = "increasing"
-    target_speed_kmh: float = Field(gt=0)
-    brake_at_km: float | None = None
-    brake_at_s: float | None = Field(default=None, ge=0, description="start braking at this time (simultaneous "
-                                                                    "braking of several trains)")
-    brake_after_stop_of: str | None = Field(default=None, description="start braking when this run has stopped")
+    target_speed_kmh: bounded(0.0, 600.0, "km/h", lo_open=True)  # type: ignore[valid-type]
+    brake_at_km: Km | None = None
+    brake_at_s: Seconds | None = Field(default=None, description="start braking at this time (simultaneous "
+                                                                 "braking of several trains)")
+    brake_after_stop_of: SafeId | None = Field(default=None, description="start braking when this run has stopped")
     braking_request: float = Field(default=1.0, gt=0, le=1, description="Eq 4.1: applied / available effort")
     respect_speed_limits: bool = True
 
@@ -58,8 +63,8 @@ class TimetableProfile(Strict):
     """Station-to-station run at minimum running time, or with a running-time supplement by coasting."""
 
     kind: Literal["timetable"]
-    origin: str = Field(alias="from")
-    destination: str = Field(alias="to")
+    origin: SafeName = Field(alias="from")
+    destination: SafeName = Field(alias="to")
     stops: list[StopSpec] = Field(default_factory=list)
     supplement_percent: float = Field(default=0.0, ge=0, le=100)
 
@@ -70,28 +75,35 @@ Profile = Annotated[MissionProfile | TimetableProfile, Field(discriminator="kind
 class Run(Strict):
     """One train run: vehicle, track, departure time and driving profile."""
 
-    id: str
+    id: SafeId
     vehicle: str
-    track: str
-    depart_s: float = Field(default=0.0, ge=0)
+    track: SafeId
+    depart_s: Seconds = 0.0
     profile: Profile
 
-    @field_validator("track", "id", mode="before")
-    @classmethod
-    def _str(cls, v: object) -> object:
-        return str(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+    @model_validator(mode="after")
+    def _brake_time(self) -> Run:
+        t = getattr(self.profile, "brake_at_s", None)
+        if t is not None and t <= self.depart_s:
+            raise ValueError(f"profile.brake_at_s: must be after depart_s ({self.depart_s} s), got {t} (the train "
+                             "would brake before it starts and never move)")
+        return self
 
 
 class PowerSettings(Strict):
     """How the trains are supplied: the topology's DC network (``auto``) or an ideal receptive source."""
 
     supply: Literal["auto", "ideal"] = "auto"
-    max_voltage_v: float = Field(default=3900.0, gt=0, description="on-board voltage limiter Vmax")
-    limiter_tau_s: float = Field(default=0.0, ge=0, description="Eq 3.12 time constant; 0: instantaneous clamp")
-    limiter_gain: float = Field(default=1.0, gt=0, description="Eq 3.12 gain K")
+    max_voltage_v: bounded(100.0, 50_000.0, "V") = Field(  # type: ignore[valid-type]
+        default=3900.0, description="on-board voltage limiter Vmax")
+    limiter_tau_s: bounded(0.0, 3600.0, "s") = Field(  # type: ignore[valid-type]
+        default=0.0, description="Eq 3.12 time constant; 0: instantaneous clamp")
+    limiter_gain: bounded(0.0, 1e6, "", lo_open=True) = Field(default=1.0, description="Eq 3.12 gain K")  # type: ignore[valid-type]
     lv_limitation: bool = True
-    lv_full_v: float = Field(default=2700.0, gt=0, description="full traction current at or above (assumed)")
-    lv_zero_v: float = Field(default=2000.0, gt=0, description="no traction current at (Umin2, EN 50163)")
+    lv_full_v: bounded(0.0, 50_000.0, "V", lo_open=True) = Field(  # type: ignore[valid-type]
+        default=2700.0, description="full traction current at or above (assumed)")
+    lv_zero_v: bounded(0.0, 50_000.0, "V", lo_open=True) = Field(  # type: ignore[valid-type]
+        default=2000.0, description="no traction current at (Umin2, EN 50163)")
     substation_limit: Literal["droop", "thesis"] = "droop"
     simplified: bool = Field(default=False, description="thesis's simplified topology: one span crossed periodically")
 
@@ -109,8 +121,8 @@ class ScenarioFile(Strict):
     description: str = ""
     notes: list[str] = Field(default_factory=list)
     topology: str
-    dt_s: float = Field(default=0.5, gt=0, le=10)
-    until_s: float | None = Field(default=None, gt=0)
+    dt_s: bounded(0.001, 10.0, "s") = 0.5  # type: ignore[valid-type]
+    until_s: bounded(0.0, MAX_TIME_S, "s", lo_open=True) | None = None  # type: ignore[valid-type]
     curve_formula: Literal["thesis", "roeckl"] = "thesis"
     power: PowerSettings = Field(default_factory=PowerSettings)
     storage: list[StorageDevice] = Field(default_factory=list,
@@ -118,8 +130,8 @@ class ScenarioFile(Strict):
     replace_storage: bool = Field(default=False, description="use only the scenario's devices, not the topology's")
     signalling: ScenarioSignalling | None = Field(default=None, description="ETCS supervision, driver, constraints; "
                                                                               "absent: trains follow their missions")
-    vehicles: dict[str, VehicleRef]
-    runs: list[Run] = Field(min_length=1)
+    vehicles: dict[SafeId, VehicleRef] = Field(min_length=1)
+    runs: list[Run] = Field(min_length=1, max_length=10_000)
 
     @field_validator("vehicles", mode="before")
     @classmethod

@@ -37,10 +37,10 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, model_validator
 
 from railnet.errors import InputError, Problem
-from railnet.model.base import Strict
+from railnet.model.base import SafeId, SignalId, Strict, bounded
 from railnet.signalling.blocks import (
     EmergencyStop,
     MovingBlock,
@@ -56,13 +56,15 @@ from railnet.signalling.supervision import SupervisionConfig
 KMH = 1.0 / 3.6
 Pos = Annotated[float, Field(gt=0)]
 NonNeg = Annotated[float, Field(ge=0)]
+Km = bounded(0.0, 10_000.0, "km")
+MAX_SIGNALS = 100_000  # per track entry, explicit and generated (block_spacing)
 
 
 class SectionSpec(Strict):
     """A stretch of track under one signalling system."""
 
-    from_km: float
-    to_km: float
+    from_km: Km
+    to_km: Km
     system: Literal["conventional", "etcs_l2", "etcs_l3"]
 
     @model_validator(mode="after")
@@ -75,46 +77,40 @@ class SectionSpec(Strict):
 class SignalSpec(Strict):
     """A block signal (or ETCS block marker) protecting the block ahead of it."""
 
-    id: str
-    km: float
-
-    @field_validator("id", mode="before")
-    @classmethod
-    def _id_str(cls, v: object) -> object:
-        return str(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+    id: SignalId
+    km: Km
 
 
 class BlockSpacing(Strict):
     """Evenly spaced block signals from ``from_km`` (first signal there) up to ``to_km``."""
 
-    from_km: float
-    to_km: float
-    length_m: Pos
-    id_prefix: str | None = None
+    from_km: Km
+    to_km: Km
+    length_m: bounded(10.0, 100_000.0, "m")  # type: ignore[valid-type]
+    id_prefix: SignalId | None = None
 
     @model_validator(mode="after")
     def _span(self) -> BlockSpacing:
         if self.to_km <= self.from_km:
             raise ValueError(f"to_km: must be > from_km ({self.from_km}), got {self.to_km}")
+        count = (self.to_km - self.from_km) * 1000.0 / self.length_m
+        if count > MAX_SIGNALS:
+            raise ValueError(f"length_m: {self.length_m} m blocks over km {self.from_km}..{self.to_km} would make "
+                             f"{count:.3g} signals, at most {MAX_SIGNALS:,} per track")
         return self
 
 
 class TrackSignalling(Strict):
     """Signals, track circuits and system sections of one track and running direction."""
 
-    track: str
+    track: SafeId
     direction: Literal["increasing", "decreasing"] = "increasing"
     sections: list[SectionSpec] = Field(default_factory=list)
-    signals: list[SignalSpec] = Field(default_factory=list)
+    signals: list[SignalSpec] = Field(default_factory=list, max_length=MAX_SIGNALS)
     block_spacing: BlockSpacing | None = None
-    track_circuits_km: list[float] = Field(default_factory=list)
-    overlap_m: NonNeg = 50.0
-    sighting_m: NonNeg = 300.0
-
-    @field_validator("track", mode="before")
-    @classmethod
-    def _track_str(cls, v: object) -> object:
-        return str(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+    track_circuits_km: list[Km] = Field(default_factory=list, max_length=MAX_SIGNALS)
+    overlap_m: bounded(0.0, 10_000.0, "m") = 50.0  # type: ignore[valid-type]
+    sighting_m: bounded(0.0, 10_000.0, "m") = 300.0  # type: ignore[valid-type]
 
     @model_validator(mode="after")
     def _order(self) -> TrackSignalling:
@@ -128,9 +124,9 @@ class TrackSignalling(Strict):
                 raise ValueError(f"signals[{k}].km: signals must be in increasing km order, km "
                                  f"{self.signals[k].km} follows km {self.signals[k - 1].km}")
         ids = [s.id for s in self.signals]
-        dup = sorted({i for i in ids if ids.count(i) > 1})
-        if dup:
-            raise ValueError(f"signals: duplicate signal ids {dup}")
+        for k, i in enumerate(ids):
+            if ids.index(i) != k:
+                raise ValueError(f"signals[{k}].id: duplicate signal id {i!r}")
         for k in range(1, len(self.track_circuits_km)):
             if self.track_circuits_km[k] <= self.track_circuits_km[k - 1]:
                 raise ValueError(f"track_circuits_km[{k}]: joints must be in increasing km order")
@@ -188,11 +184,21 @@ class Signalling(Strict):
             if t.track not in track_ids:
                 out.append((f"tracks[{k}].track", f"unknown track {t.track!r}"))
             for j, s in enumerate(t.sections):
-                if s.from_km < 0 or s.to_km > length_km + 1e-9:
-                    out.append((f"tracks[{k}].sections[{j}]", f"must lie within 0..{length_km} km"))
+                if s.to_km > length_km + 1e-9:
+                    out.append((f"tracks[{k}].sections[{j}].to_km", f"must lie within 0..{length_km} km, got "
+                                                                     f"{s.to_km}"))
             for j, s in enumerate(t.signals):
                 if not 0 <= s.km <= length_km:
                     out.append((f"tracks[{k}].signals[{j}].km", f"must lie within 0..{length_km} km"))
+            b = t.block_spacing
+            if b is not None:
+                for key in ("from_km", "to_km"):
+                    if getattr(b, key) > length_km + 1e-9:
+                        out.append((f"tracks[{k}].block_spacing.{key}", f"must lie within 0..{length_km} km, got "
+                                                                         f"{getattr(b, key)}"))
+            for j, km in enumerate(t.track_circuits_km):
+                if km > length_km + 1e-9:
+                    out.append((f"tracks[{k}].track_circuits_km[{j}]", f"must lie within 0..{length_km} km, got {km}"))
         return out
 
 
@@ -239,7 +245,7 @@ class SupervisionSpec(Strict):
 class DriverOptions(Strict):
     reaction_s: NonNeg = 1.0
     late: bool = False
-    late_trains: list[str] = Field(default_factory=list, description="run ids whose driver reacts late")
+    late_trains: list[SafeId] = Field(default_factory=list, description="run ids whose driver reacts late")
     stop_deceleration_mps2: Pos = 0.5
     margin_kmh: NonNeg = 0.0
     stop_margin_m: NonNeg = 2.0
@@ -251,7 +257,7 @@ class DriverOptions(Strict):
 
 
 class _Timed(Strict):
-    from_s: NonNeg
+    from_s: bounded(0.0, 7 * 86400.0, "s")  # type: ignore[valid-type]
     until_s: float | None = None
 
     @model_validator(mode="after")
@@ -272,10 +278,10 @@ class RedSignalSpec(_Timed):
 
 class SpeedRestrictionSpec(_Timed):
     kind: Literal["speed_restriction"]
-    track: str
-    from_km: float
-    to_km: float
-    speed_kmh: Pos
+    track: SafeId
+    from_km: Km
+    to_km: Km
+    speed_kmh: bounded(0.0, 600.0, "km/h", lo_open=True)  # type: ignore[valid-type]
     direction: Literal["increasing", "decreasing", "both"] = "both"
 
     @model_validator(mode="after")
@@ -287,9 +293,9 @@ class SpeedRestrictionSpec(_Timed):
 
 class EmergencyStopSpec(_Timed):
     kind: Literal["emergency_stop"]
-    track: str | None = None
-    km: float | None = None
-    trains: list[str] | None = None
+    track: SafeId | None = None
+    km: Km | None = None
+    trains: list[SafeId] | None = None
 
 
 ConstraintSpec = Annotated[RedSignalSpec | SpeedRestrictionSpec | EmergencyStopSpec, Field(discriminator="kind")]
@@ -325,18 +331,24 @@ def build_constraints(sc: ScenarioSignalling) -> list[RedSignal | SpeedRestricti
 
 
 def check_targets(sc: ScenarioSignalling, starts: dict[str, tuple[str, float, int]], file: str,
-                  prefix: str = "signalling") -> None:
-    """Raise :class:`InputError` for a conditional emergency stop aimed at a train but lying behind its start.
+                  prefix: str = "signalling", run_ids: list[str] | None = None) -> None:
+    """Raise :class:`InputError` for an emergency stop aimed at an unknown run, or at a train but lying behind its
+    start.
 
-    ``starts`` maps run ids to (track, start km, direction +1/-1).
+    ``starts`` maps run ids to (track, start km, direction +1/-1); ``run_ids``: every run (default: those of
+    ``starts``).
     """
+    known = list(starts) if run_ids is None else list(run_ids)
     problems = []
     for k, c in enumerate(sc.constraints):
-        if not isinstance(c, EmergencyStopSpec) or c.km is None or c.trains is None:
+        if not isinstance(c, EmergencyStopSpec) or c.trains is None:
             continue
-        for tid in c.trains:
-            if tid not in starts:
-                problems.append(Problem(file, f"{prefix}.constraints[{k}].trains", f"unknown run {tid!r}"))
+        for j, tid in enumerate(c.trains):
+            if tid not in known:
+                problems.append(Problem(file, f"{prefix}.constraints[{k}].trains[{j}]",
+                                        f"unknown run {tid!r}, expected one of {known}"))
+                continue
+            if c.km is None or tid not in starts:
                 continue
             track, km0, d = starts[tid]
             if (c.track is None or c.track == track) and d * (c.km - km0) <= 0:

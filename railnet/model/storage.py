@@ -14,9 +14,9 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, BeforeValidator, Field, model_validator
+from pydantic import AfterValidator, Field, model_validator
 
-from railnet.model.base import Strict
+from railnet.model.base import SafeId, Strict, bounded
 
 
 def _gt0(v: float) -> float:
@@ -51,7 +51,7 @@ Pos = Annotated[float, AfterValidator(_gt0)]
 NonNeg = Annotated[float, AfterValidator(_ge0)]
 Frac = Annotated[float, AfterValidator(_frac)]
 Eff = Annotated[float, AfterValidator(_eff)]
-Id = Annotated[str, BeforeValidator(_as_str)]
+Id = SafeId
 
 # Illustrative Li-ion open-circuit voltage per cell against SOC (shape of thesis Fig 3.15: steep at low SOC,
 # flat in the middle, rising near full), scaled so that 1010 cells give 3700 V at SOC 0.5. An assumption.
@@ -292,7 +292,7 @@ class StorageDevice(_Device):
     id: Id
     substation: Id | None = None
     track: Id | None = None
-    km: NonNeg | None = None
+    km: bounded(0.0, 10_000.0, "km") | None = None  # type: ignore[valid-type]
     control: Control = Field(default_factory=Control)
     notes: str = ""
 

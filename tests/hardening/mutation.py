@@ -1,0 +1,337 @@
+"""Mutants of the bundled YAML files and a harness that runs them through ``railnet validate`` / ``railnet run``.
+
+A mutant is one bundled file with one change: a value replaced (wrong type, NaN, inf, 0, negative, 1e30, empty,
+hostile string), a key removed or added, a list emptied, reversed or with an entry duplicated, or the file itself
+broken (truncated, not UTF-8, 20,000 nested ``[``, a duplicate key). The list is deterministic: every mutant of
+every file is enumerated in a fixed order (long homogeneous lists contribute their first, middle and last entries
+only) and samples are drawn with a seeded ``random.Random``.
+
+Outcomes (:func:`classify`):
+``valid`` exit 0; ``named`` exit 2 with a ``FILE: field: message`` line naming the mutated field (or a field inside
+it, or, for a value that breaks an order/pairing rule, its list entry or the entry's neighbour); ``unnamed`` exit 2
+without such a line; ``traceback`` any other exit or an exception; ``timeout`` / ``memory`` when the case was
+stopped by the harness's limits.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import random
+import re
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+BUNDLED_DIRS = ("topologies", "timetables", "railnet/rollingstock")
+Loc = tuple[str | int, ...]
+_MISSING = object()
+FREE_TEXT = {"notes", "description", "note", "source"}  # prose: only wrong types are tried
+
+
+def bundled_files() -> list[Path]:
+    """Every bundled YAML input file, sorted (repository-relative order)."""
+    out: list[Path] = []
+    for d in BUNDLED_DIRS:
+        out += sorted((REPO / d).rglob("*.yaml"))
+    return out
+
+
+def format_loc(loc: Loc) -> str:
+    out = ""
+    for p in loc:
+        out += f"[{p}]" if isinstance(p, int) else ("." if out else "") + str(p)
+    return out
+
+
+@dataclass
+class Mutant:
+    """One mutated copy of a bundled file."""
+
+    source: str          # repository-relative path of the original
+    kind: str            # what was done (nan, missing, truncated, ...)
+    loc: Loc             # where (empty for whole-file mutations)
+    content: bytes       # the mutated file
+    neighbours: tuple[str, ...] = field(default_factory=tuple)  # also acceptable field paths
+
+    @property
+    def case_id(self) -> str:
+        return f"{self.source}:{format_loc(self.loc) or '<file>'}:{self.kind}"
+
+    @property
+    def name(self) -> str:
+        return Path(self.source).name
+
+
+def _dump(data: Any) -> bytes:
+    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=10_000).encode("utf-8")
+
+
+def _nodes(data: Any, loc: Loc = ()) -> Iterator[tuple[Loc, Any]]:
+    yield loc, data
+    if isinstance(data, dict):
+        for k, v in data.items():
+            if k in FREE_TEXT and isinstance(v, list):
+                yield (*loc, k), v  # the list itself, not each sentence
+                continue
+            yield from _nodes(v, (*loc, k))
+    elif isinstance(data, list):
+        n = len(data)
+        idx = range(n) if n <= 3 else sorted({0, n // 2, n - 1})
+        for i in idx:
+            yield from _nodes(data[i], (*loc, i))
+
+
+def _set(data: Any, loc: Loc, value: Any) -> Any:
+    out = copy.deepcopy(data)
+    if not loc:
+        return value
+    parent = out
+    for p in loc[:-1]:
+        parent = parent[p]
+    if value is _MISSING:
+        del parent[loc[-1]]
+    else:
+        parent[loc[-1]] = value
+    return out
+
+
+def _value_mutations(v: Any, key: str | int | None = None) -> list[tuple[str, Any]]:
+    if key in FREE_TEXT:
+        return [("as_mapping", {"a": 1})] if isinstance(v, list) else [("as_list", [{"a": 1}])]
+    if isinstance(v, bool):
+        return [("bool_as_str", "maybe"), ("bool_as_int", 2)]
+    if isinstance(v, (int, float)):
+        neg = -abs(v) if v != 0 else -1.0
+        return [("nan", math.nan), ("inf", math.inf), ("-inf", -math.inf), ("zero", 0), ("negative", neg),
+                ("huge", 1e30), ("as_str", "abc"), ("null", None)]
+    if isinstance(v, str):
+        return [("number", 7.5), ("empty", ""), ("hostile", "../../x/$\\foo{$"), ("as_list", ["x"]), ("null", None)]
+    if isinstance(v, dict):
+        return [("extra_key", {**v, "unexpected_key": 1}), ("as_scalar", "x"), ("as_list", [v])]
+    if isinstance(v, list):
+        out: list[tuple[str, Any]] = [("empty", []), ("as_scalar", 5)]
+        if len(v) >= 2:
+            out.append(("reversed", list(reversed(v))))
+            out.append(("duplicated", [*v, copy.deepcopy(v[-1])]))
+        return out
+    return [("as_scalar", 5)]
+
+
+def _neighbours(loc: Loc, data: Any) -> tuple[str, ...]:
+    """Paths an order/pairing error caused by a change at ``loc`` may rightly name: the enclosing list entry, its
+    neighbours in that list, and siblings of the changed key (``to_km`` when ``from_km`` changed)."""
+    out: list[str] = []
+    for depth in range(len(loc) - 1, -1, -1):
+        if isinstance(loc[depth], int):
+            i = int(loc[depth])
+            head = loc[:depth]
+            out += [format_loc((*head, j)) for j in (i, i + 1, i - 1) if j >= 0]
+            break
+    if len(loc) >= 1:
+        parent = data
+        try:
+            for p in loc[:-1]:
+                parent = parent[p]
+        except (KeyError, IndexError, TypeError):
+            parent = None
+        if isinstance(parent, dict):
+            out += [format_loc((*loc[:-1], k)) for k in parent if k != loc[-1]]
+    return tuple(out)
+
+
+def file_mutations(path: Path) -> list[Mutant]:
+    """Every mutant of one bundled file."""
+    rel = str(path.relative_to(REPO))
+    raw = path.read_bytes()
+    text = raw.decode("utf-8")
+    data = yaml.safe_load(text)
+    out: list[Mutant] = []
+    for loc, v in _nodes(data):
+        if loc:
+            for kind, new in _value_mutations(v, loc[-1]):
+                out.append(Mutant(rel, kind, loc, _dump(_set(data, loc, new)), _neighbours(loc, data)))
+            if not isinstance(loc[-1], int):
+                out.append(Mutant(rel, "missing", loc, _dump(_set(data, loc, _MISSING)), _neighbours(loc, data)))
+        if isinstance(v, dict) and not loc:
+            out.append(Mutant(rel, "extra_key", ("unexpected_key",), _dump({**v, "unexpected_key": 1})))
+    # broken files
+    cut = len(raw) * 3 // 5
+    out.append(Mutant(rel, "truncated", (), raw[:cut]))
+    out.append(Mutant(rel, "not_utf8", (), raw.replace(b"\n", b"\n# \xff\xfe caf\xe9\n", 1)))
+    out.append(Mutant(rel, "deep_nesting", (), b"x: " + b"[" * 20_000 + b"\n"))
+    first = next(k for k in data)
+    out.append(Mutant(rel, "duplicate_key", (first,), raw + f"\n{first}: {yaml.safe_dump(data[first]).strip()}\n"
+                      .encode().replace(b"\n...", b"")))
+    out.append(Mutant(rel, "empty_file", (), b""))
+    out.append(Mutant(rel, "not_a_mapping", (), b"- just\n- a list\n"))
+    return out
+
+
+def all_mutants() -> list[Mutant]:
+    """The full sweep, in a fixed order."""
+    out: list[Mutant] = []
+    for p in bundled_files():
+        out += file_mutations(p)
+    return out
+
+
+def sample(mutants: list[Mutant], n: int, seed: int = 12) -> list[Mutant]:
+    """A seeded sample, always including every whole-file mutation of one file of each kind of input."""
+    rng = random.Random(seed)
+    broken = [m for m in mutants if not m.loc or m.kind == "duplicate_key"]
+    keep = [m for m in broken if m.source in {broken[0].source}]
+    rest = [m for m in mutants if m not in keep]
+    return keep + rng.sample(rest, min(n - len(keep), len(rest)))
+
+
+# --------------------------------------------------------------------------------------------------------------
+# running a mutant
+# --------------------------------------------------------------------------------------------------------------
+
+_LINE = re.compile(r"^(?P<file>[^\n]*?\.yaml): (?P<path>[^:\n]*): ", re.M)
+
+
+def write(m: Mutant, directory: Path) -> Path:
+    """Write the mutant under its original name (so that its references resolve to the bundled files)."""
+    p = directory / m.name
+    p.write_bytes(m.content)
+    return p
+
+
+def _related(path: str, want: str) -> bool:
+    return path == want or path.startswith(want + ".") or path.startswith(want + "[")
+
+
+def classify(m: Mutant, exit_code: int | None, output: str, crashed: bool = False) -> str:
+    """Outcome of one case (see the module docstring)."""
+    if crashed or "Traceback" in output or exit_code not in (0, 2):
+        return "traceback"
+    if exit_code == 0:
+        return "valid"
+    want = format_loc(m.loc)
+    for g in _LINE.finditer(output):
+        if not g.group("file").endswith(m.name):
+            continue
+        path = g.group("path")
+        if not m.loc or (m.kind == "duplicate_key" and path == want):
+            return "named"
+        if _related(path, want) or any(_related(path, n) or path == n for n in m.neighbours):
+            return "named"
+        # a missing or emptied entry is reported at its container ("runs: required ...")
+        if m.kind in ("missing", "empty") and _related(want, path) and path:
+            return "named"
+    if not m.loc and re.search(rf"{re.escape(m.name)}: ", output):
+        return "named"
+    return "unnamed"
+
+
+def validate_in_process(path: Path) -> tuple[int | None, str, bool]:
+    """``railnet validate PATH`` through typer's CliRunner: (exit code, stdout+stderr, raised)."""
+    from typer.testing import CliRunner
+
+    from cli import app
+
+    res = CliRunner().invoke(app, ["validate", str(path)])
+    crashed = res.exception is not None and not isinstance(res.exception, SystemExit)
+    out = res.output
+    if crashed:
+        import traceback
+
+        out += "Traceback\n" + "".join(traceback.format_exception(res.exception))
+    return res.exit_code, out, crashed
+
+
+def validate_forked(m: Mutant, directory: Path, timeout_s: float = 30.0, mem_bytes: int = 2 << 30) -> str:
+    """Classify one mutant in a forked child limited in address space and time (for sweeps of untrusted code)."""
+    p = write(m, directory)
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # child
+        os.close(r)
+        code = 3
+        try:
+            import resource
+
+            resource.setrlimit(resource.RLIMIT_AS, (mem_bytes, mem_bytes))
+            sys.setrecursionlimit(max(sys.getrecursionlimit(), 1000))
+            ec, out, crashed = validate_in_process(p)
+            outcome = classify(m, ec, out, crashed)
+            if crashed and "MemoryError" in out:
+                outcome = "memory"
+            os.write(w, outcome.encode())
+            code = 0
+        except MemoryError:
+            os.write(w, b"memory")
+        finally:
+            os._exit(code)
+    os.close(w)
+    t0 = time.monotonic()
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        if time.monotonic() - t0 > timeout_s:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            os.close(r)
+            return "timeout"
+        time.sleep(0.005)
+    data = os.read(r, 100).decode()
+    os.close(r)
+    return data or ("memory" if os.WIFSIGNALED(status) else "traceback")
+
+
+def run_subprocess(scenario: Path, out_dir: Path, until_s: float = 60.0, timeout_s: float = 120.0,
+                   mem_bytes: int = 3 << 30) -> tuple[int | None, str]:
+    """``railnet run SCENARIO --out OUT --until UNTIL --no-plot`` in a subprocess limited in memory and time;
+    exit code None when it had to be killed."""
+    def limits() -> None:
+        import resource
+
+        resource.setrlimit(resource.RLIMIT_AS, (mem_bytes, mem_bytes))
+
+    cmd = [sys.executable, "-c", "import sys; from cli import main; sys.argv[0] = 'railnet'; main()",
+           "run", str(scenario), "--out", str(out_dir), "--until", str(until_s), "--no-plot", "--format", "csv"]
+    try:
+        proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=timeout_s, preexec_fn=limits,
+                              env={**os.environ, "PYTHONPATH": str(REPO)})
+    except subprocess.TimeoutExpired as exc:
+        return None, f"timeout after {timeout_s} s: {exc.stderr or ''}"
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+def sweep(mutants: list[Mutant], directory: Path, **kw: Any) -> dict[str, list[str]]:
+    """Outcome -> case ids, each case in its own forked, limited child."""
+    import cli  # noqa: F401  (imported once here, not in every child)
+    import railnet.model.loader  # noqa: F401
+    import railnet.signalling.frame  # noqa: F401
+
+    res: dict[str, list[str]] = {}
+    for k, m in enumerate(mutants):
+        d = directory / str(k)
+        d.mkdir(parents=True, exist_ok=True)
+        res.setdefault(validate_forked(m, d, **kw), []).append(m.case_id)
+    return res
+
+
+if __name__ == "__main__":  # python tests/hardening/mutation.py [OUT.json]: the full sweep's outcome counts
+    import json
+    import tempfile
+
+    sys.path.insert(0, str(REPO))
+    ms = all_mutants()
+    with tempfile.TemporaryDirectory() as tmp:
+        result = sweep(ms, Path(tmp))
+    print(json.dumps({k: len(v) for k, v in sorted(result.items())}, indent=1))
+    if len(sys.argv) > 1:
+        Path(sys.argv[1]).write_text(json.dumps(result, indent=1))
