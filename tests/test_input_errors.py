@@ -28,8 +28,8 @@ def _expect_error(result, *needles):
 @pytest.mark.parametrize(("edit", "needles"), [
     (lambda v: v.update(mass_t="heavy"), ["vehicle.yaml: mass_t:", "valid number"]),
     (lambda v: v.pop("length_m"), ["vehicle.yaml: length_m: required field is missing"]),
-    (lambda v: v.update(mass_t=-3.0), ["vehicle.yaml: mass_t:", "greater than 0", "-3.0"]),
-    (lambda v: v.update(length_m=0), ["vehicle.yaml: length_m:", "greater than 0"]),
+    (lambda v: v.update(mass_t=-3.0), ["vehicle.yaml: mass_t:", "must be within (0, 200000] t", "-3"]),
+    (lambda v: v.update(length_m=0), ["vehicle.yaml: length_m:", "must be within (0, 10000] m, got 0"]),
     (lambda v: v.update(traction={"table_kmh_kn": [[10, 200], [100, 50]]}),
      ["vehicle.yaml: traction.table_kmh_kn:", "must start at 0 km/h"]),
     (lambda v: v.update(colour="red"), ["vehicle.yaml: colour: unknown field"]),
@@ -68,8 +68,8 @@ def test_bad_topology(files, tmp_path, edit, needles):
     (timetable_run(stops=[{"station": "X"}]), {}, ["runs[0].profile.stops[0].station: unknown station 'X'"]),
     (timetable_run(track="7"), {}, ["scenario.yaml: runs[0].track: unknown track '7'"]),
     (timetable_run(), {"dt_s": "fast"}, ["scenario.yaml: dt_s:", "valid number"]),
-    (timetable_run(), {"dt_s": -1}, ["scenario.yaml: dt_s:", "greater than 0"]),
-    ({**timetable_run(), "depart_s": -4}, {}, ["scenario.yaml: runs[0].depart_s:", "greater than or equal to 0"]),
+    (timetable_run(), {"dt_s": -1}, ["scenario.yaml: dt_s:", "must be within [0.001, 10] s, got -1"]),
+    ({**timetable_run(), "depart_s": -4}, {}, ["scenario.yaml: runs[0].depart_s:", "must be within [0, 604800] s"]),
 ])
 def test_bad_scenario(files, tmp_path, run, extra, needles):
     files.scenario([run], **extra)

@@ -41,25 +41,37 @@ _KIND_KEYS = {"topology": "'name', 'length_km' and 'tracks'", "rollingstock": "'
               "scenario": "'name', 'topology', 'vehicles' and 'runs'"}
 
 
-def _read_kind(path: str | Path, kind: str) -> Any:
-    """Read a file that must be of ``kind``; another kind of file is named as such, without its content."""
-    data = read_yaml(path)
+def _read_kind(path: str | Path, kind: str, referrer: tuple[str, str] | None = None) -> Any:
+    """Read a file that must be of ``kind``; another kind of file is named as such, without its content.
+
+    ``referrer``: (file, field) of the reference to this file, named in the error as well.
+    """
+    try:
+        data = read_yaml(path)
+    except InputError as exc:
+        if referrer is None:
+            raise
+        raise InputError([Problem(referrer[0], referrer[1], f"cannot read the {kind} file {path}"), *exc.problems]
+                         ) from None
     found = infer_kind(data)
     if found != kind:
         what = f"a {found} file" if found else "not a railnet input file"
-        raise InputError.single(str(path), "", f"expected a {kind} file (with {_KIND_KEYS[kind]}), this is {what}")
+        msg = f"expected a {kind} file (with {_KIND_KEYS[kind]}), this is {what}"
+        if referrer is not None:
+            raise InputError.single(referrer[0], referrer[1], f"{path}: {msg}")
+        raise InputError.single(str(path), "", msg)
     return data
 
 
-def load_topology(path: str | Path) -> Topology:
-    """Read and validate a topology (line) file."""
-    data = _read_kind(path, "topology")
+def load_topology(path: str | Path, referrer: tuple[str, str] | None = None) -> Topology:
+    """Read and validate a topology (line) file (``referrer``: the scenario file and field naming it)."""
+    data = _read_kind(path, "topology", referrer)
     return Topology(validate(Line, data, str(path)), str(path))
 
 
-def load_vehicle(path: str | Path) -> Vehicle:
-    """Read and validate a rolling-stock file."""
-    return validate(Vehicle, _read_kind(path, "rollingstock"), str(path))
+def load_vehicle(path: str | Path, referrer: tuple[str, str] | None = None) -> Vehicle:
+    """Read and validate a rolling-stock file (``referrer``: the scenario file and field naming it)."""
+    return validate(Vehicle, _read_kind(path, "rollingstock", referrer), str(path))
 
 
 @dataclass
@@ -276,13 +288,13 @@ def load_scenario(path: str | Path) -> Scenario:
     spec = validate(ScenarioFile, _read_kind(path, "scenario"), file)
     base = Path(path).resolve().parent
     topo_path = _resolve(spec.topology, base, paths.topologies_dir(), file, "topology", "topology")
-    topo = load_topology(topo_path)
+    topo = load_topology(topo_path, (file, "topology"))
     vehicles: dict[str, VehicleParams] = {}
     models: dict[str, Vehicle] = {}
     problems: list[Problem] = []
     for key, ref in spec.vehicles.items():
         vpath = _resolve(ref.file, base, paths.rollingstock_dir(), file, f"vehicles.{key}.file", "vehicle")
-        veh = load_vehicle(vpath)
+        veh = load_vehicle(vpath, (file, f"vehicles.{key}.file"))
         if ref.supply_system not in veh.supply_systems:
             problems.append(Problem(file, f"vehicles.{key}.supply_system",
                                     f"{veh.name} does not run on {ref.supply_system!r}, expected one of "

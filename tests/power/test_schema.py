@@ -90,10 +90,12 @@ def test_full_schema_station_area():
 
 
 @pytest.mark.parametrize(("edit", "path", "needle"), [
-    (("substations", 1, "km", -1.5), "electrical.substations[1].km", "must be >= 0, got -1.5"),
-    (("substations", 0, "resistance_ohm", 0), "electrical.substations[0].resistance_ohm", "must be > 0"),
+    (("substations", 1, "km", -1.5), "electrical.substations[1].km", "must be within [0, 10000] km, got -1.5"),
+    (("substations", 0, "resistance_ohm", 0), "electrical.substations[0].resistance_ohm",
+         "must be within (0, 1000] ohm"),
     (("substations", 0, "return_efficiency", 1.5), "electrical.substations[0].return_efficiency", "(0, 1]"),
-    (("paralleling_posts", 0, "resistance_ohm", -1), "electrical.paralleling_posts[0].resistance_ohm", ">= 0"),
+    (("paralleling_posts", 0, "resistance_ohm", -1), "electrical.paralleling_posts[0].resistance_ohm",
+         "[0, 1000] ohm"),
     (("substations", 0, "colour", "red"), "electrical.substations[0].colour", "unknown field"),
 ])
 def test_field_errors(edit, path, needle):

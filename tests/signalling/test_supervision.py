@@ -167,8 +167,8 @@ def test_bad_topology_signalling_is_an_input_error_naming_the_field(edit, path, 
 @pytest.mark.parametrize("c, path, needle", [
     ({"kind": "driver_stop", "from_s": 0}, "constraints[0]", "kind"),
     ({"kind": "speed_restriction", "track": "1", "from_km": 3, "to_km": 4, "speed_kmh": 60, "from_s": 10,
-      "until_s": 5}, "constraints[0].speed_restriction.until_s", "must be >"),
-    ({"kind": "red_signal", "signal": "A", "from_s": 0, "colour": "red"}, "constraints[0].red_signal.colour",
+      "until_s": 5}, "constraints[0].until_s", "must be >"),
+    ({"kind": "red_signal", "signal": "A", "from_s": 0, "colour": "red"}, "constraints[0].colour",
      "unknown"),
 ])
 def test_bad_scenario_constraints(c, path, needle):

@@ -1,0 +1,205 @@
+"""Each bad input reported in issue 12 (items 1 and 4) is a clear ``FILE: field: message`` error with exit 2,
+from ``validate`` and from ``run`` alike, never a traceback, a hang or another file's content."""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from cli import app
+
+REPO = Path(__file__).resolve().parents[2]
+runner = CliRunner()
+TOPO = "topologies/direttissima.yaml"
+SCN = "timetables/single/etr1000_direttissima.yaml"
+HEADWAY = "timetables/signalling/direttissima_headway.yaml"
+VEH = "railnet/rollingstock/etr1000.yaml"
+
+
+def _load(rel: str) -> dict[str, Any]:
+    return yaml.safe_load((REPO / rel).read_text(encoding="utf-8"))
+
+
+def _write(tmp: Path, rel: str, data: Any) -> Path:
+    p = tmp / Path(rel).name
+    p.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    return p
+
+
+def _expect(result, file: Path, path: str, *needles: str) -> str:
+    out = result.output
+    assert result.exit_code == 2, out
+    assert "Traceback" not in out and result.exception is None or isinstance(result.exception, SystemExit), out
+    head = f"{file.name}: {path}: " if path else f"{file.name}: "
+    lines = [ln for ln in out.splitlines() if head in ln]
+    assert lines, out
+    assert any(all(n in ln for n in needles) for ln in lines), out
+    return out
+
+
+def _validate(p: Path):
+    return runner.invoke(app, ["validate", str(p)])
+
+
+def _run(p: Path, tmp: Path):
+    return runner.invoke(app, ["run", str(p), "--out", str(tmp / "out"), "--until", "5", "--no-plot"])
+
+
+def _both(tmp: Path, p: Path, path: str, *needles: str) -> None:
+    """validate and run reject the scenario with the same line; run writes nothing."""
+    _expect(_validate(p), p, path, *needles)
+    _expect(_run(p, tmp), p, path, *needles)
+    assert not (tmp / "out").exists()
+
+
+def _edit(rel: str, fn) -> dict[str, Any]:
+    d = copy.deepcopy(_load(rel))
+    fn(d)
+    return d
+
+
+# ---------------------------------------------------------------- topology ------------------------------------------
+
+@pytest.mark.parametrize(("edit", "path", "needle"), [
+    (lambda d: d["signalling"]["tracks"][0]["block_spacing"].update(length_m=1e-9),
+     "signalling.tracks[0].block_spacing.length_m", "[10, 100000] m"),
+    (lambda d: d["signalling"]["tracks"][0]["block_spacing"].update(to_km=1e30),
+     "signalling.tracks[0].block_spacing.to_km", "[0, 10000] km"),
+    (lambda d: d["signalling"]["tracks"][0]["block_spacing"].update(to_km=900.0),
+     "signalling.tracks[0].block_spacing.to_km", "within 0..261.03 km"),
+    (lambda d: d["signalling"]["tracks"][0]["block_spacing"].update(length_m=10.0, to_km=9000.0, from_km=0.0),
+     "signalling.tracks[0].block_spacing.length_m", "at most 100,000"),
+    (lambda d: d["gradients"][3].__setitem__(1, math.nan), "gradients[3][1]", "finite number"),
+    (lambda d: d["gradients"].append([300.0, 1.0]), "gradients[36]", "beyond the end of the line"),
+    (lambda d: d["speed_limits"].append([400.0, 80]), "speed_limits[8]", "beyond the end of the line"),
+    (lambda d: d["speed_limits"][2].__setitem__(1, math.inf), "speed_limits[2][1]", "finite number"),
+    (lambda d: d["curves"][0].update(radius_m=math.nan), "curves[0].radius_m", "finite number"),
+    (lambda d: d.update(curves=[{"from_km": 0.3, "to_km": 0.9, "radius_m": 500},
+                                {"from_km": 0.5, "to_km": 0.8, "radius_m": 500}]),
+     "curves[1].from_km", "without overlap"),
+    (lambda d: d["electrical"]["paralleling_posts"][1].update(id="PP01"), "electrical.paralleling_posts[1].id",
+     "duplicate id 'PP01'"),
+    (lambda d: d["electrical"]["substations"][0].update(id=""), "electrical.substations[0].id", "1-64 characters"),
+    (lambda d: d["electrical"]["substations"][0].update(id="../../x"), "electrical.substations[0].id",
+     "1-64 characters"),
+    (lambda d: d["tracks"][0].update(id=""), "tracks[0].id", "1-64 characters"),
+    (lambda d: d["stations"][0].update(name=""), "stations[0].name", "1-80 characters"),
+    (lambda d: d["electrical"]["substations"][0].update(voltage_v=math.inf), "electrical.substations[0].voltage_v",
+     "finite number"),
+    (lambda d: d["electrical"]["substations"][0].update(km=1e30), "electrical.substations[0].km", "[0, 10000] km"),
+])
+def test_topology_cases(tmp_path, edit, path, needle):
+    p = _write(tmp_path, TOPO, _edit(TOPO, edit))
+    _expect(_validate(p), p, path, needle)
+
+
+def test_vehicle_cases(tmp_path):
+    for edit, path, needle in [
+        (lambda d: d.update(supply_systems=[]), "supply_systems", "at least 1"),
+        (lambda d: d["traction"].update(power_kw={"3kV_DC": math.nan}), "traction.power_kw.3kV_DC", "finite"),
+        (lambda d: d.update(mass_t=1e30), "mass_t", "(0, 200000] t"),
+        (lambda d: d.update(auxiliary_power_kw=1e6), "auxiliary_power_kw", "[0, 10000] kW"),
+        (lambda d: d.update(length_m=1e6), "length_m", "(0, 10000] m"),
+    ]:
+        p = _write(tmp_path, VEH, _edit(VEH, edit))
+        _expect(_validate(p), p, path, needle)
+
+
+# ---------------------------------------------------------------- scenarios -----------------------------------------
+
+def _profile(d: dict[str, Any]) -> dict[str, Any]:
+    return d["runs"][0]["profile"]
+
+
+@pytest.mark.parametrize(("rel", "edit", "path", "needle"), [
+    # stops that route planning rejected and validate accepted
+    (SCN, lambda d: _profile(d).update(stops=[{"station": "Roma Tiburtina"}, {"station": "Settebagni"}]),
+     "runs[0].profile.stops[1].station", "running order"),
+    (SCN, lambda d: _profile(d).update(stops=[{"station": "Firenze SMN"}]), "runs[0].profile.stops[0].station",
+     "not between"),
+    (SCN, lambda d: _profile(d).update(stops=[{"station": "Settebagni"}, {"station": "Settebagni"}]),
+     "runs[0].profile.stops[1].station", "each once"),
+    (SCN, lambda d: d["runs"][0].update(track="2"), "runs[0].track", "towards decreasing km"),
+    (SCN, lambda d: d["runs"][0].update(id="../../../../x"), "runs[0].id", "1-64 characters"),
+    (SCN, lambda d: d["runs"][0].update(id="$\\foo{$"), "runs[0].id", "1-64 characters"),
+    (SCN, lambda d: d["runs"][0].update(id=""), "runs[0].id", "1-64 characters"),
+    (SCN, lambda d: d["runs"][0].update(depart_s=1e12), "runs[0].depart_s", "[0, 604800] s"),
+    (SCN, lambda d: d.update(dt_s=1e-9), "dt_s", "[0.001, 10] s"),
+    (SCN, lambda d: d.update(dt_s=math.nan), "dt_s", "finite number"),
+    (SCN, lambda d: _profile(d).update(stops=[{"station": "Settebagni", "dwell_s": 1e9}]),
+     "runs[0].profile.stops[0].dwell_s", "[0, 86400] s"),
+    (SCN, lambda d: d["vehicles"]["etr1000"].update(auxiliary_power_kw=1e6), "vehicles.etr1000.auxiliary_power_kw",
+     "[0, 10000] kW"),
+    (SCN, lambda d: d.update(power={"max_voltage_v": 1000}), "power.max_voltage_v", "3700 V"),
+    (SCN, lambda d: d.update(power={"max_voltage_v": math.nan}), "power.max_voltage_v", "finite number"),
+    (SCN, lambda d: d.update(topology="../../../../../../../../etc/passwd"), "topology", "cannot read the topology"),
+    (SCN, lambda d: d.update(topology=str(REPO / VEH)), "topology", "expected a topology file"),
+    (SCN, lambda d: d["vehicles"]["etr1000"].update(file=str(REPO / TOPO)), "vehicles.etr1000.file",
+     "this is a topology file"),
+    ("timetables/thesis/etr1000_oneway_sim1.yaml", lambda d: _profile(d).update(brake_at_s=0.0),
+     "runs[0].profile.brake_at_s", "must be after depart_s"),
+    (HEADWAY, lambda d: d["signalling"]["constraints"][0].update(from_km=500.0, to_km=900.0),
+     "signalling.constraints[0].from_km", "within the line"),
+    (HEADWAY, lambda d: d["signalling"]["constraints"].append({"kind": "emergency_stop", "from_s": 10, "km": 700.0}),
+     "signalling.constraints[1].km", "within the line"),
+    (HEADWAY, lambda d: d["signalling"]["constraints"].append({"kind": "emergency_stop", "from_s": 10,
+                                                               "trains": ["FR9"]}),
+     "signalling.constraints[1].trains[0]", "unknown run 'FR9'"),
+    (HEADWAY, lambda d: d["signalling"]["driver"].update(late_trains=["nobody"]), "signalling.driver.late_trains[0]",
+     "unknown run 'nobody'"),
+    (HEADWAY, lambda d: d["signalling"].update(enabled=False), "signalling.constraints", "signalling enabled"),
+    (HEADWAY, lambda d: d["signalling"]["constraints"][0].update(speed_kmh=math.nan),
+     "signalling.constraints[0].speed_kmh", "finite number"),
+])
+def test_scenario_cases(tmp_path, rel, edit, path, needle):
+    p = _write(tmp_path, rel, _edit(rel, edit))
+    _both(tmp_path, p, path, needle)
+
+
+def test_passwd_is_not_echoed(tmp_path):
+    p = _write(tmp_path, SCN, _edit(SCN, lambda d: d.update(topology="../../../../../../../../etc/passwd")))
+    out = _validate(p).output
+    assert "root:" not in out and "/bin/" not in out, out
+
+
+def test_train_longer_than_its_route(tmp_path):
+    veh = _edit(VEH, lambda d: d.update(length_m=5000.0))
+    _write(tmp_path, VEH, veh)
+    scn = _edit(SCN, lambda d: (d["vehicles"]["etr1000"].update(file="etr1000.yaml"),
+                                _profile(d).update(to="Firenze Campo di Marte")))
+    p = _write(tmp_path, SCN, scn)
+    _both(tmp_path, p, "runs[0].vehicle", "longer than its route")
+
+
+# ---------------------------------------------------------------- broken files --------------------------------------
+
+@pytest.mark.parametrize(("content", "needle"), [
+    ((REPO / TOPO).read_bytes().replace(b"Firenze", b"Firenze \xe9", 1), "not a UTF-8 text file"),
+    (b"x: " + b"[" * 20_000 + b"\n", "nested deeper than"),
+    (b"name: a\nlength_km: 3\nname: b\ntracks: [{id: '1'}]\n", "duplicate key"),
+    (b"tracks:\n  - {id: '1', id: '2'}\nname: a\nlength_km: 3\n", "duplicate key"),
+    (b"a: &a [1, 2]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]\nc: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]\n"
+     b"d: &d [*c, *c, *c, *c, *c, *c, *c, *c, *c]\ne: &e [*d, *d, *d, *d, *d, *d, *d, *d, *d]\n"
+     b"f: &f [*e, *e, *e, *e, *e, *e, *e, *e, *e]\ng: &g [*f, *f, *f, *f, *f, *f, *f, *f, *f]\n"
+     b"h: [*g, *g, *g, *g, *g, *g, *g, *g, *g, *g, *g, *g, *g]\n", "too large"),
+    (b"- a\n- b\n", "expected a YAML mapping"),
+])
+def test_broken_files(tmp_path, content, needle):
+    p = tmp_path / "direttissima.yaml"
+    p.write_bytes(content)
+    res = _validate(p)
+    out = res.output
+    assert res.exit_code == 2 and res.exception is None or isinstance(res.exception, SystemExit), out
+    assert "Traceback" not in out and needle in out and f"{p.name}: " in out, out
+
+
+def test_duplicate_key_names_the_key(tmp_path):
+    p = tmp_path / "t.yaml"
+    p.write_text("name: a\nlength_km: 3\ntracks:\n  - {id: '1', direction: both, direction: increasing}\n")
+    _expect(_validate(p), p, "tracks[0].direction", "duplicate key (also at line 4")
