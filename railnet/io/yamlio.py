@@ -8,6 +8,7 @@ never quote the file's content beyond a key name: a reference to another kind of
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -20,8 +21,19 @@ MAX_DEPTH = 64
 MAX_NODES = 2_000_000
 
 
-class _Loader(yaml.SafeLoader):
-    """The safe loader; duplicate keys are found on the node tree before construction (see :func:`_check_nodes`)."""
+# the safe loader (libyaml's when available: ~10x faster); duplicate keys, depth and size are checked on the node
+# tree before construction (see :func:`_check_nodes`)
+_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_BRACKETS = re.compile(r"[^\[\]{}]+")
+
+
+def _flow_depth(text: str) -> int:
+    """Deepest nesting of flow brackets (an upper bound: brackets inside strings count too)."""
+    depth = top = 0
+    for ch in _BRACKETS.sub("", text):
+        depth = depth + 1 if ch in "[{" else max(depth - 1, 0)
+        top = max(top, depth)
+    return top
 
 
 def _key(node: yaml.Node) -> str | None:
@@ -57,6 +69,8 @@ def _check_nodes(root: yaml.Node, file: str) -> None:
 
 def parse_yaml(text: str, file: str) -> Any:
     """Parse YAML text (one document) with the rules of this module; errors name ``file`` and a line."""
+    if _flow_depth(text) > MAX_DEPTH:
+        raise InputError.single(file, "", f"nested deeper than {MAX_DEPTH} levels")
     try:
         loader = _Loader(text)
         try:

@@ -36,7 +36,7 @@ def _table_ok(table: list[tuple[float, float]], what: str) -> list[tuple[float, 
     if not 2 <= len(table) <= MAX_TABLE_POINTS:
         raise ValueError(f"{what} needs 2..{MAX_TABLE_POINTS} [km/h, kN] points, got {len(table)}")
     if table[0][0] != 0.0:
-        raise ValueError(f"{what} must start at 0 km/h (the curve must cover zero speed), got {table[0][0]}")
+        raise ValueError(f"[0]: {what} must start at 0 km/h (the curve must cover zero speed), got {table[0][0]}")
     for i in range(1, len(table)):
         if table[i][0] <= table[i - 1][0]:
             raise ValueError(f"[{i}]: {what} speeds must increase, entry {i} ({table[i][0]} km/h) is not above the "

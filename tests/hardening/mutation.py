@@ -23,8 +23,7 @@ import re
 import signal
 import subprocess
 import sys
-import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -60,8 +59,14 @@ class Mutant:
     source: str          # repository-relative path of the original
     kind: str            # what was done (nan, missing, truncated, ...)
     loc: Loc             # where (empty for whole-file mutations)
-    content: bytes       # the mutated file
+    make: Callable[[], bytes] | bytes  # the mutated file, or how to make it (built on first use)
     neighbours: tuple[str, ...] = field(default_factory=tuple)  # also acceptable field paths
+
+    @property
+    def content(self) -> bytes:
+        if callable(self.make):
+            self.make = self.make()
+        return self.make
 
     @property
     def case_id(self) -> str:
@@ -73,7 +78,12 @@ class Mutant:
 
 
 def _dump(data: Any) -> bytes:
-    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=10_000).encode("utf-8")
+    dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+    return yaml.dump(data, Dumper=dumper, sort_keys=False, allow_unicode=True, width=10_000).encode("utf-8")
+
+
+def _lazy(data: Any, loc: Loc, value: Any) -> Callable[[], bytes]:
+    return lambda: _dump(_set(data, loc, value))
 
 
 def _nodes(data: Any, loc: Loc = ()) -> Iterator[tuple[Loc, Any]]:
@@ -128,15 +138,14 @@ def _value_mutations(v: Any, key: str | int | None = None) -> list[tuple[str, An
 
 
 def _neighbours(loc: Loc, data: Any) -> tuple[str, ...]:
-    """Paths an order/pairing error caused by a change at ``loc`` may rightly name: the enclosing list entry, its
-    neighbours in that list, and siblings of the changed key (``to_km`` when ``from_km`` changed)."""
+    """Paths an order/pairing error caused by a change at ``loc`` may rightly name: each enclosing list entry and
+    its neighbours in that list, and siblings of the changed key (``to_km`` when ``from_km`` changed)."""
     out: list[str] = []
     for depth in range(len(loc) - 1, -1, -1):
         if isinstance(loc[depth], int):
             i = int(loc[depth])
             head = loc[:depth]
             out += [format_loc((*head, j)) for j in (i, i + 1, i - 1) if j >= 0]
-            break
     if len(loc) >= 1:
         parent = data
         try:
@@ -154,16 +163,16 @@ def file_mutations(path: Path) -> list[Mutant]:
     rel = str(path.relative_to(REPO))
     raw = path.read_bytes()
     text = raw.decode("utf-8")
-    data = yaml.safe_load(text)
+    data = yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     out: list[Mutant] = []
     for loc, v in _nodes(data):
         if loc:
             for kind, new in _value_mutations(v, loc[-1]):
-                out.append(Mutant(rel, kind, loc, _dump(_set(data, loc, new)), _neighbours(loc, data)))
+                out.append(Mutant(rel, kind, loc, _lazy(data, loc, new), _neighbours(loc, data)))
             if not isinstance(loc[-1], int):
-                out.append(Mutant(rel, "missing", loc, _dump(_set(data, loc, _MISSING)), _neighbours(loc, data)))
+                out.append(Mutant(rel, "missing", loc, _lazy(data, loc, _MISSING), _neighbours(loc, data)))
         if isinstance(v, dict) and not loc:
-            out.append(Mutant(rel, "extra_key", ("unexpected_key",), _dump({**v, "unexpected_key": 1})))
+            out.append(Mutant(rel, "extra_key", ("unexpected_key",), _lazy(data, ("unexpected_key",), 1)))
     # broken files
     cut = len(raw) * 3 // 5
     out.append(Mutant(rel, "truncated", (), raw[:cut]))
@@ -198,7 +207,7 @@ def sample(mutants: list[Mutant], n: int, seed: int = 12) -> list[Mutant]:
 # running a mutant
 # --------------------------------------------------------------------------------------------------------------
 
-_LINE = re.compile(r"^(?P<file>[^\n]*?\.yaml): (?P<path>[^:\n]*): ", re.M)
+_LINE = re.compile(r"^(?P<file>[^\n]*?\.yaml): (?P<path>[^:\n]*): (?P<msg>.*)$", re.M)
 
 
 def write(m: Mutant, directory: Path) -> Path:
@@ -227,8 +236,12 @@ def classify(m: Mutant, exit_code: int | None, output: str, crashed: bool = Fals
             return "named"
         if _related(path, want) or any(_related(path, n) or path == n for n in m.neighbours):
             return "named"
-        # a missing or emptied entry is reported at its container ("runs: required ...")
+        # a missing or emptied entry is reported at its container ("runs: required ..."); a rule between fields
+        # ("give exactly one of max_force_kn or max_deceleration_mps2") at their parent, naming the field
         if m.kind in ("missing", "empty") and _related(want, path) and path:
+            return "named"
+        parent = format_loc(m.loc[:-1])
+        if path == parent and isinstance(m.loc[-1], str) and m.loc[-1] in g.group("msg"):
             return "named"
     if not m.loc and re.search(rf"{re.escape(m.name)}: ", output):
         return "named"
@@ -251,44 +264,94 @@ def validate_in_process(path: Path) -> tuple[int | None, str, bool]:
     return res.exit_code, out, crashed
 
 
-def validate_forked(m: Mutant, directory: Path, timeout_s: float = 30.0, mem_bytes: int = 2 << 30) -> str:
-    """Classify one mutant in a forked child limited in address space and time (for sweeps of untrusted code)."""
-    p = write(m, directory)
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # child
-        os.close(r)
-        code = 3
-        try:
-            import resource
+class _Timeout(BaseException):
+    """Raised in a sweep child when a case overruns (a BaseException: CliRunner must not swallow it)."""
 
-            resource.setrlimit(resource.RLIMIT_AS, (mem_bytes, mem_bytes))
-            sys.setrecursionlimit(max(sys.getrecursionlimit(), 1000))
-            ec, out, crashed = validate_in_process(p)
-            outcome = classify(m, ec, out, crashed)
-            if crashed and "MemoryError" in out:
-                outcome = "memory"
-            os.write(w, outcome.encode())
-            code = 0
+
+def _on_alarm(signum: int, frame: Any) -> None:
+    raise _Timeout
+
+
+def _child(batch: list[tuple[int, Mutant]], directory: Path, w: int, timeout_s: float, mem_bytes: int) -> None:
+    """Run a batch of cases in a forked child with an address-space limit; one "index outcome" line per case."""
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (mem_bytes, mem_bytes))
+    signal.signal(signal.SIGALRM, _on_alarm)
+    for k, m in batch:
+        d = directory / str(k)
+        d.mkdir(parents=True, exist_ok=True)
+        outcome = "traceback"
+        try:
+            signal.setitimer(signal.ITIMER_REAL, timeout_s)
+            ec, out, crashed = validate_in_process(write(m, d))
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            outcome = "memory" if crashed and "MemoryError" in out else classify(m, ec, out, crashed)
+        except _Timeout:
+            outcome = "timeout"
         except MemoryError:
-            os.write(w, b"memory")
+            outcome = "memory"
         finally:
-            os._exit(code)
-    os.close(w)
-    t0 = time.monotonic()
-    while True:
-        done, status = os.waitpid(pid, os.WNOHANG)
-        if done:
-            break
-        if time.monotonic() - t0 > timeout_s:
-            os.kill(pid, signal.SIGKILL)
-            os.waitpid(pid, 0)
+            signal.setitimer(signal.ITIMER_REAL, 0)
+        os.write(w, f"{k} {outcome}\n".encode())
+
+
+def sweep(mutants: list[Mutant], directory: Path, timeout_s: float = 30.0, mem_bytes: int = 2 << 30,
+          batch: int = 50) -> dict[str, list[str]]:
+    """Outcome -> case ids. Cases run in forked children (``batch`` cases each), limited in address space and,
+    per case, in time; a child that dies or stops answering costs only its current case."""
+    import select
+
+    import cli  # noqa: F401  (imported once here, not in every child)
+    import railnet.model.loader  # noqa: F401
+    import railnet.signalling.frame  # noqa: F401
+
+    res: dict[str, list[str]] = {}
+    pending = list(enumerate(mutants))
+    while pending:
+        todo, pending = pending[:batch], pending[batch:]
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # child
             os.close(r)
-            return "timeout"
-        time.sleep(0.005)
-    data = os.read(r, 100).decode()
-    os.close(r)
-    return data or ("memory" if os.WIFSIGNALED(status) else "traceback")
+            try:
+                _child(todo, directory, w, timeout_s, mem_bytes)
+            finally:
+                os._exit(0)
+        os.close(w)
+        done: set[int] = set()
+        buf = b""
+        killed = False
+        while True:
+            ready, _, _ = select.select([r], [], [], timeout_s + 10.0)
+            if not ready:  # no answer: the current case hangs outside Python's reach
+                os.kill(pid, signal.SIGKILL)
+                killed = True
+                break
+            chunk = os.read(r, 4096)
+            if not chunk:
+                break
+            buf += chunk
+            *lines, buf = buf.split(b"\n")
+            for line in lines:
+                k, outcome = line.decode().split()
+                done.add(int(k))
+                res.setdefault(outcome, []).append(mutants[int(k)].case_id)
+        os.close(r)
+        _, status = os.waitpid(pid, 0)
+        rest = [(k, m) for k, m in todo if k not in done]
+        if rest:  # the first unanswered case ended the child
+            k, m = rest[0]
+            outcome = "timeout" if killed else ("memory" if os.WIFSIGNALED(status) else "traceback")
+            res.setdefault(outcome, []).append(m.case_id)
+            pending = rest[1:] + pending
+    return res
+
+
+def validate_forked(m: Mutant, directory: Path, timeout_s: float = 30.0, mem_bytes: int = 2 << 30) -> str:
+    """Outcome of one mutant in a forked child limited in address space and time."""
+    out = sweep([m], directory, timeout_s=timeout_s, mem_bytes=mem_bytes)
+    return next(iter(out))
 
 
 def run_subprocess(scenario: Path, out_dir: Path, until_s: float = 60.0, timeout_s: float = 120.0,
@@ -308,20 +371,6 @@ def run_subprocess(scenario: Path, out_dir: Path, until_s: float = 60.0, timeout
     except subprocess.TimeoutExpired as exc:
         return None, f"timeout after {timeout_s} s: {exc.stderr or ''}"
     return proc.returncode, proc.stdout + proc.stderr
-
-
-def sweep(mutants: list[Mutant], directory: Path, **kw: Any) -> dict[str, list[str]]:
-    """Outcome -> case ids, each case in its own forked, limited child."""
-    import cli  # noqa: F401  (imported once here, not in every child)
-    import railnet.model.loader  # noqa: F401
-    import railnet.signalling.frame  # noqa: F401
-
-    res: dict[str, list[str]] = {}
-    for k, m in enumerate(mutants):
-        d = directory / str(k)
-        d.mkdir(parents=True, exist_ok=True)
-        res.setdefault(validate_forked(m, d, **kw), []).append(m.case_id)
-    return res
 
 
 if __name__ == "__main__":  # python tests/hardening/mutation.py [OUT.json]: the full sweep's outcome counts
