@@ -45,10 +45,17 @@ def _str_list(v: object) -> object:
     return [_as_str(x) for x in v] if isinstance(v, list) else v
 
 
+def _distinct(v: list[str]) -> list[str]:
+    for i, t in enumerate(v):
+        if v.index(t) != i:
+            raise ValueError(f"[{i}]: track {t!r} is listed twice")
+    return v
+
+
 NonNeg = Annotated[float, AfterValidator(_ge0)]
 Pos = Annotated[float, AfterValidator(_gt0)]
 TrackId = SafeId
-TrackList = Annotated[list[SafeId], BeforeValidator(_str_list)]
+TrackList = Annotated[list[SafeId], BeforeValidator(_str_list), AfterValidator(_distinct)]
 Km = bounded(0.0, 10_000.0, "km")
 # physical ranges (generous: they reject nonsense such as 1e30, not unusual installations)
 Ohm = bounded(0.0, 1000.0, "ohm")

@@ -188,6 +188,8 @@ def _check_runs(spec: ScenarioFile, topo: Topology, vehicles: dict[str, Vehicle]
 
 
 def _check_storage(spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]:
+    """The scenario's devices with the topology's (unless ``replace_storage``), as the run will build them: places,
+    references and ids unique across both files."""
     from railnet.model.storage import storage_problems
 
     el = topo.line.electrical
@@ -195,8 +197,16 @@ def _check_storage(spec: ScenarioFile, topo: Topology, file: str) -> list[Proble
         return [Problem(file, "storage", f"storage devices need a line with an electrical part; {topo.name} has none")]
     ids = topo.track_ids
     extents = {t: el.extent_km(t, topo.line.length_km) for t in ids}
-    return [Problem(file, p, m) for p, m in storage_problems(spec.storage, ids, topo.line.length_km,
-                                                            [x.id for x in el.substations], extents)]
+    own = [] if spec.replace_storage else list(topo.line.storage)
+    out = []
+    for p, m in storage_problems(own + list(spec.storage), ids, topo.line.length_km, [x.id for x in el.substations],
+                                 extents):
+        head, _, rest = p.partition("]")
+        k = int(head.removeprefix("storage["))
+        if k >= len(own):
+            out.append(Problem(file, f"storage[{k - len(own)}]{rest}",
+                               m + (" (also a device of the topology)" if "duplicate" in m else "")))
+    return out
 
 
 def _check_signalling(spec: ScenarioFile, topo: Topology, vehicles: dict[str, Vehicle], file: str
@@ -268,6 +278,9 @@ def _check_power(spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]
     ps = spec.power
     if el is None or ps.supply != "auto":
         return []
+    if ps.simplified and len({s.km for s in el.substations}) < 2:
+        return [Problem(file, "power.simplified", f"the simplified topology needs substations at two different km; "
+                                                  f"{topo.name} has them at one")]
     vs = [s.voltage_v for s in el.substations]
     top, low = max(vs), min(vs)
     probs = []

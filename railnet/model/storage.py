@@ -144,9 +144,9 @@ class Battery(Strict):
     (absent = unlimited). Defaults: the thesis battery; cell resistances and efficiency are assumptions.
     """
 
-    cells_series: int = Field(default=1010, ge=1)
-    stacks_parallel: int = Field(default=4, ge=1)
-    cell_capacity_ah: Pos = 53.0
+    cells_series: int = Field(default=1010, ge=1, le=100_000)
+    stacks_parallel: int = Field(default=4, ge=1, le=10_000)
+    cell_capacity_ah: bounded(0.0, 100_000.0, "Ah", lo_open=True) = 53.0  # type: ignore[valid-type]
     nominal_voltage_v: Pos = Field(default=3700.0, description="V0 = n_cell V_cell (Eq 3.26), at SOC 0.5 by default")
     ocv: Ocv = Field(default_factory=Ocv)
     cell_series_ohm: NonNeg = Field(default=0.0006, description="assumed, typical of a 50 Ah Li-ion power cell")
@@ -196,7 +196,7 @@ class Supercapacitor(Strict):
     capacitor voltage, self-discharge through ``leakage_ohm`` (absent = none). SOC is the usable-energy
     fraction (V^2 - Vmin^2) / (Vmax^2 - Vmin^2). Initial state: ``v_initial_v`` or ``soc_initial`` (0.5)."""
 
-    capacitance_f: Pos
+    capacitance_f: bounded(0.0, 1e7, "F", lo_open=True)  # type: ignore[valid-type]
     esr_ohm: NonNeg = 0.0
     v_min_v: Pos
     v_max_v: Pos
@@ -230,7 +230,7 @@ class Converter(Strict):
     discharge_threshold_v: Pos | None = None
     charge_offset_v: float = 100.0
     discharge_offset_v: float = -150.0
-    rated_power_w: Pos = 4.0e6
+    rated_power_w: bounded(0.0, 1e9, "W", lo_open=True) = 4.0e6  # type: ignore[valid-type]
     charge_power_w: NonNeg | None = None
     discharge_power_w: NonNeg | None = None
     efficiency: Eff = 0.97

@@ -374,13 +374,14 @@ def run_subprocess(scenario: Path, out_dir: Path, until_s: float = 60.0, timeout
 
 
 if __name__ == "__main__":  # python tests/hardening/mutation.py [OUT.json]: the full sweep's outcome counts
+    # (SWEEP_TIMEOUT: seconds per case, default 30)
     import json
     import tempfile
 
     sys.path.insert(0, str(REPO))
     ms = all_mutants()
     with tempfile.TemporaryDirectory() as tmp:
-        result = sweep(ms, Path(tmp))
+        result = sweep(ms, Path(tmp), timeout_s=float(os.environ.get("SWEEP_TIMEOUT", "30")))
     print(json.dumps({k: len(v) for k, v in sorted(result.items())}, indent=1))
     if len(sys.argv) > 1:
         Path(sys.argv[1]).write_text(json.dumps(result, indent=1))
