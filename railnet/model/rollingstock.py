@@ -62,7 +62,7 @@ class EffortCurve(Strict):
     table_kmh_kn: list[tuple[float, float]] | None = None
     max_force_kn: ForceKn | None = None
     force_at_base_kn: ForceKn | None = None
-    power_kw: float | dict[str, float] | None = None
+    power_kw: PowerKw | dict[str, PowerKw] | None = None
     isopower_end_kmh: SpeedKmh | None = None
     max_speed_kmh: SpeedKmh | None = Field(default=None, description="no effort above this speed")
 
@@ -74,11 +74,6 @@ class EffortCurve(Strict):
     @field_validator("power_kw")
     @classmethod
     def _power(cls, v: float | dict[str, float] | None) -> float | dict[str, float] | None:
-        vals = v.items() if isinstance(v, dict) else ([] if v is None else [("", v)])
-        for key, p in vals:
-            if not 0 < p <= 100_000:
-                raise ValueError(f"{key + ': ' if key and key.isidentifier() else ''}power must be within "
-                                 f"(0, 100000] kW, got {p}")
         if isinstance(v, dict) and not v:
             raise ValueError("power map by supply system must not be empty")
         return v
@@ -105,14 +100,17 @@ class Resistance(Strict):
     """
 
     form: Literal["davis", "specific", "italian"] = "davis"
-    a_n: float | None = Field(default=None, ge=0)
-    b_n_per_mps: float | None = Field(default=None, ge=0)
-    c_n_per_mps2: float | None = Field(default=None, ge=0)
-    a_specific: float | None = Field(default=None, ge=0, description="N s^2/(m^2 kg), quadratic term")
-    b_specific: float | None = Field(default=None, ge=0, description="N s/(m kg), linear term")
-    c_specific: float | None = Field(default=None, ge=0, description="N/kg, constant term")
-    r0_n_per_kn: float | None = Field(default=None, ge=0)
-    k_n_per_kn: float | None = Field(default=None, ge=0)
+    a_n: bounded(0.0, 1e6, "N") | None = None  # type: ignore[valid-type]
+    b_n_per_mps: bounded(0.0, 1e5, "N/(m/s)") | None = None  # type: ignore[valid-type]
+    c_n_per_mps2: bounded(0.0, 1e3, "N/(m/s)^2") | None = None  # type: ignore[valid-type]
+    a_specific: bounded(0.0, 1.0, "N s^2/(m^2 kg)") | None = Field(  # type: ignore[valid-type]
+        default=None, description="N s^2/(m^2 kg), quadratic term")
+    b_specific: bounded(0.0, 10.0, "N s/(m kg)") | None = Field(  # type: ignore[valid-type]
+        default=None, description="N s/(m kg), linear term")
+    c_specific: bounded(0.0, 10.0, "N/kg") | None = Field(  # type: ignore[valid-type]
+        default=None, description="N/kg, constant term")
+    r0_n_per_kn: bounded(0.0, 100.0, "N/kN") | None = None  # type: ignore[valid-type]
+    k_n_per_kn: bounded(0.0, 100.0, "N/kN") | None = None  # type: ignore[valid-type]
     estimated: bool = False
     source: str = ""
 
@@ -174,14 +172,15 @@ class ElectricBrake(Strict):
 class PneumaticBrake(Strict):
     """Pneumatic (friction) brake: maximum force or maximum deceleration, on every braked axle."""
 
-    max_force_kn: float | None = Field(default=None, gt=0)
-    max_deceleration_mps2: float | None = Field(default=None, gt=0)
-    pad_wear_cm3_per_mj: float = Field(default=0.15, ge=0, description="brake pad wear, Table 4.2: 0.1-0.2")
+    max_force_kn: ForceKn | None = None
+    max_deceleration_mps2: bounded(0.0, 5.0, "m/s2", lo_open=True) | None = None  # type: ignore[valid-type]
+    pad_wear_cm3_per_mj: bounded(0.0, 100.0, "cm3/MJ") = Field(  # type: ignore[valid-type]
+        default=0.15, description="brake pad wear, Table 4.2: 0.1-0.2")
 
     @model_validator(mode="after")
     def _one(self) -> PneumaticBrake:
         if (self.max_force_kn is None) == (self.max_deceleration_mps2 is None):
-            raise ValueError("give exactly one of max_force_kn or max_deceleration_mps2")
+            raise ValueError("max_deceleration_mps2: give exactly one of max_force_kn or max_deceleration_mps2")
         return self
 
 
@@ -225,7 +224,7 @@ class Vehicle(Strict):
     @model_validator(mode="after")
     def _mass(self) -> Vehicle:
         if (self.mass_t is None) == (self.mass_kg is None):
-            raise ValueError("give exactly one of mass_t or mass_kg")
+            raise ValueError("mass_t: give exactly one of mass_t or mass_kg")
         return self
 
     @property

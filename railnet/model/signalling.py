@@ -243,7 +243,7 @@ class SupervisionSpec(Strict):
 
 
 class DriverOptions(Strict):
-    reaction_s: NonNeg = 1.0
+    reaction_s: bounded(0.0, 60.0, "s") = 1.0  # type: ignore[valid-type]
     late: bool = False
     late_trains: list[SafeId] = Field(default_factory=list, description="run ids whose driver reacts late")
     stop_deceleration_mps2: Pos = 0.5

@@ -61,6 +61,7 @@ class Mutant:
     loc: Loc             # where (empty for whole-file mutations)
     make: Callable[[], bytes] | bytes  # the mutated file, or how to make it (built on first use)
     neighbours: tuple[str, ...] = field(default_factory=tuple)  # also acceptable field paths
+    value: str | None = None  # the new value as text (an error about a reference to it names it)
 
     @property
     def content(self) -> bytes:
@@ -168,7 +169,8 @@ def file_mutations(path: Path) -> list[Mutant]:
     for loc, v in _nodes(data):
         if loc:
             for kind, new in _value_mutations(v, loc[-1]):
-                out.append(Mutant(rel, kind, loc, _lazy(data, loc, new), _neighbours(loc, data)))
+                shown = repr(str(new)) if isinstance(new, (str, int, float)) and not isinstance(new, bool) else None
+                out.append(Mutant(rel, kind, loc, _lazy(data, loc, new), _neighbours(loc, data), shown))
             if not isinstance(loc[-1], int):
                 out.append(Mutant(rel, "missing", loc, _lazy(data, loc, _MISSING), _neighbours(loc, data)))
         if isinstance(v, dict) and not loc:
@@ -242,6 +244,9 @@ def classify(m: Mutant, exit_code: int | None, output: str, crashed: bool = Fals
             return "named"
         parent = format_loc(m.loc[:-1])
         if path == parent and isinstance(m.loc[-1], str) and m.loc[-1] in g.group("msg"):
+            return "named"
+        # a renamed id breaks the references to it: "unknown track '1', expected one of ['7.5', '2']"
+        if m.kind in ("number", "hostile", "empty") and m.value and m.value in g.group("msg"):
             return "named"
     if not m.loc and re.search(rf"{re.escape(m.name)}: ", output):
         return "named"
