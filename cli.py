@@ -82,9 +82,12 @@ def validate(files: Annotated[list[Path], typer.Argument(help="input files (kind
         except InputError as exc:
             bad.append(exc)
     if bad:
+        seen: set[str] = set()  # a topology shared by several scenarios is reported once
         for exc in bad:
             for p in exc.problems:
-                typer.echo(str(p), err=True)
+                if str(p) not in seen:
+                    seen.add(str(p))
+                    typer.echo(str(p), err=True)
         raise typer.Exit(2)
 
 
