@@ -16,11 +16,11 @@ from railnet.model.base import SafeId, SafeName, Strict, bounded
 from railnet.model.electrical import Electrical
 from railnet.model.signalling import Signalling
 from railnet.model.storage import StorageDevice, storage_problems
+from railnet.units import KMH
 
 if TYPE_CHECKING:
     import networkx as nx
 
-KMH = 1.0 / 3.6
 MAX_LENGTH_KM = 10_000.0
 MAX_SPEED_KMH = 600.0
 Km = bounded(0.0, MAX_LENGTH_KM, "km")

@@ -23,6 +23,8 @@ class VehicleRef(Strict):
     traction_power_kw: bounded(0.0, 100_000.0, "kW", lo_open=True) | None = Field(  # type: ignore[valid-type]
         default=None, description="overrides the vehicle's power figure")
     auxiliary_power_kw: bounded(0.0, 10_000.0, "kW") | None = None  # type: ignore[valid-type]
+    blending: Literal["electric_first", "pneumatic_only", "proportional", "electric_request"] | None = Field(
+        default=None, description="overrides the vehicle's blending strategy")
     note: str = ""
 
 
