@@ -69,7 +69,7 @@ def test_bad_topology(files, tmp_path, edit, needles):
     (timetable_run(track="7"), {}, ["scenario.yaml: runs[0].track: unknown track '7'"]),
     (timetable_run(), {"dt_s": "fast"}, ["scenario.yaml: dt_s:", "valid number"]),
     (timetable_run(), {"dt_s": -1}, ["scenario.yaml: dt_s:", "must be within [0.001, 10] s, got -1"]),
-    ({**timetable_run(), "depart_s": -4}, {}, ["scenario.yaml: runs[0].depart_s:", "must be within [0, 604800] s"]),
+    ({**timetable_run(), "depart_s": -4}, {}, ["scenario.yaml: runs[0].depart_s:", "must be within [0, inf) s"]),
 ])
 def test_bad_scenario(files, tmp_path, run, extra, needles):
     files.scenario([run], **extra)

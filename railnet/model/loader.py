@@ -334,12 +334,25 @@ def load_scenario(path: str | Path) -> Scenario:
     return Scenario(spec, topo, vehicles, file, models)
 
 
+def check_budget(scn: Scenario) -> None:
+    """The run's time and step bound as ``run`` checks it before any work (railnet.engine.clock), with the
+    scenario's ``dt_s`` and ``until_s``: ``validate`` rejects what ``run`` would."""
+    from railnet.driving.plan import build_route
+    from railnet.engine.clock import check_budget as budget
+    from railnet.engine.core import earliest_end_s
+
+    runs = scn.spec.runs
+    routes = [build_route(scn.topology, r, scn.vehicles[r.vehicle], scn.source, i) for i, r in enumerate(runs)]
+    budget(scn.source, scn.spec.dt_s, scn.spec.until_s,
+           earliest_end_s(routes, [scn.vehicles[r.vehicle] for r in runs], [r.depart_s for r in runs]))
+
+
 def validate_file(path: str | Path) -> str:
     """Validate any input file, inferring its kind; returns the kind or raises InputError."""
     data = read_yaml(path)
     kind = infer_kind(data)
     if kind == "scenario":
-        load_scenario(path)
+        check_budget(load_scenario(path))
     elif kind == "topology":
         load_topology(path)
     elif kind == "rollingstock":

@@ -215,7 +215,7 @@ class Vehicle(Strict):
     blending: Blending = Field(default_factory=Blending)
     adhesion: Adhesion = Field(default_factory=Adhesion)
     efficiency: Efficiency = Field(default_factory=Efficiency)
-    auxiliary_power_kw: bounded(0.0, 10_000.0, "kW") = 0.0  # type: ignore[valid-type]
+    auxiliary_power_kw: bounded(0.0, 1e6, "kW") = 0.0  # type: ignore[valid-type]
     max_acceleration_mps2: bounded(0.0, 5.0, "m/s2", lo_open=True) | None = Field(  # type: ignore[valid-type]
         default=None, description="comfort limit for driving")
     service_deceleration_mps2: bounded(0.0, 5.0, "m/s2", lo_open=True) = Field(  # type: ignore[valid-type]

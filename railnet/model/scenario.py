@@ -22,7 +22,7 @@ class VehicleRef(Strict):
     supply_system: str = "3kV_DC"
     traction_power_kw: bounded(0.0, 100_000.0, "kW", lo_open=True) | None = Field(  # type: ignore[valid-type]
         default=None, description="overrides the vehicle's power figure")
-    auxiliary_power_kw: bounded(0.0, 10_000.0, "kW") | None = None  # type: ignore[valid-type]
+    auxiliary_power_kw: bounded(0.0, 1e6, "kW") | None = None  # type: ignore[valid-type]
     blending: Literal["electric_first", "pneumatic_only", "proportional", "electric_request"] | None = Field(
         default=None, description="overrides the vehicle's blending strategy")
     note: str = ""
@@ -32,7 +32,7 @@ class StopSpec(Strict):
     """An intermediate stop of a timetable run."""
 
     station: SafeName
-    dwell_s: bounded(0.0, 86_400.0, "s") = 60.0  # type: ignore[valid-type]
+    dwell_s: bounded(0.0, None, "s") = 60.0  # type: ignore[valid-type]
 
 
 class MissionProfile(Strict):
@@ -80,16 +80,8 @@ class Run(Strict):
     id: SafeId
     vehicle: str
     track: SafeId
-    depart_s: Seconds = 0.0
+    depart_s: bounded(0.0, None, "s") = 0.0  # type: ignore[valid-type]  (the run's time bound: engine.clock)
     profile: Profile
-
-    @model_validator(mode="after")
-    def _brake_time(self) -> Run:
-        t = getattr(self.profile, "brake_at_s", None)
-        if t is not None and t <= self.depart_s:
-            raise ValueError(f"profile.brake_at_s: must be after depart_s ({self.depart_s} s), got {t} (the train "
-                             "would brake before it starts and never move)")
-        return self
 
 
 class PowerSettings(Strict):

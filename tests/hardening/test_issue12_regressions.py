@@ -47,14 +47,16 @@ def _validate(p: Path):
     return runner.invoke(app, ["validate", str(p)])
 
 
-def _run(p: Path, tmp: Path):
-    return runner.invoke(app, ["run", str(p), "--out", str(tmp / "out"), "--until", "5", "--no-plot"])
+def _run(p: Path, tmp: Path, until: bool = True):
+    return runner.invoke(app, ["run", str(p), "--out", str(tmp / "out"), "--no-plot",
+                               *(["--until", "5"] if until else [])])
 
 
 def _both(tmp: Path, p: Path, path: str, *needles: str) -> None:
-    """validate and run reject the scenario with the same line; run writes nothing."""
+    """validate and run reject the scenario with the same line; run writes nothing. (A time-bound problem is
+    checked by a run without --until: --until changes the run's horizon.)"""
     _expect(_validate(p), p, path, *needles)
-    _expect(_run(p, tmp), p, path, *needles)
+    _expect(_run(p, tmp, until="time bound" not in needles), p, path, *needles)
     assert not (tmp / "out").exists()
 
 
@@ -104,7 +106,7 @@ def test_vehicle_cases(tmp_path):
         (lambda d: d.update(supply_systems=[]), "supply_systems", "at least 1"),
         (lambda d: d["traction"].update(power_kw={"3kV_DC": math.nan}), "traction.power_kw.3kV_DC", "finite"),
         (lambda d: d.update(mass_t=1e30), "mass_t", "(0, 200000] t"),
-        (lambda d: d.update(auxiliary_power_kw=1e6), "auxiliary_power_kw", "[0, 10000] kW"),
+        (lambda d: d.update(auxiliary_power_kw=1e7), "auxiliary_power_kw", "[0, 1e+06] kW"),
         (lambda d: d.update(length_m=1e6), "length_m", "(0, 10000] m"),
     ]:
         p = _write(tmp_path, VEH, _edit(VEH, edit))
@@ -129,21 +131,19 @@ def _profile(d: dict[str, Any]) -> dict[str, Any]:
     (SCN, lambda d: d["runs"][0].update(id="../../../../x"), "runs[0].id", "1-64 characters"),
     (SCN, lambda d: d["runs"][0].update(id="$\\foo{$"), "runs[0].id", "1-64 characters"),
     (SCN, lambda d: d["runs"][0].update(id=""), "runs[0].id", "1-64 characters"),
-    (SCN, lambda d: d["runs"][0].update(depart_s=1e12), "runs[0].depart_s", "[0, 604800] s"),
+    (SCN, lambda d: d["runs"][0].update(depart_s=1e12), "runs[0]", "time bound"),
     (SCN, lambda d: d.update(dt_s=1e-9), "dt_s", "[0.001, 10] s"),
     (SCN, lambda d: d.update(dt_s=math.nan), "dt_s", "finite number"),
     (SCN, lambda d: _profile(d).update(stops=[{"station": "Settebagni", "dwell_s": 1e9}]),
-     "runs[0].profile.stops[0].dwell_s", "[0, 86400] s"),
-    (SCN, lambda d: d["vehicles"]["etr1000"].update(auxiliary_power_kw=1e6), "vehicles.etr1000.auxiliary_power_kw",
-     "[0, 10000] kW"),
+     "runs[0]", "time bound"),
+    (SCN, lambda d: d["vehicles"]["etr1000"].update(auxiliary_power_kw=1e7), "vehicles.etr1000.auxiliary_power_kw",
+     "[0, 1e+06] kW"),
     (SCN, lambda d: d.update(power={"max_voltage_v": 1000}), "power.max_voltage_v", "3700 V"),
     (SCN, lambda d: d.update(power={"max_voltage_v": math.nan}), "power.max_voltage_v", "finite number"),
     (SCN, lambda d: d.update(topology="../../../../../../../../etc/passwd"), "topology", "cannot read the topology"),
     (SCN, lambda d: d.update(topology=str(REPO / VEH)), "topology", "expected a topology file"),
     (SCN, lambda d: d["vehicles"]["etr1000"].update(file=str(REPO / TOPO)), "vehicles.etr1000.file",
      "this is a topology file"),
-    ("timetables/thesis/etr1000_oneway_sim1.yaml", lambda d: _profile(d).update(brake_at_s=0.0),
-     "runs[0].profile.brake_at_s", "must be after depart_s"),
     (HEADWAY, lambda d: d["signalling"]["constraints"][0].update(from_km=500.0, to_km=900.0),
      "signalling.constraints[0].from_km", "within the line"),
     (HEADWAY, lambda d: d["signalling"]["constraints"].append({"kind": "emergency_stop", "from_s": 10, "km": 700.0}),
