@@ -28,10 +28,10 @@ def _expect_error(result, *needles):
 @pytest.mark.parametrize(("edit", "needles"), [
     (lambda v: v.update(mass_t="heavy"), ["vehicle.yaml: mass_t:", "valid number"]),
     (lambda v: v.pop("length_m"), ["vehicle.yaml: length_m: required field is missing"]),
-    (lambda v: v.update(mass_t=-3.0), ["vehicle.yaml: mass_t:", "greater than 0", "-3.0"]),
-    (lambda v: v.update(length_m=0), ["vehicle.yaml: length_m:", "greater than 0"]),
+    (lambda v: v.update(mass_t=-3.0), ["vehicle.yaml: mass_t:", "must be within (0, 200000] t", "-3"]),
+    (lambda v: v.update(length_m=0), ["vehicle.yaml: length_m:", "must be within (0, 10000] m, got 0"]),
     (lambda v: v.update(traction={"table_kmh_kn": [[10, 200], [100, 50]]}),
-     ["vehicle.yaml: traction.table_kmh_kn:", "must start at 0 km/h"]),
+     ["vehicle.yaml: traction.table_kmh_kn[0]:", "must start at 0 km/h"]),
     (lambda v: v.update(colour="red"), ["vehicle.yaml: colour: unknown field"]),
 ])
 def test_bad_rolling_stock(files, tmp_path, edit, needles):
@@ -48,10 +48,10 @@ def test_bad_rolling_stock(files, tmp_path, edit, needles):
 @pytest.mark.parametrize(("edit", "needles"), [
     (lambda t: t.update(length_km="long"), ["line.yaml: length_km:", "valid number"]),
     (lambda t: t.pop("name"), ["line.yaml: name: required field is missing"]),
-    (lambda t: t.update(length_km=-5), ["line.yaml: length_km:", "greater than 0"]),
+    (lambda t: t.update(length_km=-5), ["line.yaml: length_km:", "must be within (0, 10000] km, got -5"]),
     (lambda t: t["stations"].append({"name": "Z", "km": 99.0}), ["line.yaml: stations[3].km: must be within 0..60"]),
-    (lambda t: t.update(gradients=[[5, 1], [2, 3]]), ["line.yaml: gradients:", "increasing km order"]),
-    (lambda t: t.update(tracks=[{"id": "1"}, {"id": "1"}]), ["line.yaml: tracks:", "duplicate track id"]),
+    (lambda t: t.update(gradients=[[5, 1], [2, 3]]), ["line.yaml: gradients[1]:", "increasing km order"]),
+    (lambda t: t.update(tracks=[{"id": "1"}, {"id": "1"}]), ["line.yaml: tracks[1].id:", "duplicate track id"]),
 ])
 def test_bad_topology(files, tmp_path, edit, needles):
     line = copy.deepcopy(LEVEL_LINE)
@@ -68,8 +68,8 @@ def test_bad_topology(files, tmp_path, edit, needles):
     (timetable_run(stops=[{"station": "X"}]), {}, ["runs[0].profile.stops[0].station: unknown station 'X'"]),
     (timetable_run(track="7"), {}, ["scenario.yaml: runs[0].track: unknown track '7'"]),
     (timetable_run(), {"dt_s": "fast"}, ["scenario.yaml: dt_s:", "valid number"]),
-    (timetable_run(), {"dt_s": -1}, ["scenario.yaml: dt_s:", "greater than 0"]),
-    ({**timetable_run(), "depart_s": -4}, {}, ["scenario.yaml: runs[0].depart_s:", "greater than or equal to 0"]),
+    (timetable_run(), {"dt_s": -1}, ["scenario.yaml: dt_s:", "must be within [0.001, 10] s, got -1"]),
+    ({**timetable_run(), "depart_s": -4}, {}, ["scenario.yaml: runs[0].depart_s:", "must be within [0, inf) s"]),
 ])
 def test_bad_scenario(files, tmp_path, run, extra, needles):
     files.scenario([run], **extra)
