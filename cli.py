@@ -25,8 +25,8 @@ app.add_typer(study_commands.app, name="study")
 
 
 def _fail(exc: InputError) -> None:
-    for p in exc.problems:
-        typer.echo(str(p), err=True)
+    for line in dict.fromkeys(str(p) for p in exc.problems):  # a problem found by two checks is printed once
+        typer.echo(line, err=True)
     raise typer.Exit(2)
 
 
@@ -58,6 +58,7 @@ def run(
     if out.exists() and not out.is_dir():
         _fail(InputError.single("--out", "", f"must be a directory, {out} is a file"))
     t0 = time.perf_counter()
+    out_existed = out.exists()
     staging = RunStaging(out)
     try:
         scn = load_scenario(scenario)
@@ -74,6 +75,8 @@ def run(
         finally:
             staging.close()
     except InputError as exc:
+        if not out_existed and out.is_dir() and not any(out.iterdir()):
+            out.rmdir()  # a run refused before it wrote anything leaves no directory behind
         _fail(exc)
     except OSError as exc:
         typer.echo(f"{out}: cannot write the results: {exc.strerror or exc}", err=True)

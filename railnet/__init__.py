@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from railnet.errors import InputError
-from railnet.model.loader import Scenario, load_scenario, load_topology, load_vehicle
+from railnet import _numba_cache
+
+_numba_cache.configure(Path(__file__).parent)  # before any kernel is compiled or loaded
+
+from railnet.errors import InputError  # noqa: E402
+from railnet.model.loader import Scenario, load_scenario, load_topology, load_vehicle  # noqa: E402
 
 if TYPE_CHECKING:
     from railnet.results import Results
