@@ -61,10 +61,40 @@ _deferring = 0
 _pending: list[int] = []
 
 
-def _handler(signum: int, _frame: Any) -> None:
+RETRY_S = 0.05  # how soon a signal that arrived inside a native callback is raised again
+
+
+def _in_native_callback(frame: Any) -> bool:
+    """True when ``frame`` runs inside a ctypes callback of llvmlite (numba saving or loading compiled code): an
+    exception raised there is printed and swallowed ("Exception ignored on calling ctypes callback")."""
+    while frame is not None:
+        if "llvmlite" in frame.f_code.co_filename:
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _handler(signum: int, frame: Any) -> None:
     if _deferring:
         _pending.append(signum)
         return
+    if _in_native_callback(frame):
+        _pending.append(signum)
+        signal.signal(signal.SIGALRM, _retry)
+        signal.setitimer(signal.ITIMER_REAL, RETRY_S)
+        return
+    raise Interrupted(signum)
+
+
+def _retry(_signum: int, frame: Any) -> None:
+    """Raise the signal held back by :func:`_handler` once the native callback has returned."""
+    if not _pending or _deferring:
+        return
+    if _in_native_callback(frame):
+        signal.setitimer(signal.ITIMER_REAL, RETRY_S)
+        return
+    signum = _pending[0]
+    _pending.clear()
     raise Interrupted(signum)
 
 

@@ -1,0 +1,37 @@
+"""A SIGINT/SIGTERM arriving while numba saves or loads compiled code runs the handler inside a ctypes callback of
+llvmlite, where a raised exception is printed as a traceback and swallowed: the handler holds it back and raises it
+as soon as the callback has returned."""
+
+from __future__ import annotations
+
+import signal
+import sys
+import time
+
+import pytest
+
+from railnet.io import rundir
+
+
+def test_signal_inside_native_callback_is_raised_after_it(monkeypatch):
+    monkeypatch.setattr(rundir, "_pending", [])
+    old_alarm = signal.getsignal(signal.SIGALRM)
+    code = compile("def callback(handler):\n    handler(15, sys._getframe())\n",
+                   "/site-packages/llvmlite/binding/executionengine.py", "exec")
+    ns: dict = {"sys": sys}
+    exec(code, ns)  # a frame that looks like llvmlite's ctypes callback
+    try:
+        ns["callback"](rundir._handler)  # must not raise here
+        assert rundir._pending == [signal.SIGTERM]
+        with pytest.raises(rundir.Interrupted) as exc:
+            time.sleep(2.0)
+        assert exc.value.exit_code == 143 and rundir._pending == []
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old_alarm)
+
+
+def test_signal_elsewhere_raises_at_once(monkeypatch):
+    monkeypatch.setattr(rundir, "_pending", [])
+    with pytest.raises(rundir.Interrupted):
+        rundir._handler(signal.SIGINT, sys._getframe())
