@@ -64,11 +64,16 @@ _pending: list[int] = []
 RETRY_S = 0.05  # how soon a signal that arrived inside a native callback is raised again
 
 
+_NATIVE_PARTS = ("llvmlite", f"{os.sep}numba{os.sep}")
+
+
 def _in_native_callback(frame: Any) -> bool:
-    """True when ``frame`` runs inside a ctypes callback of llvmlite (numba saving or loading compiled code): an
-    exception raised there is printed and swallowed ("Exception ignored on calling ctypes callback")."""
+    """True when ``frame`` runs inside numba or llvmlite, which call back into Python from native code (saving or
+    loading compiled code, unpickling a kernel's constants): an exception raised there is printed and swallowed
+    ("Exception ignored on calling ctypes callback") or turned into a SystemError."""
     while frame is not None:
-        if "llvmlite" in frame.f_code.co_filename:
+        name = frame.f_code.co_filename
+        if any(part in name for part in _NATIVE_PARTS):
             return True
         frame = frame.f_back
     return False

@@ -31,6 +31,20 @@ def test_signal_inside_native_callback_is_raised_after_it(monkeypatch):
         signal.signal(signal.SIGALRM, old_alarm)
 
 
+def test_signal_inside_numba_python_code_is_held(monkeypatch):
+    monkeypatch.setattr(rundir, "_pending", [])
+    code = compile("def unpickle(handler):\n    handler(2, sys._getframe())\n",
+                   "/site-packages/numba/core/serialize.py", "exec")
+    ns: dict = {"sys": sys}
+    exec(code, ns)  # numba's _numba_unpickle, called from compiled code
+    try:
+        ns["unpickle"](rundir._handler)
+        assert rundir._pending == [signal.SIGINT]
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        rundir._pending.clear()
+
+
 def test_signal_elsewhere_raises_at_once(monkeypatch):
     monkeypatch.setattr(rundir, "_pending", [])
     with pytest.raises(rundir.Interrupted):
