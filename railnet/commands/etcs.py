@@ -7,6 +7,7 @@ import io
 import os
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
 
@@ -105,6 +106,19 @@ def _write_atomic(path: Path, text: str) -> None:
 SPEEDS_HELP = "Speeds in km/h, start:stop:step with stop included (e.g. 0:200:5), or a list like 40,80,120."
 
 
+def _print_csv(table: Callable[[Path, np.ndarray], str], frame: Path, speeds: str, out: Path | None) -> None:
+    """Print ``table(frame, speeds)`` (CSV text); also write it to ``out``; bad input: the problems, exit 2."""
+    try:
+        text = table(frame, parse_speeds(speeds))
+    except InputError as exc:
+        for p in exc.problems:
+            typer.echo(str(p), err=True)
+        raise typer.Exit(2) from None
+    if out is not None:
+        _write_atomic(out, text)
+    sys.stdout.write(text)
+
+
 @app.command("curves")
 def curves(
     frame: Annotated[Path, typer.Argument(help="Frame YAML file: train, national_values, track, target.",
@@ -123,15 +137,7 @@ def curves(
 
         railnet etcs curves tests/data/etcs/era_gamma_passenger.yaml --speeds 0:180:20 --out curves.csv
     """
-    try:
-        text = curves_csv(frame, parse_speeds(speeds))
-    except InputError as exc:
-        for p in exc.problems:
-            typer.echo(str(p), err=True)
-        raise typer.Exit(2) from None
-    if out is not None:
-        _write_atomic(out, text)
-    sys.stdout.write(text)
+    _print_csv(curves_csv, frame, speeds, out)
 
 
 @app.command("limits")
@@ -151,12 +157,4 @@ def limits(
 
         railnet etcs limits tests/data/etcs/rfi_a1.yaml --speeds 0:200:50
     """
-    try:
-        text = limits_csv(frame, parse_speeds(speeds))
-    except InputError as exc:
-        for p in exc.problems:
-            typer.echo(str(p), err=True)
-        raise typer.Exit(2) from None
-    if out is not None:
-        _write_atomic(out, text)
-    sys.stdout.write(text)
+    _print_csv(limits_csv, frame, speeds, out)

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from railnet.io.writers import atomic_write
+from railnet.units import MPS_TO_KMH
 
 MAX_LEGEND = 12  # more series than this: no legend, colours by order
 MAX_LINES = 8  # more substations than this: heat map instead of lines
@@ -79,34 +80,30 @@ def _by_train(trains: pd.DataFrame) -> Iterator[tuple[str, pd.DataFrame, Any]]:
         yield tid, groups[tid], col
 
 
-def speed_figure(trains: pd.DataFrame) -> Any:
-    """Speed [km/h] against time [min], one line per train."""
+def _per_train_figure(trains: pd.DataFrame, column: str, scale: float, ylabel: str, title: str,
+                      height_in: float) -> Any:
+    """``column`` x ``scale`` against time [min], one line per train, legend as :func:`_legend` places it."""
     with pyplot() as plt:
-        fig, ax = plt.subplots(figsize=(10, 3.6))
+        fig, ax = plt.subplots(figsize=(10, height_in))
         n = 0
         for tid, g, col in _by_train(trains):
-            ax.plot(g["t_s"] / 60.0, g["speed_mps"] * 3.6, lw=1.0, color=col, label=tid)
+            ax.plot(g["t_s"] / 60.0, g[column] * scale, lw=1.0, color=col, label=tid)
             n += 1
         ax.set_xlabel("time [min]")
-        ax.set_ylabel("speed [km/h]")
-        ax.set_title("Speed of every train")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
         _legend(ax, n, "trains")
         return fig
+
+
+def speed_figure(trains: pd.DataFrame) -> Any:
+    """Speed [km/h] against time [min], one line per train."""
+    return _per_train_figure(trains, "speed_mps", MPS_TO_KMH, "speed [km/h]", "Speed of every train", 3.6)
 
 
 def time_distance_figure(trains: pd.DataFrame) -> Any:
     """Time-distance diagram: head position [km] against time [min], one line per train."""
-    with pyplot() as plt:
-        fig, ax = plt.subplots(figsize=(10, 4.5))
-        n = 0
-        for tid, g, col in _by_train(trains):
-            ax.plot(g["t_s"] / 60.0, g["position_m"] / 1000.0, lw=1.0, color=col, label=tid)
-            n += 1
-        ax.set_xlabel("time [min]")
-        ax.set_ylabel("position [km]")
-        ax.set_title("Time-distance diagram")
-        _legend(ax, n, "trains")
-        return fig
+    return _per_train_figure(trains, "position_m", 1e-3, "position [km]", "Time-distance diagram", 4.5)
 
 
 def pantograph_figure(trains: pd.DataFrame) -> Any:
