@@ -15,6 +15,7 @@ if Path(sys.argv[0]).name == "railnet":
 
 import typer  # noqa: E402
 
+from railnet.cliutil import exit_with_problems  # noqa: E402
 from railnet.commands import study as study_commands  # noqa: E402
 from railnet.errors import InputError  # noqa: E402
 
@@ -25,9 +26,7 @@ app.add_typer(study_commands.app, name="study")
 
 
 def _fail(exc: InputError) -> None:
-    for line in dict.fromkeys(str(p) for p in exc.problems):  # a problem found by two checks is printed once
-        typer.echo(line, err=True)
-    raise typer.Exit(2)
+    exit_with_problems(exc.problems)
 
 
 @app.command()
@@ -105,13 +104,7 @@ def validate(files: Annotated[list[Path], typer.Argument(help="input files (kind
         except InputError as exc:
             bad.append(exc)
     if bad:
-        seen: set[str] = set()  # a topology shared by several scenarios is reported once
-        for exc in bad:
-            for p in exc.problems:
-                if str(p) not in seen:
-                    seen.add(str(p))
-                    typer.echo(str(p), err=True)
-        raise typer.Exit(2)
+        exit_with_problems(p for exc in bad for p in exc.problems)  # a shared topology reported once
 
 
 @app.command("list")

@@ -1,11 +1,25 @@
-"""Small helpers for the command line: a rich progress bar that stays quiet for short runs."""
+"""Small helpers for the command line: input problems and exit code 2, a rich progress bar that stays quiet for
+short runs."""
 
 from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
+from typing import NoReturn
+
+from railnet.errors import Problem
+
+
+def exit_with_problems(problems: Iterable[Problem]) -> NoReturn:
+    """Print each problem once (``FILE: field: message``, a problem found by two checks only once) to stderr and
+    exit with code 2."""
+    import typer
+
+    for line in dict.fromkeys(str(p) for p in problems):
+        typer.echo(line, err=True)
+    raise typer.Exit(2)
 
 
 @contextmanager

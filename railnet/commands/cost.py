@@ -10,6 +10,7 @@ from typing import Annotated, Any
 
 import typer
 
+from railnet.cliutil import exit_with_problems
 from railnet.errors import InputError, Problem
 from railnet.studies.cost import J_PER_KWH, CostInputs, cost_analysis
 
@@ -28,9 +29,7 @@ SUMMED = ("battery_energy_kwh", "investment_eur", "lifetime_saving_mwh", "cost_s
 
 
 def _fail(problems: list[Problem]) -> None:
-    for p in problems:
-        typer.echo(str(p), err=True)
-    raise typer.Exit(2)
+    exit_with_problems(problems)
 
 
 def _analyse(inp: CostInputs, from_run: bool = False) -> dict[str, Any]:

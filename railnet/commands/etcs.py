@@ -14,6 +14,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
+from railnet.cliutil import exit_with_problems
 from railnet.errors import InputError, Problem
 from railnet.signalling.frame import load_frame
 from railnet.signalling.subset026 import CURVE_LABELS, KMH, ceiling_limits
@@ -111,9 +112,7 @@ def _print_csv(table: Callable[[Path, np.ndarray], str], frame: Path, speeds: st
     try:
         text = table(frame, parse_speeds(speeds))
     except InputError as exc:
-        for p in exc.problems:
-            typer.echo(str(p), err=True)
-        raise typer.Exit(2) from None
+        exit_with_problems(exc.problems)
     if out is not None:
         _write_atomic(out, text)
     sys.stdout.write(text)

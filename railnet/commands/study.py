@@ -9,6 +9,7 @@ from typing import Annotated
 
 import typer
 
+from railnet.cliutil import exit_with_problems
 from railnet.errors import InputError, Problem
 
 app = typer.Typer(help="Studies of thesis chapter 4: feasibility (4.3), traffic (4.4), signalling (4.5).",
@@ -16,9 +17,7 @@ app = typer.Typer(help="Studies of thesis chapter 4: feasibility (4.3), traffic 
 
 
 def _fail(exc: InputError) -> None:
-    for p in exc.problems:
-        typer.echo(str(p), err=True)
-    raise typer.Exit(2)
+    exit_with_problems(exc.problems)
 
 
 def _out_dir(out: Path) -> None:
