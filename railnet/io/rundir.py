@@ -29,6 +29,7 @@ import json
 import os
 import shutil
 import signal
+import sys
 import uuid
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -84,9 +85,7 @@ def _handler(signum: int, frame: Any) -> None:
         _pending.append(signum)
         return
     if _in_native_callback(frame):
-        _pending.append(signum)
-        signal.signal(signal.SIGALRM, _retry)
-        signal.setitimer(signal.ITIMER_REAL, RETRY_S)
+        _hold(signum)
         return
     raise Interrupted(signum)
 
@@ -103,10 +102,32 @@ def _retry(_signum: int, frame: Any) -> None:
     raise Interrupted(signum)
 
 
+def _hold(signum: int) -> None:
+    """Keep ``signum`` pending and raise it :data:`RETRY_S` from now, wherever the program is then."""
+    if signum not in _pending:
+        _pending.append(signum)
+    signal.signal(signal.SIGALRM, _retry)
+    signal.setitimer(signal.ITIMER_REAL, RETRY_S)
+
+
+_previous_unraisablehook = sys.unraisablehook
+
+
+def _unraisablehook(unraisable: Any) -> None:
+    """An :class:`Interrupted` raised where Python cannot propagate it (a weakref callback or finaliser run by the
+    garbage collector, a ``__del__``, a ctypes callback) is held and raised again shortly instead of being printed
+    as "Exception ignored" and lost."""
+    if isinstance(unraisable.exc_value, Interrupted):
+        _hold(unraisable.exc_value.signum)
+        return
+    _previous_unraisablehook(unraisable)
+
+
 def install_signal_handlers() -> None:
     """SIGINT and SIGTERM raise :class:`Interrupted` (deferred inside :func:`deferred_signals`)."""
     signal.signal(signal.SIGINT, _handler)
     signal.signal(signal.SIGTERM, _handler)
+    sys.unraisablehook = _unraisablehook
 
 
 @contextlib.contextmanager

@@ -49,3 +49,32 @@ def test_signal_elsewhere_raises_at_once(monkeypatch):
     monkeypatch.setattr(rundir, "_pending", [])
     with pytest.raises(rundir.Interrupted):
         rundir._handler(signal.SIGINT, sys._getframe())
+
+
+def test_signal_inside_a_weakref_callback_is_raised_after_it(monkeypatch, capfd):
+    """The garbage collector runs weakref callbacks (a WeakKeyDictionary's ``remove``) wherever it is triggered; an
+    exception raised there is "ignored" with a printed traceback. The unraisable hook holds it and raises it again
+    in the program's own code."""
+    import gc
+    import weakref
+
+    monkeypatch.setattr(rundir, "_pending", [])
+    monkeypatch.setattr(sys, "unraisablehook", rundir._unraisablehook)
+    old_alarm = signal.getsignal(signal.SIGALRM)
+
+    class Key:
+        pass
+
+    key = Key()
+    ref = weakref.ref(key, lambda _r: rundir._handler(signal.SIGTERM, sys._getframe()))
+    try:
+        with pytest.raises(rundir.Interrupted) as exc:
+            del key
+            gc.collect()
+            time.sleep(2.0)
+        assert exc.value.exit_code == 143 and rundir._pending == []
+        assert ref() is None
+        assert "Traceback" not in capfd.readouterr().err
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old_alarm)
