@@ -1,0 +1,1 @@
+"""Optimisation studies with the simulator in the loop (every evaluation a cached, resumable sweep case)."""
