@@ -152,7 +152,7 @@ def optimise_timetable(scenario_path: str | Path, st: Settings) -> Outcome:
     bad = check_feasible(prob, best.changes)
     if bad:  # never returned: a bug, not bad input
         raise RuntimeError("the optimiser's result breaks a constraint: " + "; ".join(bad[:3]))
-    base_d, best_d = ev.run([base.changes, best.changes], detail=True)
-    return Outcome(prob, scn, st, ev.history, base, best, base_d, best_d, time.perf_counter() - t0, search_wall,
-                   ev.simulated)
+    assert base.result is not None and best.result is not None
+    return Outcome(prob, scn, st, ev.history, base, best, base.result, best.result, time.perf_counter() - t0,
+                   search_wall, ev.simulated)
 

@@ -1,9 +1,10 @@
 """One optimiser evaluation as a sweep case: the base scenario with a candidate's changes, simulated, reduced.
 
-``evaluate_case`` is pure in its parameters (the scenario path, the per-service changes, ``detail``) and the
+``evaluate_case`` is pure in its parameters (the scenario path and the per-service changes) and the
 bytes of the scenario's files (declared, so a changed file is recomputed). It returns the substation energy
 net of the storage change (``energy_kwh_net.substations_net``), the ledger figures around it, the actual arrival
-at every scheduled stop, and with ``detail`` the braking/accelerating pairs of the trains table.
+at every scheduled stop, the braking/accelerating pairs of the trains table and the drawn/regenerated energy per
+minute (small: the trains table itself is not kept).
 """
 
 from __future__ import annotations
@@ -50,13 +51,13 @@ def candidate_scenario(path: str, changes: dict[str, dict], files: list[str] | N
                     scn.vehicle_models)
 
 
-@case_function(version="1")
+@case_function(version="2")
 def evaluate_case(case: dict[str, Any]) -> dict[str, Any]:
     """Simulate one candidate timetable (see the module docstring)."""
     from railnet import simulate
 
     scn = candidate_scenario(case["scenario"], case["changes"], list(case["files"]))
-    res = simulate(scn, record=bool(case.get("detail", False)))
+    res = simulate(scn)
     s = res.summary
     e = s["energy_kwh"]
     st = res.stops
@@ -74,10 +75,9 @@ def evaluate_case(case: dict[str, Any]) -> dict[str, Any]:
         "punctuality": s.get("punctuality"), "end_reason": s.get("end_reason"),
         "stalled": len(s.get("stalled_trains") or []), "arrivals": arrivals,
     }
-    if case.get("detail"):
-        tr = res.trains_subset(["train_id", "t_s", "position_m", "power_pantograph_w"])
-        out["pairs"] = braking_pairs(tr, float(s["dt_s"])).to_dict("records")
-        out["power_profile"] = power_profile(tr, float(s["dt_s"])).to_dict("list")
+    tr = res.trains_subset(["train_id", "t_s", "position_m", "power_pantograph_w"])
+    out["pairs"] = braking_pairs(tr, float(s["dt_s"])).to_dict("records")
+    out["power_profile"] = power_profile(tr, float(s["dt_s"])).to_dict("list")
     return out
 
 

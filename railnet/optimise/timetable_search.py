@@ -72,9 +72,8 @@ class Evaluator:
     def base_arrivals(self) -> dict[str, np.ndarray]:
         return {s.id: np.array(s.arrival_s[1:]) for s in self.prob.services}
 
-    def case(self, changes: dict[str, Change], detail: bool = False) -> dict[str, Any]:
-        return {"scenario": self.scenario, "changes": changes_to_params(changes), "detail": detail,
-                "files": self.files}
+    def case(self, changes: dict[str, Change]) -> dict[str, Any]:
+        return {"scenario": self.scenario, "changes": changes_to_params(changes), "files": self.files}
 
     def score(self, result: dict[str, Any]) -> tuple[float, float, bool, str]:
         """(energy [kWh], lateness [min] against the base timetable, feasible, why not)."""
@@ -93,12 +92,12 @@ class Evaluator:
         why = "" if ok else f"{missing} scheduled stops not reached, {result.get('stalled', 0)} trains stalled"
         return float(result["substations_net_kwh"]), late_s / 60.0, ok, why
 
-    def run(self, batch: list[dict[str, Change]], detail: bool = False) -> list[dict[str, Any]]:
+    def run(self, batch: list[dict[str, Change]]) -> list[dict[str, Any]]:
         """Simulate a batch of repaired timetables as one ``run_cases`` call (a timetable already simulated in
         this search is taken from memory and not counted again)."""
         o = self.options
-        cases = [self.case(c, detail) for c in batch]
-        keys = [json.dumps([c["changes"], detail], sort_keys=True) for c in cases]
+        cases = [self.case(c) for c in batch]
+        keys = [json.dumps(c["changes"], sort_keys=True) for c in cases]
         new = list(dict.fromkeys(k for k in keys if k not in self.memo))
         if new:
             first = {k: cases[keys.index(k)] for k in new}

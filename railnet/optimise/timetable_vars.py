@@ -239,9 +239,9 @@ def decode(prob: TimetableProblem, x: np.ndarray) -> dict[str, Change]:
         d = by_group.setdefault(v.group, {"dwell": {}})
         xi = min(max(xi, v.lo), v.hi)
         if v.kind == "offsets":
-            d["offset_s"] = float(round(xi))
+            d["offset_s"] = _whole(xi, v.lo, v.hi)
         elif v.kind == "dwell":
-            d["dwell"][v.stop] = float(round(xi))
+            d["dwell"][v.stop] = _whole(xi, v.lo, v.hi)
         elif v.kind == "coasting":
             d["coasting_pct"] = _grid(xi, COASTING_STEP_PCT, v.lo, v.hi)
         elif abs(xi - prob.base_value(v)) > 1e-9:  # the base value itself: the service's own braking
@@ -257,6 +257,16 @@ def decode(prob: TimetableProblem, x: np.ndarray) -> dict[str, Change]:
             b = None
         out[s.id] = Change(d.get("offset_s", 0.0), dw, d.get("coasting_pct", 0.0), b)
     return out
+
+
+def _whole(x: float, lo: float, hi: float) -> float:
+    """The nearest whole second inside [lo, hi] (x itself when none is)."""
+    r = float(round(x))
+    if r < lo:
+        r = float(math.ceil(lo))
+    if r > hi:
+        r = float(math.floor(hi))
+    return r if lo <= r <= hi else x
 
 
 def _grid(x: float, step: float, lo: float, hi: float) -> float:
