@@ -30,6 +30,9 @@ def timetable(
     method: Annotated[str, typer.Option(help="de (differential evolution) or pattern (compass search)")] = "de",
     min_headway_s: Annotated[float | None, typer.Option(
         "--min-headway-s", help="minimum headway [s] (default: from the block layout, else 180 s)")] = None,
+    max_delay_s: Annotated[float, typer.Option(
+        "--max-delay-s", help="reject a timetable in which a train arrives more than this later than its own new "
+                              "timetable (beyond the base run's delay there) [s]")] = 60.0,
     punctuality: Annotated[float, typer.Option(
         "--punctuality-kwh-per-min", help="penalty per minute of lateness against the base timetable [kWh/min]")
     ] = 0.0,
@@ -62,7 +65,7 @@ def timetable(
             raise InputError.single("--min-headway-s", "", f"must be finite, got {min_headway_s}")
         st = Settings(kinds=parse_vars(vars_), bounds=parse_bounds(bounds or []), per=per,
                       budget_evals=budget_evals, seed=seed, method=method, weight_kwh_per_min=punctuality,
-                      min_headway_s=min_headway_s,
+                      min_headway_s=min_headway_s, max_delay_s=max_delay_s,
                       services=tuple(x.strip() for x in services.split(",") if x.strip()),
                       options=RunOptions(workers=workers, scheduler=scheduler, dask_local=dask_local,
                                          cache_dir=str(cache if cache is not None else out / "cache"),

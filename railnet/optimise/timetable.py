@@ -44,6 +44,7 @@ class Settings:
     method: str = "de"
     weight_kwh_per_min: float = 0.0
     min_headway_s: float | None = None
+    max_delay_s: float = 60.0
     services: tuple[str, ...] = ()
     options: RunOptions = field(default_factory=RunOptions)
 
@@ -79,6 +80,8 @@ def check_settings(st: Settings) -> None:
         probs.append(Problem("--punctuality-kwh-per-min", "", f"must be finite and >= 0, got {st.weight_kwh_per_min}"))
     if st.min_headway_s is not None and not (math.isfinite(st.min_headway_s) and 0 < st.min_headway_s <= 3600):
         probs.append(Problem("--min-headway-s", "", f"must be in (0, 3600] s, got {st.min_headway_s}"))
+    if not (math.isfinite(st.max_delay_s) and st.max_delay_s >= 0):
+        probs.append(Problem("--max-delay-s", "", f"must be finite and >= 0 s, got {st.max_delay_s}"))
     if probs:
         raise InputError(probs)
 
@@ -139,7 +142,7 @@ def optimise_timetable(scenario_path: str | Path, st: Settings) -> Outcome:
     scn, prob = setup(scenario_path, st)
     path = str(Path(scenario_path).resolve())
     files = [str(f) for f in scenario_files(path)]
-    ev = Evaluator(prob, path, files, st.weight_kwh_per_min, st.options)
+    ev = Evaluator(prob, path, files, st.weight_kwh_per_min, st.options, max_delay_s=st.max_delay_s)
     t1 = time.perf_counter()
     base = ev.evaluate_base()
     if not base.feasible:

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from railnet.io.writers import atomic_write
+from railnet.model.timetable import format_clock
 from railnet.report.figures import pyplot, save_png
 
 
@@ -33,8 +34,8 @@ def _convergence(ev: pd.DataFrame) -> Any:
 
 def _saving(summ: dict[str, Any], services: pd.DataFrame) -> Any:
     b, o = summ["energy_kwh"]["base"], summ["energy_kwh"]["optimised"]
-    keys = [("substations_net_kwh", "substations (net)"), ("regen_to_line_kwh", "regenerated to line"),
-            ("rheostat_kwh", "rheostats"), ("line_losses_kwh", "line losses")]
+    keys = [("substations_net_kwh", "substations\n(net of storage)"), ("regen_to_line_kwh", "regenerated\nto line"),
+            ("rheostat_kwh", "rheostats"), ("line_losses_kwh", "line\nlosses")]
     with pyplot() as plt:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.4), gridspec_kw={"width_ratios": [3, 2]})
         x = np.arange(len(keys))
@@ -59,11 +60,14 @@ def _pairs(base: pd.DataFrame, opt: pd.DataFrame) -> Any:
         fig, ax = plt.subplots(figsize=(8, 3.6))
         for df, colour, label in ((base, "0.6", "base"), (opt, "C2", "optimised")):
             if len(df):
-                t = (df["t_start_s"].to_numpy(float) + df["t_end_s"].to_numpy(float)) / 2.0 / 3600.0
+                t = (df["t_start_s"].to_numpy(float) + df["t_end_s"].to_numpy(float)) / 2.0
                 size = 8 + 40 * df["exchanged_kwh"].to_numpy(float) / max(float(df["exchanged_kwh"].max()), 1e-9)
                 ax.scatter(t, df["at_km"], s=size, color=colour, alpha=0.7,
                            label=f"{label}: {len(df)} pairs, {df['exchanged_kwh'].sum():,.1f} kWh")
-        ax.set_xlabel("time [h]")
+        from matplotlib.ticker import FuncFormatter
+
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _pos: format_clock(x)[:5]))
+        ax.set_xlabel("time (braking)")
         ax.set_ylabel("braking train at [km]")
         ax.set_title("Braking/accelerating pairs (marker size: energy the accelerating train could take)")
         ax.legend(loc="upper right")

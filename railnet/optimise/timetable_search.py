@@ -2,8 +2,9 @@
 
 Objective [kWh] = substation energy net of the storage change + ``weight_kwh_per_min`` x lateness [min], where
 lateness is the sum over every scheduled arrival of how much later the train actually arrived than the *base*
-timetable promised (early counts 0). A candidate whose repair leaves a bound, or in which a train does not reach
-a scheduled stop, is rejected (never returned). Two methods, both seeded and deterministic:
+timetable promised (early counts 0). A candidate whose repair leaves a bound, in which a train does not reach a
+scheduled stop, or in which a train arrives more than ``max_delay_s`` later than its own new timetable (beyond the
+base run's delay there) is rejected (never returned). Two methods, both seeded and deterministic:
 
 - ``de``: scipy.optimize.differential_evolution, vectorised: each generation is one ``run_cases`` batch; the
   base timetable is a member of the first population, so the result is never worse than the base;
@@ -22,7 +23,14 @@ from typing import Any
 import numpy as np
 
 from railnet.optimise.timetable_eval import evaluate_case
-from railnet.optimise.timetable_vars import Change, TimetableProblem, changes_to_params, decode, repair
+from railnet.optimise.timetable_vars import (
+    Change,
+    TimetableProblem,
+    changes_to_params,
+    decode,
+    repair,
+    service_times,
+)
 from railnet.sweep import run_cases
 
 NOT_REACHED_MIN = 60.0  # lateness counted for a stop a train did not reach (the candidate is rejected anyway)
@@ -68,6 +76,8 @@ class Evaluator:
     simulated: int = 0
     generation: int = 0
     reject_value: float = math.inf
+    max_delay_s: float = 60.0
+    base_delay_s: dict[str, list[float]] = field(default_factory=dict)  # per service, at each scheduled arrival
 
     def base_arrivals(self) -> dict[str, np.ndarray]:
         return {s.id: np.array(s.arrival_s[1:]) for s in self.prob.services}
@@ -75,21 +85,38 @@ class Evaluator:
     def case(self, changes: dict[str, Change]) -> dict[str, Any]:
         return {"scenario": self.scenario, "changes": changes_to_params(changes), "files": self.files}
 
-    def score(self, result: dict[str, Any]) -> tuple[float, float, bool, str]:
-        """(energy [kWh], lateness [min] against the base timetable, feasible, why not)."""
+    def score(self, result: dict[str, Any], changes: dict[str, Change]) -> tuple[float, float, bool, str]:
+        """(energy [kWh], lateness [min] against the base timetable, feasible, why not).
+
+        Feasible: every scheduled stop reached, no train stalled, and no arrival later than its own (candidate)
+        timetable by more than ``max_delay_s`` beyond the delay the base run had at that stop: the optimised
+        timetable must be drivable as written."""
         base = self.base_arrivals()
         late_s = 0.0
         missing = 0
-        for sid, sched in base.items():
-            act = result["arrivals"].get(sid, [None] * len(sched))
-            for a, t in zip(act, sched, strict=False):
+        worst = (0.0, "", "")
+        for s in self.prob.services:
+            sched = base[s.id]
+            own = service_times(s, changes.get(s.id))[0][1:]
+            act = result["arrivals"].get(s.id, [None] * len(sched))
+            ref = self.base_delay_s.get(s.id)
+            for j, (a, t) in enumerate(zip(act, sched, strict=False)):
                 if a is None:
                     missing += 1
                     late_s += NOT_REACHED_MIN * 60.0
-                elif math.isfinite(t):
-                    late_s += max(0.0, a - t)
-        ok = missing == 0 and not result.get("stalled")
-        why = "" if ok else f"{missing} scheduled stops not reached, {result.get('stalled', 0)} trains stalled"
+                    continue
+                late_s += max(0.0, a - t)
+                allowed = max(0.0, ref[j] if ref is not None and math.isfinite(ref[j]) else 0.0)
+                excess = (a - own[j]) - allowed
+                if excess > worst[0]:
+                    worst = (excess, s.id, s.stations[j + 1])
+        ok = missing == 0 and not result.get("stalled") and worst[0] <= self.max_delay_s
+        why = ""
+        if missing or result.get("stalled"):
+            why = f"{missing} scheduled stops not reached, {result.get('stalled', 0)} trains stalled"
+        elif not ok:
+            why = (f"{worst[1]} arrives at {worst[2]!r} {worst[0]:.0f} s later than its timetable allows "
+                   f"(max {self.max_delay_s:.0f} s beyond the base run's delay)")
         return float(result["substations_net_kwh"]), late_s / 60.0, ok, why
 
     def run(self, batch: list[dict[str, Change]]) -> list[dict[str, Any]]:
@@ -111,7 +138,11 @@ class Evaluator:
     def evaluate_base(self) -> Evaluation:
         """The base timetable, evaluated first (generation 0)."""
         r = self.run([{}])[0]
-        e, late, ok, why = self.score(r)
+        for sv in self.prob.services:
+            act = r["arrivals"].get(sv.id) or []
+            self.base_delay_s[sv.id] = [math.nan if a is None else a - t for a, t in zip(act, sv.arrival_s[1:],
+                                                                                         strict=False)]
+        e, late, ok, why = self.score(r, {})
         h = Evaluation(len(self.history), self.generation, {}, r, e, late, e + self.weight_kwh_per_min * late, ok,
                        why)
         self.history.append(h)
@@ -132,7 +163,7 @@ class Evaluator:
                 values[k] = self.reject_value
                 continue
             r = next(results)
-            e, late, ok, why = self.score(r)
+            e, late, ok, why = self.score(r, c)
             obj = e + self.weight_kwh_per_min * late if ok else self.reject_value
             self.history.append(Evaluation(len(self.history), self.generation, c, r, e, late, obj, ok, why))
             values[k] = obj
