@@ -19,16 +19,16 @@ def _convergence(ev: pd.DataFrame) -> Any:
     with pyplot() as plt:
         fig, ax = plt.subplots(figsize=(7, 3.2))
         ok = ev[ev["feasible"]]
-        ax.plot(ok["evaluation"], ok["objective_kwh"], ".", color="0.6", label="candidate")
+        ax.plot(ok["evaluation"], ok["objective_kwh"], "o", color="0.5", ms=4, label="candidate")
         ax.plot(ev["evaluation"], ev["best_so_far_kwh"], "-", color="C3", label="best so far")
-        rej = ev[~ev["feasible"]]
+        rej = ev[~ev["feasible"] & ev["substations_net_kwh"].notna()]
         if len(rej):
-            ax.plot(rej["evaluation"], np.full(len(rej), ok["objective_kwh"].max() if len(ok) else 0), "x",
-                    color="C0", label="rejected (headway/bounds)")
+            ax.plot(rej["evaluation"], rej["substations_net_kwh"], "x", color="C0",
+                    label="rejected after simulation (late, stalled)")
         ax.set_xlabel("evaluation")
         ax.set_ylabel("objective [kWh]")
-        ax.set_title("Convergence: substation energy net of storage + punctuality penalty")
-        ax.legend(loc="upper right")
+        ax.set_title("Convergence: substation energy net of storage (+ punctuality penalty)")
+        ax.legend(loc="best")
         return fig
 
 
@@ -56,21 +56,28 @@ def _saving(summ: dict[str, Any], services: pd.DataFrame) -> Any:
 
 
 def _pairs(base: pd.DataFrame, opt: pd.DataFrame) -> Any:
-    with pyplot() as plt:
-        fig, ax = plt.subplots(figsize=(8, 3.6))
-        for df, colour, label in ((base, "0.6", "base"), (opt, "C2", "optimised")):
-            if len(df):
-                t = (df["t_start_s"].to_numpy(float) + df["t_end_s"].to_numpy(float)) / 2.0
-                size = 8 + 40 * df["exchanged_kwh"].to_numpy(float) / max(float(df["exchanged_kwh"].max()), 1e-9)
-                ax.scatter(t, df["at_km"], s=size, color=colour, alpha=0.7,
-                           label=f"{label}: {len(df)} pairs, {df['exchanged_kwh'].sum():,.1f} kWh")
-        from matplotlib.ticker import FuncFormatter
+    from matplotlib.ticker import FuncFormatter
 
-        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _pos: format_clock(x)[:5]))
-        ax.set_xlabel("time (braking)")
-        ax.set_ylabel("braking train at [km]")
-        ax.set_title("Braking/accelerating pairs (marker size: energy the accelerating train could take)")
-        ax.legend(loc="upper right")
+    clock = FuncFormatter(lambda x, _pos: format_clock(max(x, 0.0))[:5])
+    with pyplot() as plt:
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.6))
+        for df, colour, label, marker in ((base, "0.5", "base", "o"), (opt, "C2", "optimised", "x")):
+            if not len(df):
+                continue
+            t = (df["t_start_s"].to_numpy(float) + df["t_end_s"].to_numpy(float)) / 2.0
+            a1.scatter(t, df["at_km"], s=14, color=colour, marker=marker, alpha=0.7,
+                       label=f"{label}: {len(df)} pairs")
+            order = np.argsort(t)
+            a2.plot(t[order], np.cumsum(df["exchanged_kwh"].to_numpy(float)[order]), color=colour,
+                    label=f"{label}: {df['exchanged_kwh'].sum():,.1f} kWh")
+        for ax in (a1, a2):
+            ax.xaxis.set_major_formatter(clock)
+            ax.set_xlabel("time")
+            ax.legend(loc="best")
+        a1.set_ylabel("braking train at [km]")
+        a1.set_title("Braking/accelerating pairs")
+        a2.set_ylabel("kWh")
+        a2.set_title("Regenerated energy a nearby accelerating train could take (cumulative)")
         return fig
 
 

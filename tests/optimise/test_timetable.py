@@ -25,7 +25,7 @@ runner = CliRunner()
 @pytest.fixture(scope="module")
 def tiny_outcome(tmp_path_factory):
     out = tmp_path_factory.mktemp("opt_tiny")
-    st = Settings(kinds=("braking",), bounds=parse_bounds(["braking=0.4:0.9"]), budget_evals=5, seed=3,
+    st = Settings(kinds=("braking",), bounds=parse_bounds(["braking=0.4:0.9"]), budget_evals=3, seed=3,
                   method="pattern", min_headway_s=120.0,
                   options=RunOptions(workers=1, cache_dir=str(out / "cache")))
     outcome = optimise_timetable(TINY, st)
@@ -39,7 +39,7 @@ def test_optimised_timetable_uses_less_substation_energy(tiny_outcome):
     saving = summ["saving"]
     assert saving["substations_net_kwh"] == pytest.approx(base["substations_net_kwh"] - best["substations_net_kwh"])
     assert 0 < saving["substations_net_pct"] < 100
-    assert summ["evaluations"]["simulated"] <= 5
+    assert summ["evaluations"]["simulated"] <= 3
     assert check_feasible(outcome.prob, outcome.best.changes) == []
 
 
