@@ -89,3 +89,13 @@ def test_bundled_peak_saves_energy(tmp_path):
     assert summ["saving"]["substations_net_kwh"] > 0
     assert check_feasible(outcome.prob, outcome.best.changes) == []
     assert railnet.load_scenario(tmp_path / SCENARIO_FILE).spec.runs
+
+
+def test_a_rerun_resumes_from_the_cache_and_gives_the_same_answer(tiny_outcome):
+    outcome, _, out = tiny_outcome
+    cache = out / "cache"
+    before = sorted(p.name for p in cache.rglob("*.pkl"))
+    again = optimise_timetable(TINY, outcome.settings)
+    assert sorted(p.name for p in cache.rglob("*.pkl")) == before  # nothing recomputed
+    assert again.best.changes == outcome.best.changes
+    assert again.best_detail["substations_net_kwh"] == outcome.best_detail["substations_net_kwh"]
