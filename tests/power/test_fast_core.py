@@ -15,7 +15,7 @@ from railnet.power import PowerNetwork, PowerOptions
 from railnet.power.solver import ConverterPorts
 
 from . import reference_solver as ref
-from .helpers import topo
+from .pinned_cases import random_network
 
 FIELDS_V = ["voltage_v", "sub_voltage_v", "node_voltage_v", "conv_voltage_v"]
 FIELDS_A = ["current_a", "sub_current_a", "conv_current_a"]
@@ -23,38 +23,6 @@ FIELDS_W = ["accepted_power_w", "rheostat_w", "curtailed_w", "sub_power_w", "con
 FLAGS = ["connected", "clamped", "sub_conducting", "sub_limited", "conv_connected", "conv_mode"]
 SCALARS = ["source_power_w", "grid_return_w", "substation_losses_w", "line_losses_w", "storage_charge_w",
            "storage_discharge_w"]
-
-
-def _network(rng: np.random.Generator):
-    n_tr = int(rng.integers(1, 5))
-    tracks = [str(i + 1) for i in range(n_tr)]
-    n_sub = int(rng.integers(2, 11))
-    kms = np.round(np.concatenate([[0.0], np.cumsum(rng.uniform(4.0, 14.0, n_sub - 1))]), 2)
-    length = float(kms[-1]) + float(np.round(rng.uniform(0.0, 3.0), 2))
-    subs = []
-    for i, k in enumerate(kms):
-        sub: dict = {"id": f"S{i}", "km": float(k), "voltage_v": float(np.round(rng.uniform(3550, 3800))),
-                     "resistance_ohm": float(np.round(rng.uniform(0.04, 0.15), 3))}
-        if rng.random() < 0.15:
-            sub["reversible"] = True
-        if rng.random() < 0.2:
-            sub["max_power_w"] = float(rng.uniform(2e6, 8e6))
-        if rng.random() < 0.1:
-            sub["max_current_a"] = float(rng.uniform(800, 3000))
-        subs.append(sub)
-    posts = [{"km": float(np.round(0.5 * (kms[i] + kms[i + 1]), 2)), "resistance_ohm": float(rng.choice([0, 1e-3]))}
-             for i in range(n_sub - 1) if n_tr > 1 and rng.random() < 0.7]
-    el: dict = {"contact_line_ohm_per_km": float(np.round(rng.uniform(0.03, 0.08), 4)), "substations": subs,
-                "paralleling_posts": posts}
-    if rng.random() < 0.4 and n_sub > 2:
-        el["section_insulators"] = [{"track": "1", "km": float(kms[1]),
-                                     "length_m": float(rng.choice([0.0, 0.0, 200.0]))}]
-        if el["section_insulators"][0]["length_m"] > 0:  # a neutral section away from the substation
-            el["section_insulators"][0]["km"] = float(np.round(kms[1] + 1.0, 2))
-    if rng.random() < 0.3:
-        el["feeders"] = [{"substation": "S0", "track": tracks[-1], "km": float(np.round(kms[1] * 0.4, 2)),
-                          "resistance_ohm": 0.03}]
-    return topo(el, length, tuple(tracks)), tracks, length
 
 
 def _converters(rng: np.random.Generator, net: PowerNetwork, n_tracks: int, length_km: float):
@@ -102,7 +70,7 @@ def test_compiled_core_equals_numpy_reference(options: PowerOptions):
     rng = np.random.default_rng(20261214)
     cases = curtailed = 0
     for case in range(25):
-        t, tracks, length = _network(rng)
+        t, tracks, length = random_network(rng)
         new, old = PowerNetwork(t, options), ref.PowerNetwork(t, options)
         n = int(rng.integers(1, 25))
         ti = rng.integers(-1 if case % 5 == 0 else 0, len(tracks), n)  # -1: an unknown track (off the line)
@@ -129,7 +97,7 @@ def test_compiled_core_equals_numpy_reference(options: PowerOptions):
 
 def test_injection_and_cold_reset_match():
     rng = np.random.default_rng(7)
-    t, tracks, length = _network(rng)
+    t, tracks, length = random_network(rng)
     new, old = PowerNetwork(t), ref.PowerNetwork(t)
     inj = np.zeros(new.n_nodes)
     inj[new.m.sub_node[0]] = 150.0
@@ -149,7 +117,7 @@ def test_injection_and_cold_reset_match():
 
 def test_inputs_of_any_layout_and_dtype():
     """Lists, read-only and strided arrays are accepted (the core is compiled for contiguous float64 / int64)."""
-    t, _, _ = _network(np.random.default_rng(3))
+    t, _, _ = random_network(np.random.default_rng(3))
     net = PowerNetwork(t)
     x = np.array([1000.0, 0.0, 3000.0, 0.0])[::2]
     x.setflags(write=False)
