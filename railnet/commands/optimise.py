@@ -27,7 +27,8 @@ def timetable(
     services: Annotated[str, typer.Option(help="only these services or pattern legs (comma separated)")] = "",
     budget_evals: Annotated[int, typer.Option("--budget-evals", help="simulations at most")] = 40,
     seed: Annotated[int, typer.Option(help="random seed (the search is deterministic for a seed)")] = 1,
-    method: Annotated[str, typer.Option(help="de (differential evolution) or pattern (compass search)")] = "de",
+    method: Annotated[str, typer.Option(help="pattern (batched compass search from the base) or de (differential "
+                                             "evolution)")] = "pattern",
     min_headway_s: Annotated[float | None, typer.Option(
         "--min-headway-s", help="minimum headway [s] (default: from the block layout, else 180 s)")] = None,
     max_delay_s: Annotated[float, typer.Option(

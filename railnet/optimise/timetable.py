@@ -41,7 +41,7 @@ class Settings:
     per: str = "service"
     budget_evals: int = 40
     seed: int = 1
-    method: str = "de"
+    method: str = "pattern"
     weight_kwh_per_min: float = 0.0
     min_headway_s: float | None = None
     max_delay_s: float = 60.0

@@ -123,7 +123,13 @@ def evaluations_table(outcome: Any) -> pd.DataFrame:
     for h in outcome.history:
         if h.feasible:
             best = min(best, h.objective)
+        seen: dict[str, str] = {}
+        for sv in outcome.prob.services:  # one description per group (its first service)
+            c = h.changes.get(sv.id)
+            if sv.group not in seen and c is not None:
+                seen[sv.group] = describe(c)
         rows.append({"evaluation": h.index, "generation": h.generation, "feasible": h.feasible,
+                     "candidate": "; ".join(f"{g}: {d}" for g, d in seen.items()) or "base",
                      "substations_net_kwh": h.energy_kwh, "lateness_min": h.lateness_min,
                      "objective_kwh": h.objective if h.feasible else None,
                      "best_so_far_kwh": best if math.isfinite(best) else None, "rejected_because": h.why})
