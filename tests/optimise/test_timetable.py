@@ -99,3 +99,13 @@ def test_a_rerun_resumes_from_the_cache_and_gives_the_same_answer(tiny_outcome):
     assert sorted(p.name for p in cache.rglob("*.pkl")) == before  # nothing recomputed
     assert again.best.changes == outcome.best.changes
     assert again.best_detail["substations_net_kwh"] == outcome.best_detail["substations_net_kwh"]
+
+
+def test_differential_evolution_is_never_worse_than_the_base(tmp_path):
+    st = Settings(kinds=("offsets", "braking"), bounds=parse_bounds([]), budget_evals=6, seed=2, method="de",
+                  min_headway_s=120.0, options=RunOptions(workers=1, cache_dir=str(tmp_path / "cache")))
+    o = optimise_timetable(TINY, st)
+    assert o.simulated <= 6
+    assert o.best.objective <= o.base.objective
+    assert check_feasible(o.prob, o.best.changes) == []
+    assert len({h.generation for h in o.history}) >= 2  # the base, then one batch per DE generation
