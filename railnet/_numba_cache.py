@@ -9,6 +9,7 @@ file of the package makes any change recompile. Set ``RAILNET_CACHE_DIR`` to cho
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import sys
@@ -24,14 +25,24 @@ def sources_digest(root: Path) -> str:
     return h.hexdigest()[:16]
 
 
+def cache_base() -> Path:
+    """railnet's cache directory: ``RAILNET_CACHE_DIR``, else ``$XDG_CACHE_HOME/railnet`` or ``~/.cache/railnet``."""
+    return Path(os.environ.get("RAILNET_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "railnet"))
+
+
+@functools.lru_cache(maxsize=1)
+def source_version() -> str:
+    """:func:`sources_digest` of the installed railnet package (computed once per process)."""
+    return sources_digest(Path(__file__).parent)
+
+
 def configure(root: Path) -> Path | None:
     """Point numba's cache at a directory keyed by the sources under ``root``; the directory, or None when the
     user chose one (``NUMBA_CACHE_DIR``) or none can be created (numba then caches beside the sources)."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return None
-    base = os.environ.get("RAILNET_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "railnet")
-    target = Path(base) / "numba" / sources_digest(root)
+    target = cache_base() / "numba" / sources_digest(root)
     try:
         target.mkdir(parents=True, exist_ok=True)
     except OSError:

@@ -24,15 +24,21 @@ def segment_route(route: Route, k: int) -> Route:
                    sched_arrival_s=None, sched_departure_s=None, coast_tables=None)
 
 
-SegmentRun = Callable[[Route], tuple[float, float]]
+SegmentRun = Callable[[Route, float | None], tuple[float, float]]
+
+
+def horizon_s(t_min_s: float) -> float | None:
+    """Time bound [s] of a section's variant runs from its minimum running time: 10 x it + 600 s (no coasting or
+    cruising variant needs longer; a stalled one stops there). None (the engine's own bound) if it never arrives."""
+    return 10.0 * t_min_s + 600.0 if np.isfinite(t_min_s) else None
 
 
 def coasting_points(route: Route, supplement_percent: float, run_segment: SegmentRun,
                     tol_s: float = 0.05, max_iter: int = 40) -> np.ndarray:
     """Coasting point per stop such that each segment takes (1 + supplement/100) x its minimum time.
 
-    ``run_segment(route)`` simulates one segment alone and returns (running time [s], position [m] where
-    the train first reaches its top speed). Bisection on the coasting point between that position (the
+    ``run_segment(route, until_s)`` simulates one segment alone and returns (running time [s], position [m]
+    where the train first reaches its top speed). Bisection on the coasting point between that position (the
     earliest useful one: coasting before it only shortens the acceleration) and the stop; a segment
     that cannot absorb its supplement by coasting coasts from the end of its acceleration.
     """
@@ -41,9 +47,10 @@ def coasting_points(route: Route, supplement_percent: float, run_segment: Segmen
         return out
     for k in range(len(route.stop_s_m)):
         seg = segment_route(route, k)
-        t_min, s_top = run_segment(seg)
+        t_min, s_top = run_segment(seg, None)
         target = t_min * (1.0 + supplement_percent / 100.0)
-        run_time = lambda r: run_segment(r)[0]  # noqa: E731
+        until = horizon_s(t_min)
+        run_time = lambda r, until=until: run_segment(r, until)[0]  # noqa: E731
         offset = 0.0 if k == 0 else float(route.stop_s_m[k - 1])
         lo, hi = s_top, seg.length_m  # coasting from lo is slowest, from hi (never) fastest
         if run_time(replace(seg, coast_s_m=np.array([lo]))) <= target:
@@ -64,22 +71,26 @@ def coasting_points(route: Route, supplement_percent: float, run_segment: Segmen
 
 
 class SegmentTimer:
-    """Memoised ``run_segment``: identical sections (same track, ends, limits, coasting point) run once."""
+    """Memoised section runs of one vehicle and driving style: identical runs (same track, ends, limits,
+    coasting point, time bound) happen once. A section's variants run within :func:`horizon_s` of its own
+    minimum time, so a section's plan never depends on which other sections were planned before it."""
 
     def __init__(self, run_segment: SegmentRun, top_speed_mps: float = np.inf):
         self.run_segment = run_segment
         self.memo: dict[tuple, tuple[float, float]] = {}
         self.vmax_mps = top_speed_mps
+        self.runs = 0  # section runs simulated (memo misses)
 
     def top_speed(self, seg: Route) -> float:
         """Upper bound of the speed on a section [m/s] (the vehicle's top speed)."""
         return self.vmax_mps
 
-    def __call__(self, seg: Route) -> tuple[float, float]:
+    def __call__(self, seg: Route, until_s: float | None = None) -> tuple[float, float]:
         key = (seg.track, seg.direction, seg.start_chainage_m, seg.length_m, seg.coast_s_m.tobytes(),
-               seg.mrsp_s_m.tobytes(), seg.mrsp_v_mps.tobytes())
+               seg.mrsp_s_m.tobytes(), seg.mrsp_v_mps.tobytes(), until_s)
         if key not in self.memo:
-            self.memo[key] = self.run_segment(seg)
+            self.runs += 1
+            self.memo[key] = self.run_segment(seg, until_s)
         return self.memo[key]
 
 
@@ -177,23 +188,24 @@ def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3
     variant run, plus ``grid`` coasting points.
     """
     t_min, s_top = timer(seg)
+    until = horizon_s(t_min)
     lo, hi = s_top, seg.length_m
     rows: dict[tuple[int, float], tuple[float, float, float]] = {(0, -np.inf): (t_min, np.inf, np.inf)}
 
     def coast(x: float) -> float:
-        t = timer(replace(seg, coast_s_m=np.array([x])))[0]
+        t = timer(replace(seg, coast_s_m=np.array([x])), until)[0]
         rows[(0, -x)] = (t, x, np.inf)
         return t
 
     def cruise_coast(cap: float) -> float:
         capped = _capped(seg, cap)
-        x = timer(capped)[1]
-        t = timer(replace(capped, coast_s_m=np.array([x])))[0]
+        x = timer(capped, until)[1]
+        t = timer(replace(capped, coast_s_m=np.array([x])), until)[0]
         rows[(1, -cap)] = (t, x, cap)
         return t
 
     def cruise(cap: float) -> float:
-        t = timer(_capped(seg, cap))[0]
+        t = timer(_capped(seg, cap), until)[0]
         rows[(2, -cap)] = (t, np.inf, cap)
         return t
 
@@ -232,8 +244,15 @@ def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3
     return x_best, cap_best, plan
 
 
-def timetable_coasting(route: Route, targets_s: np.ndarray, timer: SegmentTimer) -> tuple[Route, list[SectionPlan]]:
+SectionPlanner = Callable[[Route, float], tuple[float, float, SectionPlan]]
+
+
+def timetable_coasting(route: Route, targets_s: np.ndarray, plan_section: SectionPlanner
+                       ) -> tuple[Route, list[SectionPlan]]:
     """The route driven to its section targets (coasting points, cruise caps) and each section's plan.
+
+    ``plan_section(seg, target_s)``: :func:`section_plan` of one section (segment coordinate), or a memoised
+    equivalent (railnet.engine.planning plans each distinct section once).
 
     Breakpoints are added to the speed profile at every stop, so that a section's cruise cap applies to
     that section only; the uncapped profile is kept as ``line_mrsp_v_mps`` for retiming.
@@ -250,7 +269,7 @@ def timetable_coasting(route: Route, targets_s: np.ndarray, timer: SegmentTimer)
     caps = mv.copy()
     for k in range(len(route.stop_s_m)):
         offset = 0.0 if k == 0 else float(route.stop_s_m[k - 1])
-        x, cap, plan = section_plan(segment_route(route, k), targets_s[k], timer)
+        x, cap, plan = plan_section(segment_route(route, k), float(targets_s[k]))
         points[k] = x + offset
         plans.append(replace(plan, coast_s_m=plan.coast_s_m + offset))
         idx = section_entries(route.mrsp_s_m, route.stop_s_m, k)

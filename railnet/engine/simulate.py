@@ -4,63 +4,18 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from railnet.driving.coasting import SegmentTimer, coasting_points, section_targets, timetable_coasting
-from railnet.driving.plan import build_route, styled_vehicle
-from railnet.driving.route import Route
+from railnet.driving.plan import styled_vehicle
 from railnet.engine.core import Engine, EngineConfig, EngineOutput
+from railnet.engine.planning import plan_routes
 from railnet.engine.stops import departures, punctuality, stops_table
 from railnet.model.loader import Scenario
-from railnet.model.scenario import TimetableProfile
-from railnet.physics.vehicle import VehicleParams
 from railnet.results import EVENT_COLUMNS, Results, stream_supply_quality
 from railnet.units import G_MPS2, J_PER_KWH, MPS_TO_KMH
-
-
-def _segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formula: str, supply: str = "auto"
-                    ) -> Callable[[Route], tuple[float, float]]:
-    """Simulate one segment alone: (running time [s], running position [m] where top speed is first reached)."""
-    horizon: dict[float, float] = {}  # per segment (keyed by its start): 10 x its minimum time
-
-    def run_segment(route: Route) -> tuple[float, float]:
-        cfg = EngineConfig(dt_s=dt_s, record=True, curve_formula=curve_formula,
-                           until_s=horizon.get(route.start_chainage_m), source=scn.source, supply=supply)
-        out = Engine(scn.topology, [veh], [route], [0.0], ["segment"], cfg).run()
-        t = float(out.arrival_s[0]) if np.isfinite(out.arrival_s[0]) else np.inf
-        horizon.setdefault(route.start_chainage_m, 10.0 * t + 600.0)  # no coasting variant needs longer
-        tr = out.trains.read()
-        v = tr["speed_mps"].to_numpy()
-        first_top = int(np.argmax(v >= 0.995 * v.max())) if len(v) else 0
-        s_top = float(abs(tr["position_m"].to_numpy()[first_top] - route.start_chainage_m)) if len(v) else 0.0
-        return t, s_top
-    return run_segment
-
-
-def plan_routes(scn: Scenario, dt_s: float) -> list[Route]:
-    """Routes of every run, with coasting points where a running-time supplement is asked for."""
-    routes = []
-    timers: dict[tuple, SegmentTimer] = {}  # timetable sections, planned with an ideal supply, run once each
-    for i, run in enumerate(scn.spec.runs):
-        veh = styled_vehicle(scn.vehicles[run.vehicle], run.style)
-        route = build_route(scn.topology, run, veh, scn.source, i)
-        p = run.profile
-        extra = run.style.supplement_percent if run.style is not None else None
-        if isinstance(p, TimetableProfile) and p.scheduled:
-            timer = timers.setdefault((run.vehicle, run.style), SegmentTimer(
-                _segment_runner(scn, veh, dt_s, scn.spec.curve_formula, supply="ideal"), veh.max_speed_mps))
-            route, plans = timetable_coasting(route, section_targets(route, run.depart_s), timer)
-            route = replace(route, coast_tables=plans)
-        elif isinstance(p, TimetableProfile) and (p.supplement_percent > 0 or extra):
-            pts = coasting_points(route, extra or p.supplement_percent,
-                                  _segment_runner(scn, veh, dt_s, scn.spec.curve_formula))
-            route = replace(route, coast_s_m=pts)
-        routes.append(route)
-    return routes
 
 
 def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None, **overrides: Any) -> Results:

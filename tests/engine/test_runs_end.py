@@ -17,7 +17,7 @@ from conftest import LEVEL_LINE, SIMPLE_VEHICLE, mission_run, timetable_run
 import railnet
 from railnet.engine.clock import MAX_SIMULATED_S, MAX_STEPS, STALL_TIME_S
 from railnet.engine.core import Engine, EngineConfig
-from railnet.engine.simulate import plan_routes
+from railnet.engine.planning import plan_routes
 from railnet.errors import InputError
 
 

@@ -1,0 +1,103 @@
+"""Route planning before a run: each run's route, with coasting points and cruise caps that spend its running-time
+supplement, found by simulating its sections alone (railnet.driving.coasting).
+
+Planning costs scale with the distinct sections, not with the services: a section plan is keyed by everything it
+depends on (railnet.driving.plan_cache) and made once per run, and once per version of railnet on a machine (on
+disk). The retiming after each departure reads the plan's variants (``Route.coast_tables``) at run time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+
+import numpy as np
+
+from railnet.driving.coasting import (
+    SectionPlan,
+    SegmentTimer,
+    coasting_points,
+    section_plan,
+    section_targets,
+    timetable_coasting,
+)
+from railnet.driving.plan import build_route, styled_vehicle
+from railnet.driving.plan_cache import PlanCache, content_digest, environment, plans_dir
+from railnet.driving.route import Route
+from railnet.engine.core import Engine, EngineConfig
+from railnet.model.loader import Scenario
+from railnet.model.scenario import TimetableProfile
+from railnet.physics.vehicle import VehicleParams
+
+
+def segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formula: str, supply: str = "auto"
+                   ) -> Callable[[Route, float | None], tuple[float, float]]:
+    """Simulate one segment alone within ``until_s`` (None: the engine's bound): (running time [s], running
+    position [m] where top speed is first reached)."""
+
+    def run_segment(route: Route, until_s: float | None) -> tuple[float, float]:
+        cfg = EngineConfig(dt_s=dt_s, record=True, curve_formula=curve_formula, until_s=until_s, source=scn.source,
+                           supply=supply)
+        out = Engine(scn.topology, [veh], [route], [0.0], ["segment"], cfg).run()
+        t = float(out.arrival_s[0]) if np.isfinite(out.arrival_s[0]) else np.inf
+        tr = out.trains.read()
+        v = tr["speed_mps"].to_numpy()
+        first_top = int(np.argmax(v >= 0.995 * v.max())) if len(v) else 0
+        s_top = float(abs(tr["position_m"].to_numpy()[first_top] - route.start_chainage_m)) if len(v) else 0.0
+        return t, s_top
+    return run_segment
+
+
+class Planner:
+    """Plans of one scenario's runs: section runs memoised per vehicle and style, plans per distinct section."""
+
+    def __init__(self, scn: Scenario, dt_s: float, cache: PlanCache | None = None):
+        self.scn, self.dt_s = scn, dt_s
+        self.cache = cache if cache is not None else PlanCache(plans_dir())
+        self.timers: dict[str, SegmentTimer] = {}
+        # what every plan of this scenario depends on besides the section, its target and the vehicle
+        self.context = content_digest(environment(), scn.topology.line, float(dt_s), scn.spec.curve_formula)
+
+    def section_runs(self) -> int:
+        """Sections simulated so far (memo misses of every timer)."""
+        return sum(t.runs for t in self.timers.values())
+
+    def scheduled(self, route: Route, veh: VehicleParams, depart_s: float) -> Route:
+        """A timetabled run's route driven to its scheduled times, each section's plan attached for retiming."""
+        vkey = content_digest(self.context, veh)
+
+        def plan_section(seg: Route, target_s: float) -> tuple[float, float, SectionPlan]:
+            def make() -> tuple[float, float, SectionPlan]:
+                timer = self.timers.get(vkey)
+                if timer is None:  # planned with an ideal supply: the section alone, not the line's load
+                    timer = self.timers[vkey] = SegmentTimer(segment_runner(
+                        self.scn, veh, self.dt_s, self.scn.spec.curve_formula, supply="ideal"), veh.max_speed_mps)
+                return section_plan(seg, target_s, timer)
+            return self.cache.get(content_digest("section_plan", vkey, seg, float(target_s)), make)
+
+        route, plans = timetable_coasting(route, section_targets(route, depart_s), plan_section)
+        return replace(route, coast_tables=plans)
+
+    def supplement(self, route: Route, veh: VehicleParams, percent: float) -> Route:
+        """A run with a running-time supplement [%] spent by coasting (sections run on the line's network)."""
+        key = content_digest("coasting_points", self.context, veh, route, float(percent))
+        runner = segment_runner(self.scn, veh, self.dt_s, self.scn.spec.curve_formula)
+        pts = self.cache.get(key, lambda: coasting_points(route, percent, runner))
+        return replace(route, coast_s_m=pts)
+
+
+def plan_routes(scn: Scenario, dt_s: float, planner: Planner | None = None) -> list[Route]:
+    """Routes of every run, with coasting points where a running-time supplement is asked for."""
+    planner = planner if planner is not None else Planner(scn, dt_s)
+    routes = []
+    for i, run in enumerate(scn.spec.runs):
+        veh = styled_vehicle(scn.vehicles[run.vehicle], run.style)
+        route = build_route(scn.topology, run, veh, scn.source, i)
+        p = run.profile
+        extra = run.style.supplement_percent if run.style is not None else None
+        if isinstance(p, TimetableProfile) and p.scheduled:
+            route = planner.scheduled(route, veh, run.depart_s)
+        elif isinstance(p, TimetableProfile) and (p.supplement_percent > 0 or extra):
+            route = planner.supplement(route, veh, extra or p.supplement_percent)
+        routes.append(route)
+    return routes
