@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from railnet.driving.coasting import retime_section
 from railnet.driving.driver import C_TS, C_TV, DONE, RUNNING, WAITING
 from railnet.engine.kernels import (
     A_PP,
@@ -119,6 +120,8 @@ class Stepper:
                     continue
                 st.pending[i] = t0 + dt
                 continue
+            if e.held[i] and st.status[i] == WAITING:  # left its start late: plan the first section's time left
+                retime_section(e.pack, int(i), 0, float(st.pending[i]))
             st.status[i] = RUNNING
             st.anchor_s[i], st.anchor_t[i] = st.s[i], st.pending[i]  # the stall watch starts at the departure
             e.event(float(st.pending[i]), int(i), "depart")
