@@ -94,7 +94,7 @@ def validate(files: Annotated[list[Path], typer.Argument(help="input files (kind
 
     Example: railnet validate topologies/direttissima.yaml timetables/single/etr1000_validation.yaml
     """
-    from railnet.model.loader import validate_file
+    from railnet.scenario import validate_file
 
     bad: list[InputError] = []
     for f in files:

@@ -120,7 +120,7 @@ def engine_step_ms(n_trains: int, until_s: float = 240.0, dt_s: float = 1.0) -> 
     import yaml
 
     import railnet
-    from railnet.model.loader import load_scenario
+    from railnet.scenario import load_scenario
 
     length_km = direttissima().line.length_km
     runs = []

@@ -10,10 +10,11 @@ from railnet import _numba_cache
 _numba_cache.configure(Path(__file__).parent)  # before any kernel is compiled or loaded
 
 from railnet.errors import InputError  # noqa: E402
-from railnet.model.loader import Scenario, load_scenario, load_topology, load_vehicle  # noqa: E402
+from railnet.model.loader import load_topology, load_vehicle  # noqa: E402
 
 if TYPE_CHECKING:
     from railnet.results import Results
+    from railnet.scenario import Scenario, load_scenario
 
 __all__ = ["InputError", "Scenario", "load_scenario", "load_topology", "load_vehicle", "simulate"]
 __version__ = "0.1.0"
@@ -24,3 +25,13 @@ def simulate(scenario: Scenario, **overrides: Any) -> Results:
     from railnet.engine.simulate import simulate as _simulate
 
     return _simulate(scenario, **overrides)
+
+
+def __getattr__(name: str) -> Any:
+    """``Scenario`` and ``load_scenario`` from :mod:`railnet.scenario`, imported when first asked for: importing
+    railnet (or only its input model, railnet.model) does not load the physics, numba or the engine."""
+    if name in ("Scenario", "load_scenario"):
+        from railnet import scenario
+
+        return getattr(scenario, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

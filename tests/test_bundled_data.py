@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from railnet import paths
-from railnet.model.loader import load_scenario, load_topology, load_vehicle, validate_file
+from railnet.model.loader import load_topology, load_vehicle
 from railnet.physics.vehicle import VehicleParams
+from railnet.scenario import load_scenario, validate_file
 
 KMH = 1 / 3.6
 
@@ -236,8 +237,10 @@ def test_rimini_bologna_forli_villanova_and_assumed_rating():
 
 @pytest.mark.parametrize("name", ["direttissima", "rimini_bologna"])
 def test_graph_builds(name: str):
+    from railnet.power.network import build_graph
+
     topo, el = _electrical(name)
-    g = topo.graph
+    g = build_graph(topo)
     subs = [n for n in g.nodes if isinstance(n, tuple) and n[0] == "substation"]
     assert len(subs) == len(el.substations)
     kinds = {d["kind"] for _, _, d in g.edges(data=True)}

@@ -25,9 +25,9 @@ from railnet.driving.plan import build_route, styled_vehicle
 from railnet.driving.plan_cache import PlanCache, content_digest, environment, plans_dir
 from railnet.driving.route import Route
 from railnet.engine.core import Engine, EngineConfig
-from railnet.model.loader import Scenario
 from railnet.model.scenario import TimetableProfile
 from railnet.physics.vehicle import VehicleParams
+from railnet.scenario import Scenario
 
 
 def segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formula: str, supply: str = "auto"

@@ -15,12 +15,19 @@ import numpy as np
 from railnet.driving.route import Route, limits_in_running_direction
 from railnet.errors import InputError
 from railnet.model.line import Topology
-from railnet.model.signalling import ScenarioSignalling, build_constraints, build_layouts, build_moving_block
+from railnet.model.signalling import ScenarioSignalling
 from railnet.physics.resistance import G_MPS2
 from railnet.physics.vehicle import VehicleParams
 from railnet.signalling.blocks import BlockSystem
 from railnet.signalling.driver_model import DriverModel, brake_commands
 from railnet.signalling.frame import fixed_values, national_values, rfi_parameters
+from railnet.signalling.inputs import (
+    build_constraints,
+    build_layouts,
+    build_moving_block,
+    driver_spec,
+    supervision_config,
+)
 from railnet.signalling.subset026 import GradientProfile, SpeedSteps, TrainData
 from railnet.signalling.supervision import SupervisedTrain, Supervisor
 
@@ -103,8 +110,8 @@ class SignallingControl:
                 trains.append(SupervisedTrain(train_data(q, spec.service_brake_command), lo, hi, v,
                                               stops_s_m=np.asarray(r.stop_s_m), gradients=_gradients_in_s(topo, r),
                                               **kw))
-            self.sup = Supervisor(trains, ids, spec.supervision.config())
-            self.drv = DriverModel([spec.driver.spec(i, q.service_deceleration_mps2)
+            self.sup = Supervisor(trains, ids, supervision_config(spec.supervision))
+            self.drv = DriverModel([driver_spec(spec.driver, i, q.service_deceleration_mps2)
                                     for i, q in zip(ids, vehicles, strict=True)])
         except ValueError as exc:
             raise InputError.single(file, "signalling", str(exc)) from None

@@ -13,8 +13,8 @@ from railnet.driving.plan import styled_vehicle
 from railnet.engine.core import Engine, EngineConfig, EngineOutput
 from railnet.engine.planning import plan_routes
 from railnet.engine.stops import departures, punctuality, stops_table
-from railnet.model.loader import Scenario
 from railnet.results import EVENT_COLUMNS, Results, stream_supply_quality
+from railnet.scenario import Scenario
 from railnet.units import G_MPS2, J_PER_KWH, MPS_TO_KMH
 
 

@@ -19,7 +19,7 @@ from railnet.model.storage import StorageDevice, storage_problems
 from railnet.units import KMH
 
 if TYPE_CHECKING:
-    import networkx as nx
+    pass
 
 MAX_LENGTH_KM = 10_000.0
 MAX_SPEED_KMH = 600.0
@@ -169,7 +169,7 @@ class Line(Strict):
 
 
 class Topology:
-    """A validated line with SI lookups for the physics and, lazily, its electrical graph."""
+    """A validated line with SI lookups for the physics (its electrical graph: railnet.power.network)."""
 
     def __init__(self, line: Line, source: str = "<memory>"):
         self.line = line
@@ -245,10 +245,3 @@ class Topology:
         if x[0] > 0.0:
             x, v = np.concatenate([[0.0], x]), np.concatenate([[np.inf], v])
         return x, v
-
-    @property
-    def graph(self) -> nx.MultiGraph:
-        """The electrical network as a networkx graph (see railnet.power.network)."""
-        from railnet.power.network import build_graph
-
-        return build_graph(self)

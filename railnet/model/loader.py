@@ -1,8 +1,13 @@
-"""Loading input files: kind inference, validation, cross-references between files."""
+"""Reading input files: kind inference, validation, cross-references between files.
+
+The model's side of loading: it reads and checks everything a run needs and returns the validated input
+(:class:`ScenarioInput`); compiling it for the runtime (vehicles in SI units, the run's time bound) is
+:mod:`railnet.scenario`'s, which ``run``, ``validate`` and :func:`railnet.load_scenario` share.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -10,10 +15,10 @@ from railnet import paths
 from railnet.errors import InputError, Problem
 from railnet.io.yamlio import read_yaml
 from railnet.model.base import validate
+from railnet.model.etcs_frame import FrameSpec
 from railnet.model.line import Line, Topology
-from railnet.model.rollingstock import Vehicle
-from railnet.model.scenario import MissionProfile, ScenarioFile, TimetableProfile
-from railnet.physics.vehicle import VehicleParams
+from railnet.model.rollingstock import EffortCurve, Vehicle
+from railnet.model.scenario import MissionProfile, ScenarioFile, TimetableProfile, VehicleRef
 
 KINDS = ("scenario", "topology", "rollingstock", "etcs_frame")
 
@@ -23,8 +28,6 @@ def infer_kind(data: Any) -> str | None:
     or when it shares none). A file with a key missing or misspelt is still recognised by its other keys."""
     if not isinstance(data, dict):
         return None
-    from railnet.signalling.frame import FrameSpec
-
     if "runs" in data or "timetable" in data:
         return "scenario"
     fields = {"scenario": ScenarioFile, "topology": Line, "rollingstock": Vehicle, "etcs_frame": FrameSpec}
@@ -75,14 +78,13 @@ def load_vehicle(path: str | Path, referrer: tuple[str, str] | None = None) -> V
 
 
 @dataclass
-class Scenario:
-    """A validated scenario with its topology and compiled vehicles."""
+class ScenarioInput:
+    """A validated scenario with its topology and vehicle models (file units), every cross-file check passed."""
 
     spec: ScenarioFile
     topology: Topology
-    vehicles: dict[str, VehicleParams]
+    vehicle_models: dict[str, Vehicle]
     source: str
-    vehicle_models: dict[str, Vehicle] = field(default_factory=dict)
 
     @property
     def dt_s(self) -> float:
@@ -319,14 +321,31 @@ def _check_power(spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]
     return probs
 
 
-def load_scenario(path: str | Path) -> Scenario:
+def _curve_problem(curve: EffortCurve, supply: str, power_override: bool) -> str | None:
+    """Why an effort curve cannot be used on ``supply`` (with a power override), or None."""
+    if curve.table_kmh_kn is not None:
+        return "a power override needs a parametric effort curve" if power_override else None
+    power = curve.power_kw
+    if isinstance(power, dict) and supply not in power:
+        return f"no power figure for supply system {supply!r}, available: {sorted(power)}"
+    return None
+
+
+def _supply_problem(veh: Vehicle, ref: VehicleRef) -> str | None:
+    """The vehicle's effort curves against the supply system and power figure the scenario asks for."""
+    msg = _curve_problem(veh.traction, ref.supply_system, ref.traction_power_kw is not None)
+    if msg is None and veh.electric_brake is not None:
+        msg = _curve_problem(veh.electric_brake.effort, ref.supply_system, False)
+    return msg
+
+
+def read_scenario(path: str | Path) -> ScenarioInput:
     """Read and validate a scenario with its topology and vehicles (paths relative to the scenario)."""
     file = str(path)
     spec = validate(ScenarioFile, _read_kind(path, "scenario"), file)
     base = Path(path).resolve().parent
     topo_path = _resolve(spec.topology, base, paths.topologies_dir(), file, "topology", "topology")
     topo = load_topology(topo_path, (file, "topology"))
-    vehicles: dict[str, VehicleParams] = {}
     models: dict[str, Vehicle] = {}
     problems: list[Problem] = []
     for key, ref in spec.vehicles.items():
@@ -339,13 +358,9 @@ def load_scenario(path: str | Path) -> Scenario:
                                     f"{veh.name} does not run on {ref.supply_system!r}, expected one of "
                                     f"{veh.supply_systems}"))
             continue
-        try:
-            vehicles[key] = VehicleParams.from_model(
-                veh, ref.supply_system,
-                None if ref.traction_power_kw is None else ref.traction_power_kw * 1e3,
-                None if ref.auxiliary_power_kw is None else ref.auxiliary_power_kw * 1e3)
-        except (KeyError, ValueError) as exc:
-            problems.append(Problem(file, f"vehicles.{key}", str(exc).strip("'\"")))
+        msg = _supply_problem(veh, ref)
+        if msg is not None:
+            problems.append(Problem(file, f"vehicles.{key}", msg))
         models[key] = veh
     if spec.timetable is not None:
         spec = _timetable_runs(spec, topo, base, file)
@@ -357,39 +372,17 @@ def load_scenario(path: str | Path) -> Scenario:
         problems += _check_signalling(spec, topo, models, file)
     if problems:
         raise InputError(problems)
-    return Scenario(spec, topo, vehicles, file, models)
+    return ScenarioInput(spec, topo, models, file)
 
 
-def check_budget(scn: Scenario) -> None:
-    """The run's time and step bound as ``run`` checks it before any work (railnet.engine.clock), with the
-    scenario's ``dt_s`` and ``until_s``: ``validate`` rejects what ``run`` would."""
-    from railnet.driving.plan import build_route
-    from railnet.engine.clock import check_budget as budget
-    from railnet.engine.core import earliest_end_s
-
-    runs = scn.spec.runs
-    routes = [build_route(scn.topology, r, scn.vehicles[r.vehicle], scn.source, i) for i, r in enumerate(runs)]
-    budget(scn.source, scn.spec.dt_s, scn.spec.until_s,
-           earliest_end_s(routes, [scn.vehicles[r.vehicle] for r in runs], [r.depart_s for r in runs]))
+_MOVED = ("Scenario", "load_scenario", "check_budget", "validate_file")
 
 
-def validate_file(path: str | Path) -> str:
-    """Validate any input file, inferring its kind; returns the kind or raises InputError."""
-    data = read_yaml(path)
-    kind = infer_kind(data)
-    if kind == "scenario":
-        check_budget(load_scenario(path))
-    elif kind == "topology":
-        load_topology(path)
-    elif kind == "rollingstock":
-        load_vehicle(path)
-    elif kind == "etcs_frame":
-        from railnet.signalling.frame import load_frame
+def __getattr__(name: str):  # noqa: ANN202 - module attribute hook (PEP 562)
+    """Names that moved to :mod:`railnet.scenario` (compiling vehicles is the runtime's, not the model's), still
+    reachable from here for code written against the old place; nothing is imported until one is asked for."""
+    if name in _MOVED:
+        import importlib
 
-        load_frame(path)
-    else:
-        raise InputError.single(str(path), "", "cannot tell what this file is: expected a scenario (with 'runs'), "
-                                               "a topology (with 'tracks' and 'length_km'), rolling stock (with "
-                                               "'traction' and 'resistance') or an ETCS frame (with 'train' and "
-                                               "'target')")
-    return kind
+        return getattr(importlib.import_module("railnet.scenario"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,7 +1,8 @@
 """Input model of signalling: a topology file's ``signalling:`` part and a scenario's signalling options.
 
-File units (km, km/h) are converted to SI here; :func:`build_layouts` and :func:`build_constraints` return the
-pure objects of :mod:`railnet.signalling.blocks`. Unknown keys are errors with their path (``Strict``).
+Validation only, in the file's units (km, km/h); :mod:`railnet.signalling.inputs` converts these to the SI objects
+of the signalling package (track layouts, constraints, supervision and driver settings). Unknown keys are errors
+with their path (``Strict``).
 
 Topology::
 
@@ -42,18 +43,7 @@ from pydantic import Field, model_validator
 
 from railnet.errors import InputError, Problem
 from railnet.model.base import SafeId, SignalId, Strict, bounded
-from railnet.signalling.blocks import (
-    EmergencyStop,
-    MovingBlock,
-    RedSignal,
-    Section,
-    SpeedRestriction,
-    TrackLayout,
-)
-from railnet.signalling.driver_model import DriverSpec
-from railnet.signalling.frame import CeilingSpec, NationalValuesSpec, RfiSpec
-from railnet.signalling.supervision import SupervisionConfig
-from railnet.units import KMH
+from railnet.model.etcs_frame import CeilingSpec, NationalValuesSpec, RfiSpec
 
 Pos = Annotated[float, Field(gt=0)]
 NonNeg = Annotated[float, Field(ge=0)]
@@ -203,25 +193,6 @@ class Signalling(Strict):
         return out
 
 
-def build_layouts(sig: Signalling, length_km: float) -> list[TrackLayout]:
-    """SI track layouts of every track entry (chainage in m)."""
-    out = []
-    for t in sig.tracks:
-        sigs = t.signal_list()
-        out.append(TrackLayout(
-            track=t.track, direction=1 if t.direction == "increasing" else -1,
-            signal_ids=tuple(i for i, _ in sigs), signal_m=tuple(km * 1000.0 for _, km in sigs),
-            start_m=0.0, end_m=length_km * 1000.0,
-            sections=tuple(Section(s.from_km * 1000.0, s.to_km * 1000.0, s.system) for s in t.sections),
-            track_circuit_m=tuple(km * 1000.0 for km in t.track_circuits_km),
-            overlap_m=t.overlap_m, sighting_m=t.sighting_m))
-    return out
-
-
-def build_moving_block(sig: Signalling) -> MovingBlock:
-    return MovingBlock(sig.moving_block.wall, sig.moving_block.margin_m)
-
-
 # ----------------------------------------------------------------------------------------------------------------
 # Scenario options
 # ----------------------------------------------------------------------------------------------------------------
@@ -235,13 +206,6 @@ class SupervisionSpec(Strict):
     stop_overrun_m: NonNeg = 50.0
     ebd_foot: Literal["zero", "dv_ebi"] = "zero"
 
-    def config(self) -> SupervisionConfig:
-        return SupervisionConfig(
-            eb_release=self.eb_release,
-            release_speed_mps=None if self.release_speed_kmh is None else self.release_speed_kmh * KMH,
-            max_release_speed_mps=self.max_release_speed_kmh * KMH, supervise_stops=self.supervise_stops,
-            stop_overrun_m=self.stop_overrun_m, ebd_foot=self.ebd_foot)
-
 
 class DriverOptions(Strict):
     reaction_s: bounded(0.0, 60.0, "s") = 1.0  # type: ignore[valid-type]
@@ -252,13 +216,6 @@ class DriverOptions(Strict):
                                   "service deceleration (what the block layout and the mission driver assume)")
     margin_kmh: NonNeg = 0.0
     stop_margin_m: NonNeg = 2.0
-
-    def spec(self, run_id: str, service_deceleration_mps2: float = 0.5) -> DriverSpec:
-        """The driver of run ``run_id``; ``service_deceleration_mps2`` is his vehicle's (the default braking)."""
-        d = self.stop_deceleration_mps2 if self.stop_deceleration_mps2 is not None else service_deceleration_mps2
-        return DriverSpec(reaction_s=self.reaction_s, late=self.late or run_id in self.late_trains,
-                          stop_deceleration_mps2=d, margin_mps=self.margin_kmh * KMH,
-                          stop_margin_m=self.stop_margin_m)
 
 
 class _Timed(Strict):
@@ -317,22 +274,6 @@ class ScenarioSignalling(Strict):
     supervision: SupervisionSpec = SupervisionSpec()
     driver: DriverOptions = DriverOptions()
     constraints: list[ConstraintSpec] = Field(default_factory=list)
-
-
-def build_constraints(sc: ScenarioSignalling) -> list[RedSignal | SpeedRestriction | EmergencyStop]:
-    """SI constraint objects (chainage in m, speeds in m/s)."""
-    out: list[RedSignal | SpeedRestriction | EmergencyStop] = []
-    for c in sc.constraints:
-        if isinstance(c, RedSignalSpec):
-            out.append(RedSignal(c.signal, c.from_s, c.until))
-        elif isinstance(c, SpeedRestrictionSpec):
-            d = None if c.direction == "both" else (1 if c.direction == "increasing" else -1)
-            out.append(SpeedRestriction(c.track, c.from_km * 1000.0, c.to_km * 1000.0, c.speed_kmh * KMH, c.from_s,
-                                        c.until, d))
-        else:
-            out.append(EmergencyStop(c.from_s, c.until, c.track, None if c.km is None else c.km * 1000.0,
-                                     None if c.trains is None else tuple(c.trains)))
-    return out
 
 
 def check_targets(sc: ScenarioSignalling, starts: dict[str, tuple[str, float, int]], file: str,

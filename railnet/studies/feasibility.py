@@ -18,8 +18,8 @@ from pathlib import Path
 import pandas as pd
 
 from railnet.errors import InputError
-from railnet.model.loader import Scenario, load_scenario
 from railnet.model.scenario import MissionProfile
+from railnet.scenario import Scenario, load_scenario
 from railnet.studies.common import run_pool, thesis_battery, window_energy
 
 KMH = 1 / 3.6

@@ -59,7 +59,7 @@ def thesis_vehicle(name: str) -> dict[str, Any]:
 def run_file(path: str) -> dict[str, float]:
     """Simulate a scenario file; the whole-run energies [kWh] and intervention counts."""
     from railnet.engine.simulate import simulate
-    from railnet.model.loader import load_scenario
+    from railnet.scenario import load_scenario
 
     res = simulate(load_scenario(path))
     e = res.summary["energy_kwh"]
@@ -144,8 +144,9 @@ def batteries_cases(vehicle: str, work: Path, counts: Sequence[int] = (0, 1, 2, 
 def _red_for_the_running_train(base: dict, notice_m: float, work: Path) -> dict:
     from railnet import paths
     from railnet.engine.simulate import simulate
-    from railnet.model.loader import load_scenario, load_topology
-    from railnet.model.signalling import build_layouts
+    from railnet.model.loader import load_topology
+    from railnet.scenario import load_scenario
+    from railnet.signalling.inputs import build_layouts
 
     pre = copy.deepcopy(base)
     pre["storage"] = []
@@ -222,7 +223,7 @@ def route_length_km(vehicle: str, route: str) -> float:
 def _time_at_km(doc: dict, km: float, work: Path) -> float:
     """First time [s] the train passes ``km`` at 70 % or more of its top speed in that run (not in a station)."""
     from railnet.engine.simulate import simulate
-    from railnet.model.loader import load_scenario
+    from railnet.scenario import load_scenario
 
     res = simulate(load_scenario(_write(doc, work / "_pre.yaml")))
     tr = res.trains

@@ -37,7 +37,7 @@ def bundled_scenarios() -> list[Path]:
 def run_scenario(path: str) -> TrafficResult:
     """Simulate one traffic scenario file."""
     from railnet.engine.simulate import simulate
-    from railnet.model.loader import load_scenario
+    from railnet.scenario import load_scenario
 
     scn = load_scenario(path)
     res = simulate(scn)

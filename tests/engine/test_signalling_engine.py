@@ -108,7 +108,7 @@ def test_other_systems_keep_trains_apart(files, system):
 
 
 def test_bundled_direttissima_signalling_sections():
-    from railnet.model.signalling import build_layouts
+    from railnet.signalling.inputs import build_layouts
 
     topo = railnet.load_topology(railnet.paths.topologies_dir() / "direttissima.yaml")
     lays = build_layouts(topo.line.signalling, topo.line.length_km)

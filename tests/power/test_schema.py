@@ -43,9 +43,10 @@ def test_minimal_form_accepted_and_graph():
     assert total == pytest.approx(2 * 20 * 0.045)
 
 
-def test_topology_graph_property():
-    t = Topology(_line(MINIMAL), "span.yaml")
-    assert t.graph.number_of_nodes() == 9
+def test_topology_graph():
+    from railnet.power.network import build_graph
+
+    assert build_graph(Topology(_line(MINIMAL), "span.yaml")).number_of_nodes() == 9
 
 
 def test_full_schema_station_area():

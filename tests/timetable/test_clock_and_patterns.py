@@ -6,8 +6,8 @@ import pytest
 from tt_helpers import service, tt  # noqa: F401
 
 from railnet.io.yamlio import read_yaml
-from railnet.model.loader import load_scenario
 from railnet.model.timetable import Pattern, expand_pattern, format_clock, parse_clock, parse_duration
+from railnet.scenario import load_scenario
 
 
 @pytest.mark.parametrize(("text", "seconds"), [

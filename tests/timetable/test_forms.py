@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from tt_helpers import tt  # noqa: F401
 
-from railnet.model.loader import load_scenario
+from railnet.scenario import load_scenario
 
 # the hand-written timetable: what the CSV and the GTFS feed below describe
 YAML_SERVICES = [
