@@ -309,6 +309,7 @@ def sweep(mutants: list[Mutant], directory: Path, timeout_s: float = 30.0, mem_b
 
     import cli  # noqa: F401  (imported once here, not in every child)
     import railnet.model.loader  # noqa: F401
+    import railnet.scenario  # noqa: F401
     import railnet.signalling.frame  # noqa: F401
 
     res: dict[str, list[str]] = {}
