@@ -6,8 +6,8 @@ A plan (coasting point, cruise cap, the tabulated variants used for retiming) is
 driving style compiles it, the line, the time step, the curve-resistance formula and the code. The key is a
 SHA-256 over all of them in a canonical form (floats exact, arrays with dtype and shape), so two sections share a
 plan only if planning them would give the same result; nothing is bucketed or rounded. Plans on disk live under
-``<railnet cache dir>/plans/<source digest>/`` (see :mod:`railnet._numba_cache`): an edit of any source file
-starts a fresh directory. ``RAILNET_PLAN_CACHE=0`` keeps plans in memory only.
+``<railnet cache dir>/plans/<source digest>/`` (see :mod:`railnet._numba_cache`) as plain arrays: an edit of any
+source file starts a fresh directory. ``RAILNET_PLAN_CACHE=0`` keeps plans in memory only.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import hashlib
 import math
 import os
 import platform
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
@@ -25,7 +26,7 @@ import numpy as np
 import pydantic
 
 from railnet import _numba_cache
-from railnet.sweep.cache import ResultCache
+from railnet.io.writers import atomic_write
 
 T = TypeVar("T")
 KEY_SCHEMA = "railnet.plans/1"  # bump if the key layout below changes
@@ -91,30 +92,64 @@ def plans_dir() -> Path | None:
     return _numba_cache.cache_base() / "plans" / _numba_cache.source_version()
 
 
+Arrays = dict[str, np.ndarray]
+
+
 class PlanCache:
-    """Plans by content key: in memory for the process, and on disk (one atomic pickle each) if a directory is
-    given. Counts look-ups answered from memory, from disk and by planning (``made``)."""
+    """Plans by content key: in memory for the process, and on disk if a directory is given, as one ``.npz`` of
+    plain arrays each (no pickle: reading a cache file executes nothing), written atomically. A plan goes to disk
+    through ``encode`` (plan -> named arrays) and comes back through ``decode``; an unreadable or foreign file is
+    planned again. Counts look-ups answered from memory, from disk and by planning (``made``)."""
 
     def __init__(self, directory: Path | None = None):
         self.memory: dict[str, Any] = {}
-        self.disk = None if directory is None else ResultCache(directory)
+        self.directory = directory
         self.hits_memory = self.hits_disk = self.made = 0
 
-    def get(self, key: str, make: Callable[[], T]) -> T:
+    def path(self, key: str) -> Path:
+        assert self.directory is not None
+        return self.directory / key[:2] / f"{key}.npz"
+
+    def _read(self, key: str) -> Arrays | None:
+        if self.directory is None:
+            return None
+        try:
+            with np.load(self.path(key), allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+            return None  # absent, partial or not ours: plan again
+        return arrays if str(arrays.pop("_key", "")) == key else None
+
+    def _write(self, key: str, arrays: Arrays) -> None:
+        if self.directory is None:
+            return
+        data = {"_key": np.array(key), **arrays}
+
+        def write(tmp: Path) -> None:
+            with open(tmp, "wb") as f:
+                np.savez(f, **data)
+        try:
+            atomic_write(self.path(key), write)
+        except OSError:  # a read-only or full cache directory: plan again next time
+            pass
+
+    def get(self, key: str, make: Callable[[], T], encode: Callable[[T], Arrays],
+            decode: Callable[[Arrays], T]) -> T:
         """The plan stored under ``key``, or ``make()`` stored under it."""
         if key in self.memory:
             self.hits_memory += 1
             return self.memory[key]
-        value = self.disk.get(key, None) if self.disk is not None else None
-        if value is not None:
-            self.hits_disk += 1
-        else:
+        arrays = self._read(key)
+        value: T | None = None
+        if arrays is not None:
+            try:
+                value = decode(arrays)
+                self.hits_disk += 1
+            except (KeyError, ValueError, IndexError):
+                value = None
+        if value is None:
             value = make()
             self.made += 1
-            if self.disk is not None:
-                try:
-                    self.disk.put(key, value)
-                except OSError:  # a read-only or full cache directory: plan again next time
-                    pass
+            self._write(key, encode(value))
         self.memory[key] = value
         return value

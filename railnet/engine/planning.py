@@ -48,6 +48,17 @@ def segment_runner(scn: Scenario, veh: VehicleParams, dt_s: float, curve_formula
     return run_segment
 
 
+def _encode_plan(p: tuple[float, float, SectionPlan]) -> dict[str, np.ndarray]:
+    x, cap, plan = p
+    return {"x_cap": np.array([x, cap], dtype=float), "time_s": plan.time_s, "coast_s_m": plan.coast_s_m,
+            "cap_mps": plan.cap_mps, "family": plan.family}
+
+
+def _decode_plan(a: dict[str, np.ndarray]) -> tuple[float, float, SectionPlan]:
+    x, cap = (float(v) for v in a["x_cap"])
+    return x, cap, SectionPlan(a["time_s"], a["coast_s_m"], a["cap_mps"], a["family"])
+
+
 class Planner:
     """Plans of one scenario's runs: section runs memoised per vehicle and style, plans per distinct section."""
 
@@ -73,7 +84,8 @@ class Planner:
                     timer = self.timers[vkey] = SegmentTimer(segment_runner(
                         self.scn, veh, self.dt_s, self.scn.spec.curve_formula, supply="ideal"), veh.max_speed_mps)
                 return section_plan(seg, target_s, timer)
-            return self.cache.get(content_digest("section_plan", vkey, seg, float(target_s)), make)
+            return self.cache.get(content_digest("section_plan", vkey, seg, float(target_s)), make, _encode_plan,
+                                  _decode_plan)
 
         route, plans = timetable_coasting(route, section_targets(route, depart_s), plan_section)
         return replace(route, coast_tables=plans)
@@ -82,7 +94,8 @@ class Planner:
         """A run with a running-time supplement [%] spent by coasting (sections run on the line's network)."""
         key = content_digest("coasting_points", self.context, veh, route, float(percent))
         runner = segment_runner(self.scn, veh, self.dt_s, self.scn.spec.curve_formula)
-        pts = self.cache.get(key, lambda: coasting_points(route, percent, runner))
+        pts = self.cache.get(key, lambda: coasting_points(route, percent, runner), lambda a: {"points": a},
+                             lambda d: np.asarray(d["points"], dtype=float))
         return replace(route, coast_s_m=pts)
 
 

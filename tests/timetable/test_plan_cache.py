@@ -57,6 +57,13 @@ def test_each_distinct_section_is_planned_once_and_read_back_from_disk(tt, tmp_p
     again = plan_routes(scn, 1.0, warm)
     assert warm.cache.hits_disk == 3 and warm.cache.made == 0 and warm.section_runs() == 0
     assert _routes_equal(first, again)
+    # plain arrays on disk (no pickle); a damaged file is planned again, not trusted
+    files = sorted((tmp_path / "plans").glob("??/*.npz"))
+    assert len(files) == 3
+    files[0].write_bytes(b"not a plan")
+    mended = Planner(scn, 1.0, PlanCache(tmp_path / "plans"))
+    assert _routes_equal(first, plan_routes(scn, 1.0, mended))
+    assert mended.cache.made == 1 and mended.cache.hits_disk == 2
 
 
 def test_a_different_time_step_or_vehicle_is_a_different_plan(tt, tmp_path):  # noqa: F811
