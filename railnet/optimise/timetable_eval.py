@@ -41,7 +41,7 @@ def file_digest(files: list[str]) -> str:
 
 def candidate_scenario(path: str, changes: dict[str, dict], files: list[str] | None = None) -> Any:
     """The base scenario of ``path`` with ``changes`` (``changes_to_params`` form) applied to its runs."""
-    from railnet.model.loader import Scenario
+    from railnet.scenario import Scenario
 
     files = files if files is not None else [str(p) for p in scenario_files(path)]
     scn = _load(str(path), file_digest(files))
