@@ -20,6 +20,7 @@ from railnet.errors import InputError, Problem
 from railnet.optimise.timetable_headway import min_headways
 from railnet.optimise.timetable_search import Evaluation, Evaluator, RunOptions, search_de, search_pattern
 from railnet.optimise.timetable_vars import (
+    DEFAULT_BOUNDS,
     TimetableProblem,
     base_problems,
     build_problem,
@@ -37,7 +38,7 @@ class Settings:
     """What to optimise and how (the command's options)."""
 
     kinds: tuple[str, ...] = ("offsets",)
-    bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
+    bounds: dict[str, tuple[float, float]] = field(default_factory=lambda: dict(DEFAULT_BOUNDS))
     per: str = "service"
     budget_evals: int = 40
     seed: int = 1
@@ -94,7 +95,7 @@ def setup(scenario_path: str | Path, st: Settings) -> tuple[Any, TimetableProble
     scn = load_scenario(scenario_path)
     src = str(scenario_path)
     base_braking = {r.id: _braking(scn, r) for r in scn.spec.runs}
-    bounds = dict(st.bounds)
+    bounds = {**DEFAULT_BOUNDS, **st.bounds}
     lowest = bounds["braking"][0] if "braking" in st.kinds else None
     prob = build_problem(scn.spec.runs, st.kinds, bounds, st.per, {}, {}, base_braking, st.services, src)
     heads, how = min_headways(scn.topology, prob.services, scn.vehicles, lowest, st.min_headway_s,

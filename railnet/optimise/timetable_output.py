@@ -159,7 +159,7 @@ def summary(outcome: Any) -> dict[str, Any]:
     late = outcome.best.lateness_min
     return {
         "scenario": str(outcome.scenario.source), "method": st.method, "seed": st.seed,
-        "variables": list(st.kinds), "per": st.per, "bounds": {k: list(v) for k, v in st.bounds.items()
+        "variables": list(st.kinds), "per": st.per, "bounds": {k: list(v) for k, v in outcome.prob.bounds.items()
                                                                  if k in st.kinds},
         "decision_variables": len(outcome.prob.variables), "services": n_serv,
         "min_headway_s": outcome.prob.headway_s, "headway_from": outcome.prob.headway_source,
