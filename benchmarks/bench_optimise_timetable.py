@@ -10,7 +10,8 @@ steady rate N / (wall(2N) - wall(N)) (the pool start left out), ``wall_s_*_2n`` 
 With ``--optimise SCENARIO`` it also times a whole optimisation (``--per pattern --vars offsets,braking``, DE,
 ``--budget-evals``, 2 workers). Run: ``python benchmarks/bench_optimise_timetable.py [--cases 6]
 [--optimise timetables/direttissima_peak.yaml --budget-evals 12]``; prints JSON. The figures depend on how busy
-the machine is: the load average is printed beside them.
+the machine is: the load average is printed beside them. Section plans are not kept on disk between runs
+(``RAILNET_PLAN_CACHE=0``, see the comment below).
 """
 
 from __future__ import annotations
@@ -26,6 +27,9 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+# section plans kept in memory for each run only: otherwise the first worker count's runs would store on disk the
+# plans the second one then reads, and the comparison would be unfair (set RAILNET_PLAN_CACHE=1 to time with them)
+os.environ.setdefault("RAILNET_PLAN_CACHE", "0")
 
 from railnet.optimise.timetable_eval import evaluate_case  # noqa: E402
 from railnet.sweep import run_cases, scenario_files  # noqa: E402
