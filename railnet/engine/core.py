@@ -57,6 +57,7 @@ class EngineConfig:
     storage_source: str = "storage"
     signalling: object | None = None  # railnet.model.signalling.ScenarioSignalling (enabled) or None
     tables: object | None = None  # railnet.io.tables.TableStore the time series stream to; None: in memory
+    outages: list = field(default_factory=list)  # (substation id, from [s], to [s] or inf): railnet.engine.outages
 
 
 def earliest_end_s(routes: list[Route], vehicles: list[VehicleParams], depart_s: list[float]) -> list[float]:
@@ -147,6 +148,10 @@ class Engine:
         t0 = time.perf_counter()
         for i in range(self.n):
             self._at(float(self.depart[i]), i, WAITING)
+        if self.supply is not None and self.cfg.outages:
+            from railnet.engine.outages import start_outages
+
+            start_outages(self.env, self.supply.net, self.cfg.outages, self.cfg.dt_s)
         counter = [0]
         clock = self.env.process(clock_process(self.env, self.cfg.dt_s, self.horizon_s, self._busy,
                                                self.stepper.step, progress, counter))

@@ -83,7 +83,9 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
                                         else list(scenario.topology.line.storage) + list(spec.storage)),
                        storage_source=scenario.source,
                        signalling=None if overrides.get("signalling") is False else spec.signalling,
-                       source=scenario.source, tables=overrides.get("tables"))
+                       source=scenario.source, tables=overrides.get("tables"),
+                       outages=[(o.substation, float(o.from_s or 0.0), np.inf if o.to_s is None else float(o.to_s))
+                                for o in spec.outages])
     routes = plan_routes(scenario, dt_s)
     vehicles = [styled_vehicle(scenario.vehicles[r.vehicle], r.style) for r in spec.runs]
     ids = [r.id for r in spec.runs]
@@ -192,6 +194,8 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         "stalled_trains": [s.as_dict() for s in out.stalled],
         "not_departed": list(out.not_departed),
     }
+    if scn.spec.outages:
+        summary["outages"] = [o.model_dump() for o in scn.spec.outages]
     res = Results(summary, {"trains": out.trains, "substations": out.substations, "storage": out.storage,
                             "events": events}, energy)
     stops = stops_table(scn.spec.runs, out.stop_times, departures(eng.ids, out.events))

@@ -355,6 +355,12 @@ def load_scenario(path: str | Path) -> Scenario:
         problems += _check_storage(spec, topo, file)
     if spec.signalling is not None:
         problems += _check_signalling(spec, topo, models, file)
+    if spec.outages:
+        from railnet.model.outage import outage_problems
+
+        el = topo.line.electrical
+        problems += [Problem(file, f, m) for f, m in outage_problems(
+            spec.outages, None if el is None else [s.id for s in el.substations])]
     if problems:
         raise InputError(problems)
     return Scenario(spec, topo, vehicles, file, models)

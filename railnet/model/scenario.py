@@ -7,6 +7,7 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator, model_validator
 
 from railnet.model.base import SafeId, SafeName, Strict, bounded
+from railnet.model.outage import Outage
 from railnet.model.signalling import ScenarioSignalling
 from railnet.model.storage import StorageDevice
 from railnet.model.timetable import DrivingStyle, OptClockS, Timetable, parse_clock
@@ -147,6 +148,8 @@ class ScenarioFile(Strict):
     storage: list[StorageDevice] = Field(default_factory=list,
                                          description="storage devices added to the topology's for this scenario")
     replace_storage: bool = Field(default=False, description="use only the scenario's devices, not the topology's")
+    outages: list[Outage] = Field(default_factory=list, description="substations out of service over a time "
+                                                                 "window (railnet.model.outage)")
     signalling: ScenarioSignalling | None = Field(default=None, description="ETCS supervision, driver, constraints; "
                                                                               "absent: trains follow their missions")
     vehicles: dict[SafeId, VehicleRef] = Field(min_length=1)

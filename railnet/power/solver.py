@@ -247,6 +247,15 @@ class PowerNetwork:
         except ValueError:
             return -1
 
+    def set_available(self, available: np.ndarray) -> None:
+        """Substations in service (bool per ``sub_ids``; railnet.engine.outages). One out of service has its
+        rectifier open both ways: not reversible, and a negative current limit that puts its law on the blocked
+        branch at any busbar voltage (a blocked rectifier's leak, reported as 0 A): it neither supplies nor takes
+        power back."""
+        a = np.asarray(available, dtype=bool)
+        self._sub_f[:, L.SUB_IMAX] = np.where(a, self.m.sub_imax_a, -1.0)
+        self._sub_f[:, L.SUB_REVERSIBLE] = np.where(a, self.m.sub_reversible, False)
+
     # ------------------------------------------------------------------ solve
     def solve(self, track_index: np.ndarray, position_m: np.ndarray, power_w: np.ndarray,
               max_voltage_v: np.ndarray | None = None, injection_a: np.ndarray | None = None,
