@@ -271,3 +271,48 @@ def _ints(text: str, option: str, lo: int, hi: int) -> list[int]:
     if not vals or any(not lo <= v <= hi for v in vals):
         raise InputError(Problem(option, "", f"expected integers in {lo}..{hi}, got {text!r}"))
     return vals
+
+
+@app.command("contingency")
+def contingency(
+    scenario: Annotated[Path, typer.Argument(help="scenario file (a line with a DC network)")],
+    out: Annotated[Path, typer.Option(help="output directory")] = Path("out/contingency"),
+    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+    scheduler: Annotated[str | None, typer.Option(help="Dask scheduler tcp://HOST:PORT to run the cases on")] = None,
+    dask_local: Annotated[bool, typer.Option(help="start a Dask LocalCluster of --workers processes")] = False,
+    dt: Annotated[float | None, typer.Option("--dt", help="time step [s], overrides the scenario's dt_s")] = None,
+) -> None:
+    """N-1 contingency: the scenario with each substation out in turn (whole run), against all in service.
+
+    Writes contingency.csv (one row per case: lowest pantograph voltage, train-time below Umin1, curtailed
+    energy, largest substation peak, delays against the base run), contingency.json, contingency.png and
+    contingency.html. Cases are cached in OUT/cache: a rerun computes only what is missing.
+
+    Example: railnet study contingency timetables/thesis/etr1000_oneway_sim1.yaml --out out/n1 --workers 2
+    """
+    from railnet.io.writers import write_json, write_table
+    from railnet.report.supply_quality import UMIN1_3KV_V
+    from railnet.studies import contingency as cg
+    from railnet.sweep import SweepError
+
+    t0 = time.perf_counter()
+    try:
+        _out_dir(out)
+        if workers < 1:
+            raise InputError(Problem("--workers", "", f"must be at least 1, got {workers}"))
+        df = cg.contingency_study(scenario, workers=workers, scheduler=scheduler, dask_local=dask_local,
+                                  cache_dir=out / "cache", dt_s=dt)
+    except InputError as exc:
+        _fail(exc)
+    except SweepError as exc:
+        _fail(InputError(Problem("--scheduler" if scheduler else "--workers", "", str(exc))))
+    lines = cg.summary_lines(df, UMIN1_3KV_V)
+    write_table(out / "contingency", df, "csv")
+    write_json(out / "contingency.json", {"scenario": str(scenario), "umin1_v": UMIN1_3KV_V, "findings": lines,
+                                          "cases": df.astype(object).where(df.notna(), None).to_dict("records")})
+    fig = cg.figure_png(df, out / "contingency.png", UMIN1_3KV_V)
+    cg.report_html(df, out / "contingency.html", str(scenario), lines, fig.name)
+    for line in lines:
+        typer.echo(line)
+    typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s: {out / 'contingency.csv'}, "
+               f"{out / 'contingency.html'}")
