@@ -23,6 +23,9 @@ app = typer.Typer(help="railnet: co-simulation of electrified railways (vehicle 
                   no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
                   rich_markup_mode=None)  # help texts are plain: "[s]" and "a:b:step" print as written
 app.add_typer(study_commands.app, name="study")
+from railnet.commands import optimise as optimise_commands  # noqa: E402
+
+app.add_typer(optimise_commands.app, name="optimise")
 
 
 def _fail(exc: InputError) -> None:
