@@ -97,6 +97,11 @@ def findings(p: PlacementProblem, out: Outcome) -> list[str]:
              f"best: {b['label']}: saves {b['saving_kwh_per_run']:,.1f} kWh per run "
              f"({(b['saving_pct'] or 0.0):.2f} %), {b['yearly_saving_mwh']:,.1f} MWh a year, investment "
              f"{b['investment_eur']:,.0f} EUR, NPV {b['npv_eur']:,.0f} EUR over {p.econ.horizon_years} years"]
+    most = max(out.evaluated, key=lambda r: (r["saving_kwh_per_run"], -r["investment_eur"]))
+    if most["config"] and most["config"] != b["config"]:
+        lines.append(f"most energy saved of the simulated configurations: {most['label']}: "
+                     f"{most['saving_kwh_per_run']:,.1f} kWh per run, investment {most['investment_eur']:,.0f} EUR, "
+                     f"NPV {most['npv_eur']:,.0f} EUR")
     bad = [r["label"] for r in out.evaluated if r["run"]["non_converged_steps"]]
     if bad:
         lines.append(f"WARNING: {len(bad)} configurations had network solves that did not converge "

@@ -173,8 +173,11 @@ def figure_png(df: pd.DataFrame, path: Path, umin1_v: float, umin2_v: float | No
         a1.set_ylabel("lowest pantograph voltage [V]")
         a1.set_title("N-1: each substation out in turn", fontsize=9)
         a1.legend(fontsize=7, loc="lower right")
-        a2.bar(x - 0.2, out["time_below_umin1_s"].to_numpy(dtype=float), 0.4, label="train-time below Umin1 [s]")
-        a2.bar(x + 0.2, out["max_delay_s"].fillna(0.0).to_numpy(dtype=float), 0.4, label="largest delay [s]")
+        below = out["time_below_umin1_s"].to_numpy(dtype=float)
+        late = np.clip(out["max_delay_s"].fillna(0.0).to_numpy(dtype=float), 0.0, None)  # earlier: 0
+        a2.bar(x - 0.2, below, 0.4, label="train-time below Umin1 [s]")
+        a2.bar(x + 0.2, late, 0.4, label="largest delay [s]")
+        a2.set_ylim(0.0, max(1.0, float(np.max(below, initial=0.0)), float(np.max(late, initial=0.0))) * 1.1)
         a2.set_xticks(x, [f"{o}\n{k:.0f} km" for o, k in zip(out["outage"], out["km"], strict=True)], fontsize=7)
         a2.set_ylabel("s")
         a2.legend(fontsize=7)
