@@ -176,6 +176,7 @@ def device_doc(device_id: str, site: Site, opt: Option, inverter_efficiency: flo
 
 
 def device_id(site: Site, opt: Option) -> str:
-    """A device id safe for the model (letters, digits, ``_``): kind and site."""
+    """A device id safe for the model (letters, digits, ``_``): ``opt_``, kind and site (the prefix keeps it apart
+    from the scenario's own devices under ``--keep-storage``)."""
     tag = {"battery": "B", "supercap": "SC", "reversible": "INV"}[opt.kind]
-    return f"{tag}_{''.join(c if c.isalnum() else '_' for c in site.label)}"
+    return f"opt_{tag}_{''.join(c if c.isalnum() else '_' for c in site.label)}"
