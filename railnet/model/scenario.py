@@ -149,7 +149,7 @@ class ScenarioFile(Strict):
                                          description="storage devices added to the topology's for this scenario")
     replace_storage: bool = Field(default=False, description="use only the scenario's devices, not the topology's")
     outages: list[Outage] = Field(default_factory=list, description="substations out of service over a time "
-                                                                 "window (railnet.model.outage)")
+                                                                 "window (docs/optimise.md, Contingency)")
     signalling: ScenarioSignalling | None = Field(default=None, description="ETCS supervision, driver, constraints; "
                                                                               "absent: trains follow their missions")
     vehicles: dict[SafeId, VehicleRef] = Field(min_length=1)
