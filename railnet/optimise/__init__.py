@@ -1,1 +1,2 @@
-"""Optimisation studies with the simulator in the loop (every evaluation a cached, resumable sweep case)."""
+"""Optimisers with the simulator in the loop: storage placement and sizing (railnet.optimise.storage),
+timetable optimisation (railnet.optimise.timetable)."""
