@@ -67,7 +67,8 @@ def scenario_document(outcome: Any, out_dir: Path) -> dict[str, Any]:
     doc["notes"] = list(raw.get("notes") or []) + [
         f"TIMETABLE OPTIMISED by railnet optimise timetable from {src.name} (method {outcome.settings.method}, "
         f"seed {outcome.settings.seed}, {outcome.simulated} evaluations): variables "
-        f"{', '.join(outcome.settings.kinds)}; minimum headways {prob.headway_s} s. The timetable is written as "
+        f"{', '.join(outcome.settings.kinds)}; minimum headways "
+        f"{', '.join(f'track {k}: {v:g} s' for k, v in prob.headway_s.items())}. The timetable is written as "
         f"services with clock times."]
     doc["topology"] = _ref(str(raw["topology"]), src.parent, out_dir)
     vehicles = {}
