@@ -16,6 +16,7 @@ from railnet.model.base import SafeId, SafeName, Strict, bounded
 from railnet.model.electrical import Electrical
 from railnet.model.signalling import Signalling
 from railnet.model.storage import StorageDevice, storage_problems
+from railnet.model.trackgraph import TrackGraph
 from railnet.units import KMH
 
 if TYPE_CHECKING:
@@ -104,6 +105,8 @@ class Line(Strict):
     electrical: Electrical | None = None
     storage: list[StorageDevice] = Field(default_factory=list, description="lineside energy storage devices")
     signalling: Signalling | None = None
+    track_graph: TrackGraph | None = Field(default=None, description="station area as a track graph "
+                                           "(railnet.model.trackgraph), joined to the tracks at boundaries")
 
     @field_validator("gradients")
     @classmethod
@@ -161,6 +164,9 @@ class Line(Strict):
         if self.signalling is not None:
             for path, msg in self.signalling.problems(ids, self.length_km):
                 raise ValueError(f"signalling.{path}: {msg}")
+        if self.track_graph is not None:
+            for path, msg in self.track_graph.problems(ids, self.length_km):
+                raise ValueError(f"track_graph.{path}: {msg}")
         names = [s.name for s in self.stations]
         for i, n in enumerate(names):
             if names.index(n) != i:
@@ -245,6 +251,13 @@ class Topology:
         if x[0] > 0.0:
             x, v = np.concatenate([[0.0], x]), np.concatenate([[np.inf], v])
         return x, v
+
+    @cached_property
+    def station_graph(self):  # -> railnet.stations.graph.StationGraph | None
+        """The track graph of the station area (None for a purely linear line)."""
+        from railnet.stations.graph import StationGraph
+
+        return None if self.line.track_graph is None else StationGraph(self.line.track_graph)
 
     @property
     def graph(self) -> nx.MultiGraph:
