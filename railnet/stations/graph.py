@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from itertools import pairwise
 
 import networkx as nx
 
@@ -170,7 +171,7 @@ class StationGraph:
                                    f"signal {a.id!r} (section {a.section}, {a.direction})") from None
             if src == dst:  # behind on the same section: needs a loop, which a station does not have
                 raise PathError(i, f"signal {b.id!r} lies behind signal {a.id!r} on section {a.section}")
-            for u, v in zip(nodes[:-1], nodes[1:]):
+            for u, v in pairwise(nodes):
                 steps.append(Step(v[0], v[1], self.moves.edges[u, v]["switch"]))
         return steps
 
