@@ -1,0 +1,375 @@
+"""Routes and the interlocking of a station area.
+
+A *route* runs from a start signal to the next signal ahead (or to the graph's edge: a boundary or a buffer
+stop) over set switches. Its resources are the track sections beyond the start signal's section up to and
+including the end signal's section, and the switch points it passes; it also asks flank switches (the switch
+at the far end of a leg the route does not take) to lie away from that leg. Two routes *conflict* when they share
+a resource (a shared section covers opposing moves; a shared switch point covers crossing and fouling moves) or
+need a switch in different positions (flank protection included).
+
+The interlocking locks a requested route when none of its resources is held and no switch it needs is held in
+another position; it releases each resource as the train's tail clears it (partial release: a section when the
+tail has left it, a switch point when the tail has passed it). Requests are served first-come-first-served
+(whatever can be set is set, in request order) or in timetable order (a request never overtakes an earlier-
+scheduled conflicting one). A train's authority ends at the start signal of its first route not yet locked.
+
+:class:`TrainRoutes` lays the routes along one compiled itinerary (what to request, where, when to release).
+Deadlock: trains standing at red signals each waiting for a resource another of them holds (a cycle of the
+waits-for graph, found with networkx) can never move again; :meth:`Interlocking.deadlock` returns such a cycle.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from railnet.stations.graph import UP, StationGraph
+from railnet.stations.itinerary import CompiledItinerary
+
+FCFS, TIMETABLE = "fcfs", "timetable"
+
+
+def sec_res(section: str) -> str:
+    return f"section:{section}"
+
+
+def sw_res(switch: str) -> str:
+    return f"switch:{switch}"
+
+
+@dataclass(frozen=True)
+class RouteSpec:
+    """A route of the station: start and end signal (None: the graph's edge), the sections it locks in
+    running order, the switch positions on it and the flank positions it asks for."""
+
+    id: str
+    start: str | None
+    end: str | None
+    sections: tuple[str, ...]
+    switches: tuple[tuple[str, str], ...]
+    flank: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def resources(self) -> frozenset[str]:
+        return frozenset([sec_res(s) for s in self.sections] + [sw_res(w) for w, _ in self.switches])
+
+    def positions(self) -> dict[str, str]:
+        return dict(self.flank) | dict(self.switches)
+
+
+def flank_positions(g: StationGraph, switches: list[tuple[str, str]]) -> list[tuple[str, str]]:
+    """For each switch on a route, the leg it does not take: if that leg's section has no signal protecting the
+    switch (a crossover or a connecting piece) and its far end is a leg of another switch, that switch must lie
+    in its other position (leading away from the route's switch)."""
+    out = []
+    for wid, pos in switches:
+        w = g.switches[wid]
+        other = w.diverging if pos == "straight" else w.straight
+        sec, end = other.rpartition(":")[0], other.rpartition(":")[2]
+        far = f"{sec}:{'end' if end == 'start' else 'start'}"
+        if g.signals_on(sec, "down" if end == "start" else UP):
+            continue  # a signal on the leg protects the switch
+        for w2 in g.tg.switches:
+            if w2.id != wid and far in (w2.straight, w2.diverging):
+                out.append((w2.id, "diverging" if far == w2.straight else "straight"))
+    return out
+
+
+def conflicts(a: RouteSpec, b: RouteSpec) -> bool:
+    """Routes that must never be locked together."""
+    if a.resources & b.resources:
+        return True
+    pa, pb = a.positions(), b.positions()
+    return any(pa[w] != pb[w] for w in pa.keys() & pb.keys())
+
+
+def station_routes(g: StationGraph) -> dict[str, RouteSpec]:
+    """Every route from each signal to the next signal (or the graph's edge) along every path (the station's
+    route table)."""
+    out: dict[str, RouteSpec] = {}
+    for sg in g.tg.signals:
+        ahead = [s for s in g.signals_on(sg.section, sg.direction)
+                 if (s.offset_m > sg.offset_m if sg.direction == UP else s.offset_m < sg.offset_m)]
+        if ahead:
+            r = RouteSpec(f"{sg.id}-{ahead[0].id}", sg.id, ahead[0].id, (), ())
+            out[r.id] = r
+            continue
+        stack: list[tuple[tuple[str, str], list[str], list[tuple[str, str]]]] = [((sg.section, sg.direction), [], [])]
+        while stack:
+            node, secs, sws = stack.pop()
+            nxt = list(g.moves.successors(node))
+            if not nxt:
+                _add(out, g, sg.id, None, secs, sws)
+            for v in nxt:
+                if v[0] in secs or len(secs) > 64:
+                    continue
+                sw = g.moves.edges[node, v]["switch"]
+                s2, w2 = secs + [v[0]], sws + ([sw] if sw else [])
+                first = g.signals_on(v[0], v[1])
+                if first:
+                    _add(out, g, sg.id, first[0].id, s2, w2)
+                else:
+                    stack.append((v, s2, w2))
+    return out
+
+
+def _add(out: dict[str, RouteSpec], g: StationGraph, start: str, end: str | None, secs: list[str],
+         sws: list[tuple[str, str]]) -> None:
+    rid = f"{start}-{end or (secs[-1] + ':edge' if secs else 'edge')}"
+    if rid in out:  # two paths between the same signals: name them by their switches
+        rid += "/" + ",".join(f"{w}{p[0]}" for w, p in sws)
+    out[rid] = RouteSpec(rid, start, end, tuple(secs), tuple(sws), tuple(flank_positions(g, sws)))
+
+
+@dataclass
+class Leg:
+    """One route along a train's itinerary, in the train's running coordinate [m].
+
+    ``s_signal_m``: the start signal (authority ends here until the route is locked; -inf for the entry leg);
+    request once the head is at ``request_s_m`` and the time at ``request_t_s``; ``release``: (resource, head
+    position at which the tail has cleared it)."""
+
+    route: RouteSpec
+    s_signal_m: float
+    request_s_m: float
+    request_t_s: float
+    release: list[tuple[str, float]]
+
+
+class TrainRoutes:
+    """The routes of one train along its compiled itinerary (the first, ``entry``, holds the sections it starts
+    on up to its first signal)."""
+
+    def __init__(self, g: StationGraph, it: CompiledItinerary, train_length_m: float, approach_m: float = 1500.0,
+                 departure_lead_s: float = 30.0):
+        self.it = it
+        sigs = []  # (s, signal, step index)
+        for k, st in enumerate(it.steps):
+            a, b = it.section_span(k)
+            for sg in g.signals_on(st.section, st.direction):
+                s = it.s_of(k, sg.offset_m)
+                if a - 1e-9 <= s <= b + 1e-9 and s > 1e-9:
+                    sigs.append((s, sg.id, k))
+        stops = list(zip(it.route.stop_s_m[:-1], it.route.sched_departure_s[:-1]
+                         if it.route.sched_departure_s is not None else [np.nan] * (len(it.route.stop_s_m) - 1),
+                         strict=True))
+        n = len(it.steps)
+        L = train_length_m
+        bounds = [-1] + [k for _, _, k in sigs] + [n - 1]
+        self.legs: list[Leg] = []
+        for j in range(len(sigs) + 1):
+            k_lo, k_hi = bounds[j] + 1, bounds[j + 1]
+            if j == len(sigs) and k_lo > k_hi:
+                break
+            secs = [it.steps[k].section for k in range(k_lo, k_hi + 1)]
+            sws = [it.steps[k].switch for k in range(max(k_lo, 1), k_hi + 1) if it.steps[k].switch is not None]
+            release = [(sec_res(it.steps[k].section), it.section_span(k)[1] + L) for k in range(k_lo, k_hi + 1)]
+            release += [(sw_res(it.steps[k].switch[0]), float(it.piece_s0_m[k]) + L)
+                        for k in range(max(k_lo, 1), k_hi + 1) if it.steps[k].switch is not None]
+            start = sigs[j - 1][1] if j else None
+            end = sigs[j][1] if j < len(sigs) else None
+            spec = RouteSpec(f"{start or 'entry'}-{end or 'edge'}", start, end, tuple(secs), tuple(sws),
+                             tuple(flank_positions(g, sws)))
+            if j == 0:
+                self.legs.append(Leg(spec, -np.inf, -np.inf, 0.0, release))
+                continue
+            s_sig = sigs[j - 1][0]
+            prev_sig = sigs[j - 2][0] if j >= 2 else 0.0
+            req_s, req_t = max(prev_sig, s_sig - approach_m, 0.0), 0.0
+            for s_stop, t_dep in stops:  # a stop before this signal (and after the previous one): at departure
+                if prev_sig <= s_stop <= s_sig:
+                    req_s = max(req_s, float(s_stop) - 1.0)
+                    req_t = max(req_t, float(t_dep) - departure_lead_s if np.isfinite(t_dep) else 0.0)
+            self.legs.append(Leg(spec, s_signal_m=s_sig, request_s_m=req_s, request_t_s=req_t, release=release))
+
+
+@dataclass
+class Request:
+    train: int
+    leg: int
+    t_s: float
+    order: float
+    seq: int
+
+
+@dataclass
+class LockRecord:
+    """A route lock: train, route id, locked at, fully released at (NaN while held) [s]."""
+
+    train: int
+    route: str
+    locked_s: float
+    released_s: float = np.nan
+
+
+class Interlocking:
+    """Route locking for a set of trains, each with its :class:`TrainRoutes`.
+
+    ``granted[i]``: how many of train i's legs are locked (the entry leg is locked when the train enters);
+    ``holder``: resource -> train; ``positions``: switch -> (position, set of trains needing it)."""
+
+    def __init__(self, trains: list[TrainRoutes], policy: str = FCFS, order_s: list[float] | None = None):
+        if policy not in (FCFS, TIMETABLE):
+            raise ValueError(f"policy: expected {FCFS!r} or {TIMETABLE!r}, got {policy!r}")
+        self.trains = trains
+        self.policy = policy
+        self.order_s = list(order_s) if order_s is not None else [0.0] * len(trains)
+        self.granted = np.zeros(len(trains), dtype=int)
+        self.requested = np.zeros(len(trains), dtype=int)
+        self.holder: dict[str, int] = {}
+        self.positions: dict[str, tuple[str, set[int]]] = {}
+        self.held: list[list[tuple[str, float]]] = [[] for _ in trains]   # (resource, release head s)
+        self.pending: list[Request] = []
+        self.locks: list[LockRecord] = []
+        self._open: dict[tuple[int, int], LockRecord] = {}
+        self._seq = 0
+        self.events: list[tuple[float, int, str, str]] = []  # (t_s, train, event, detail)
+
+    # -- the train side ------------------------------------------------------------------------------------------
+    def eoa_s(self, i: int) -> float:
+        """End of authority of train i in its running coordinate [m] (inf: every route locked)."""
+        g = int(self.granted[i])
+        legs = self.trains[i].legs
+        return legs[g].s_signal_m if g < len(legs) else np.inf
+
+    def can_enter(self, i: int) -> bool:
+        """Whether train i's entry leg (the sections it starts on) is free; lock it if so."""
+        if self.granted[i] > 0:
+            return True
+        if self.requested[i] == 0:
+            self._request(i, 0, -np.inf)
+        self.try_set(-np.inf)
+        return self.granted[i] > 0
+
+    def update(self, t_s: float, i: int, head_s: float) -> None:
+        """Train i's head at ``head_s`` [m] at ``t_s`` [s]: release what its tail cleared, request what is due."""
+        cleared = [res for res, s_rel in self.held[i] if head_s >= s_rel - 1e-9]
+        if cleared:
+            self.held[i] = [(res, s_rel) for res, s_rel in self.held[i] if head_s < s_rel - 1e-9]
+            for res in cleared:
+                self._release(t_s, i, res)
+        legs = self.trains[i].legs
+        while self.requested[i] < len(legs) and self.requested[i] > 0:
+            leg = legs[int(self.requested[i])]
+            if head_s >= leg.request_s_m - 1e-9 and t_s >= leg.request_t_s - 1e-9:
+                self._request(i, int(self.requested[i]), t_s)
+            else:
+                break
+
+    def finish(self, t_s: float, i: int) -> None:
+        """Train i has left the area (or its successor took it over elsewhere): release all it holds."""
+        cleared = [res for res, _ in self.held[i]]
+        self.held[i] = []
+        for res in cleared:
+            self._release(t_s, i, res)
+        self.pending = [r for r in self.pending if r.train != i]
+
+    # -- the interlocking side -----------------------------------------------------------------------------------
+    def _request(self, i: int, leg: int, t_s: float) -> None:
+        self._seq += 1
+        order = t_s if self.policy == FCFS else self.order_s[i]
+        self.pending.append(Request(i, leg, t_s, order, self._seq))
+        self.requested[i] = leg + 1
+        if leg:
+            self.events.append((t_s, i, "route_requested", self.trains[i].legs[leg].route.id))
+
+    def settable(self, i: int, leg: int) -> bool:
+        r = self.trains[i].legs[leg].route
+        if any(self.holder.get(x, i) != i for x in r.resources):
+            return False
+        return all(self.positions.get(w, (p, set()))[0] == p or not (self.positions[w][1] - {i})
+                   for w, p in r.positions().items())
+
+    def try_set(self, t_s: float) -> list[tuple[int, int]]:
+        """Lock every pending route that can be set, in the policy's order; returns the (train, leg) locked."""
+        done = []
+        waiting: list[RouteSpec] = []
+        for rq in sorted(self.pending, key=lambda r: (r.order, r.seq)):
+            if rq.leg != self.granted[rq.train]:  # routes of one train lock in running order
+                waiting.append(self.trains[rq.train].legs[rq.leg].route)
+                continue
+            spec = self.trains[rq.train].legs[rq.leg].route
+            blocked_by_earlier = self.policy == TIMETABLE and any(conflicts(spec, w) for w in waiting)
+            if not blocked_by_earlier and self.settable(rq.train, rq.leg):
+                self._lock(t_s, rq.train, rq.leg)
+                done.append((rq.train, rq.leg))
+            else:
+                waiting.append(spec)
+        if done:
+            got = set(done)
+            self.pending = [r for r in self.pending if (r.train, r.leg) not in got]
+        return done
+
+    def _lock(self, t_s: float, i: int, leg: int) -> None:
+        lg = self.trains[i].legs[leg]
+        for res in lg.route.resources:
+            self.holder[res] = i
+        for w, p in lg.route.positions().items():
+            _, who = self.positions.get(w, (p, set()))
+            self.positions[w] = (p, who | {i})
+        self.held[i] += lg.release
+        self.granted[i] = leg + 1
+        rec = LockRecord(i, lg.route.id, t_s)
+        self.locks.append(rec)
+        self._open[(i, leg)] = rec
+        if leg:
+            self.events.append((t_s, i, "route_locked", lg.route.id))
+
+    def _release(self, t_s: float, i: int, res: str) -> None:
+        """Free ``res`` (already removed from ``held[i]``); a route whose resources are all free is released, and
+        with it the flank positions it asked for."""
+        if self.holder.get(res) == i:
+            del self.holder[res]
+        if res.startswith("switch:"):
+            self._drop_position(i, res.split(":", 1)[1])
+        still = {r for r, _ in self.held[i]}
+        for (ti, leg), rec in list(self._open.items()):
+            spec = self.trains[i].legs[leg].route
+            if ti == i and not (spec.resources & still):
+                rec.released_s = t_s
+                del self._open[(ti, leg)]
+                for w, _ in spec.flank:
+                    self._drop_position(i, w)
+
+    def _drop_position(self, i: int, w: str) -> None:
+        if w in self.positions:
+            p, who = self.positions[w]
+            who = who - {i}
+            if who:
+                self.positions[w] = (p, who)
+            else:
+                del self.positions[w]
+
+    # -- deadlock ------------------------------------------------------------------------------------------------
+    def waits_for(self) -> nx.DiGraph:
+        """Train -> train edges: a pending request of the first needs a resource (or switch position) the second
+        holds."""
+        g = nx.DiGraph()
+        for rq in self.pending:
+            if rq.leg != self.granted[rq.train]:
+                continue
+            r = self.trains[rq.train].legs[rq.leg].route
+            for x in r.resources:
+                h = self.holder.get(x)
+                if h is not None and h != rq.train:
+                    g.add_edge(rq.train, h, resource=x)
+            for w, p in r.positions().items():
+                if w in self.positions and self.positions[w][0] != p:
+                    for h in self.positions[w][1] - {rq.train}:
+                        g.add_edge(rq.train, h, resource=f"position:{w}")
+        return g
+
+    def deadlock(self, standing: np.ndarray | None = None) -> list[int] | None:
+        """A cycle of trains waiting on each other's resources, all standing (``standing[i]``: train i is at a
+        standstill; None: assume all), or None."""
+        g = self.waits_for()
+        if standing is not None:
+            g.remove_nodes_from([n for n in list(g.nodes) if not standing[n]])
+        try:
+            cyc = nx.find_cycle(g)
+        except nx.NetworkXNoCycle:
+            return None
+        return [u for u, _ in cyc]
+
