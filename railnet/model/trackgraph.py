@@ -113,14 +113,23 @@ class BufferStop(Strict):
 
 
 class Boundary(Strict):
-    """Where the graph joins one of the topology's linear tracks: port, track, chainage [km], and the chainage
-    direction of running from the station out onto the line."""
+    """Where the graph ends towards a line: the port and, where that line is the topology's own, its track,
+    chainage [km] and the chainage direction of running from the station out onto it (without them: the edge of
+    the model towards a line not modelled here)."""
 
     id: SafeId
     port: Port
-    track: SafeId
-    km: bounded(0.0, 10_000.0, "km")  # type: ignore[valid-type]
-    line_towards: Literal["increasing", "decreasing"]
+    track: SafeId | None = None
+    km: bounded(0.0, 10_000.0, "km") | None = None  # type: ignore[valid-type]
+    line_towards: Literal["increasing", "decreasing"] | None = None
+
+    @model_validator(mode="after")
+    def _all_or_none(self) -> Boundary:
+        given = [x is not None for x in (self.track, self.km, self.line_towards)]
+        if any(given) and not all(given):
+            missing = [n for n, g in zip(("track", "km", "line_towards"), given, strict=True) if not g]
+            raise ValueError(f"{missing[0]}: a boundary joined to a track needs track, km and line_towards")
+        return self
 
 
 class SignalSpec(Strict):
@@ -227,6 +236,8 @@ class TrackGraph(Strict):
         train can reach from a boundary."""
         out: list[tuple[str, str]] = []
         for i, b in enumerate(self.boundaries):
+            if b.track is None or b.km is None:
+                continue
             if b.track not in track_ids:
                 out.append((f"boundaries[{i}].track", f"unknown track {b.track!r}, expected one of {track_ids}"))
             if b.km > length_km + 1e-9:

@@ -9,9 +9,10 @@ need a switch in different positions (flank protection included).
 
 The interlocking locks a requested route when none of its resources is held and no switch it needs is held in
 another position; it releases each resource as the train's tail clears it (partial release: a section when the
-tail has left it, a switch point when the tail has passed it). Requests are served first-come-first-served
-(whatever can be set is set, in request order) or in timetable order (a request never overtakes an earlier-
-scheduled conflicting one). A train's authority ends at the start signal of its first route not yet locked.
+tail has left it, a switch point, with the flank protection it asked for, when the tail has passed it).
+Requests are served first-come-first-served (whatever can be set is set, in request order) or in timetable
+order (a request never overtakes an earlier-scheduled conflicting one, unless yielding would close a cycle of
+waiting trains). A train's authority ends at the start signal of its first route not yet locked.
 
 :class:`TrainRoutes` lays the routes along one compiled itinerary (what to request, where, when to release).
 Deadlock: trains standing at red signals each waiting for a resource another of them holds (a cycle of the
@@ -49,17 +50,17 @@ class RouteSpec:
     end: str | None
     sections: tuple[str, ...]
     switches: tuple[tuple[str, str], ...]
-    flank: tuple[tuple[str, str], ...] = ()
+    flank: tuple[tuple[str, str, str], ...] = ()  # (switch, position, the route's switch it protects)
 
     @property
     def resources(self) -> frozenset[str]:
         return frozenset([sec_res(s) for s in self.sections] + [sw_res(w) for w, _ in self.switches])
 
     def positions(self) -> dict[str, str]:
-        return dict(self.flank) | dict(self.switches)
+        return {w: p for w, p, _ in self.flank} | dict(self.switches)
 
 
-def flank_positions(g: StationGraph, switches: list[tuple[str, str]]) -> list[tuple[str, str]]:
+def flank_positions(g: StationGraph, switches: list[tuple[str, str]]) -> list[tuple[str, str, str]]:
     """For each switch on a route, the leg it does not take: if that leg's section has no signal protecting the
     switch (a crossover or a connecting piece) and its far end is a leg of another switch, that switch must lie
     in its other position (leading away from the route's switch)."""
@@ -73,7 +74,7 @@ def flank_positions(g: StationGraph, switches: list[tuple[str, str]]) -> list[tu
             continue  # a signal on the leg protects the switch
         for w2 in g.tg.switches:
             if w2.id != wid and far in (w2.straight, w2.diverging):
-                out.append((w2.id, "diverging" if far == w2.straight else "straight"))
+                out.append((w2.id, "diverging" if far == w2.straight else "straight", wid))
     return out
 
 
@@ -225,6 +226,11 @@ class Interlocking:
         self.locks: list[LockRecord] = []
         self._open: dict[tuple[int, int], LockRecord] = {}
         self._seq = 0
+        # audit logs: [resource, train, locked_s, released_s] and [switch, position, train, from_s, to_s]
+        self.resource_log: list[list] = []
+        self.position_log: list[list] = []
+        self._res_open: dict[str, list] = {}
+        self._pos_open: dict[tuple[str, int], list] = {}
         self.events: list[tuple[float, int, str, str]] = []  # (t_s, train, event, detail)
 
     # -- the train side ------------------------------------------------------------------------------------------
@@ -234,13 +240,13 @@ class Interlocking:
         legs = self.trains[i].legs
         return legs[g].s_signal_m if g < len(legs) else np.inf
 
-    def can_enter(self, i: int) -> bool:
-        """Whether train i's entry leg (the sections it starts on) is free; lock it if so."""
+    def can_enter(self, i: int, t_s: float) -> bool:
+        """Whether train i's entry leg (the sections it starts on) is free at ``t_s`` [s]; lock it if so."""
         if self.granted[i] > 0:
             return True
         if self.requested[i] == 0:
-            self._request(i, 0, -np.inf)
-        self.try_set(-np.inf)
+            self._request(i, 0, t_s)
+        self.try_set(t_s)
         return self.granted[i] > 0
 
     def update(self, t_s: float, i: int, head_s: float) -> None:
@@ -285,13 +291,14 @@ class Interlocking:
     def try_set(self, t_s: float) -> list[tuple[int, int]]:
         """Lock every pending route that can be set, in the policy's order; returns the (train, leg) locked."""
         done = []
-        waiting: list[RouteSpec] = []
+        waiting: list[RouteSpec] = []  # next routes still waiting, in order (timetable order: not overtaken)
+        exempt = self._order_exempt() if self.policy == TIMETABLE and len(self.pending) > 1 else set()
         for rq in sorted(self.pending, key=lambda r: (r.order, r.seq)):
             if rq.leg != self.granted[rq.train]:  # routes of one train lock in running order
-                waiting.append(self.trains[rq.train].legs[rq.leg].route)
                 continue
             spec = self.trains[rq.train].legs[rq.leg].route
-            blocked_by_earlier = self.policy == TIMETABLE and any(conflicts(spec, w) for w in waiting)
+            blocked_by_earlier = self.policy == TIMETABLE and rq.train not in exempt and any(
+                conflicts(spec, w) for w in waiting)
             if not blocked_by_earlier and self.settable(rq.train, rq.leg):
                 self._lock(t_s, rq.train, rq.leg)
                 done.append((rq.train, rq.leg))
@@ -302,13 +309,38 @@ class Interlocking:
             self.pending = [r for r in self.pending if (r.train, r.leg) not in got]
         return done
 
+    def _order_exempt(self) -> set[int]:
+        """Trains that may overtake in timetable order: yielding would close a cycle of waiting trains (the
+        earlier train waits, directly or through others, for something the later one holds)."""
+        g = self.waits_for()
+        exempt: set[int] = set()
+        while True:
+            try:
+                cyc = nx.find_cycle(g)
+            except nx.NetworkXNoCycle:
+                return exempt
+            order = [(u, v) for u, v in cyc if g.edges[u, v]["resource"] == "timetable order"]
+            if not order:  # a cycle of held resources: a deadlock no ordering can break
+                g.remove_edge(*cyc[0])
+                continue
+            u, _ = order[-1]
+            exempt.add(u)
+            g.remove_edges_from([(a, b) for a, b, d in list(g.out_edges(u, data=True))
+                                 if d["resource"] == "timetable order"])
+
     def _lock(self, t_s: float, i: int, leg: int) -> None:
         lg = self.trains[i].legs[leg]
-        for res in lg.route.resources:
+        for res in sorted(lg.route.resources):
             self.holder[res] = i
+            if res not in self._res_open:
+                self._res_open[res] = rec_r = [res, i, t_s, np.nan]
+                self.resource_log.append(rec_r)
         for w, p in lg.route.positions().items():
             _, who = self.positions.get(w, (p, set()))
             self.positions[w] = (p, who | {i})
+            if (w, i) not in self._pos_open:
+                self._pos_open[(w, i)] = rec_p = [w, p, i, t_s, np.nan]
+                self.position_log.append(rec_p)
         self.held[i] += lg.release
         self.granted[i] = leg + 1
         rec = LockRecord(i, lg.route.id, t_s)
@@ -322,18 +354,28 @@ class Interlocking:
         with it the flank positions it asked for."""
         if self.holder.get(res) == i:
             del self.holder[res]
-        if res.startswith("switch:"):
-            self._drop_position(i, res.split(":", 1)[1])
+            self._res_open.pop(res)[3] = t_s
         still = {r for r, _ in self.held[i]}
+        if res.startswith("switch:"):  # the tail has passed it: its position and its flank protection go
+            w = res.split(":", 1)[1]
+            self._drop_position(i, w, t_s)
+            for (ti, leg) in self._open:
+                if ti == i:
+                    for w2, _, prot in self.trains[i].legs[leg].route.flank:
+                        if prot == w:
+                            self._drop_position(i, w2, t_s)
         for (ti, leg), rec in list(self._open.items()):
+            if ti != i:
+                continue
             spec = self.trains[i].legs[leg].route
-            if ti == i and not (spec.resources & still):
+            if not (spec.resources & still):
                 rec.released_s = t_s
                 del self._open[(ti, leg)]
-                for w, _ in spec.flank:
-                    self._drop_position(i, w)
 
-    def _drop_position(self, i: int, w: str) -> None:
+    def _drop_position(self, i: int, w: str, t_s: float = np.nan) -> None:
+        rec = self._pos_open.pop((w, i), None)
+        if rec is not None:
+            rec[4] = t_s
         if w in self.positions:
             p, who = self.positions[w]
             who = who - {i}
@@ -344,12 +386,11 @@ class Interlocking:
 
     # -- deadlock ------------------------------------------------------------------------------------------------
     def waits_for(self) -> nx.DiGraph:
-        """Train -> train edges: a pending request of the first needs a resource (or switch position) the second
-        holds."""
+        """Train -> train edges: the next route a train waits for needs a resource (or a switch position) the
+        other holds, or (timetable order) conflicts with the other's earlier-ordered waiting route."""
         g = nx.DiGraph()
-        for rq in self.pending:
-            if rq.leg != self.granted[rq.train]:
-                continue
+        nxt = sorted((r for r in self.pending if r.leg == self.granted[r.train]), key=lambda r: (r.order, r.seq))
+        for k, rq in enumerate(nxt):
             r = self.trains[rq.train].legs[rq.leg].route
             for x in r.resources:
                 h = self.holder.get(x)
@@ -359,12 +400,21 @@ class Interlocking:
                 if w in self.positions and self.positions[w][0] != p:
                     for h in self.positions[w][1] - {rq.train}:
                         g.add_edge(rq.train, h, resource=f"position:{w}")
+            if self.policy == TIMETABLE:
+                for e in nxt[:k]:
+                    er = self.trains[e.train].legs[e.leg].route
+                    if e.train != rq.train and conflicts(r, er):
+                        g.add_edge(rq.train, e.train, resource="timetable order")
         return g
 
     def deadlock(self, standing: np.ndarray | None = None) -> list[int] | None:
         """A cycle of trains waiting on each other's resources, all standing (``standing[i]``: train i is at a
         standstill; None: assume all), or None."""
         g = self.waits_for()
+        if self.policy == TIMETABLE:
+            for u in self._order_exempt():
+                g.remove_edges_from([(a, b) for a, b, d in list(g.out_edges(u, data=True))
+                                     if d["resource"] == "timetable order"])
         if standing is not None:
             g.remove_nodes_from([n for n in list(g.nodes) if not standing[n]])
         try:

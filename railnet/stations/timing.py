@@ -91,7 +91,7 @@ def run_timing(trains: list[TrainRoutes], lengths_m: list[float], speeds_mps: li
         r = tr.it.route
         v = speeds_mps[i]
         t_wait0 = env.now
-        while not il.can_enter(i):
+        while not il.can_enter(i, env.now):
             standing[i] = True
             check_deadlock()
             yield state["changed"]
@@ -119,6 +119,8 @@ def run_timing(trains: list[TrainRoutes], lengths_m: list[float], speeds_mps: li
                 yield state["changed"]
                 standing[i] = False
                 waits[i] += env.now - t0
+                ts[i].append(env.now)
+                ss[i].append(s)
                 il.update(env.now, i, s)
                 continue
             nxt = min(nxt, eoa)
@@ -139,6 +141,8 @@ def run_timing(trains: list[TrainRoutes], lengths_m: list[float], speeds_mps: li
                     yield env.timeout((t_dep if t_req <= env.now else min(t_dep, t_req)) - env.now)
                     il.update(env.now, i, s)
                     changed()
+                ts[i].append(env.now)
+                ss[i].append(s)
                 k_stop += 1
         ends_at_edge = tr.legs[-1].route.end is None and r.stop_names[-1].endswith(":exit")
         if ends_at_edge:

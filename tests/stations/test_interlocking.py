@@ -74,7 +74,7 @@ def test_deadlock_detected(g):
     # train 0 stands on P1 and will want B; train 1 has entered B and wants P1: neither can ever move
     trains = [outbound(g, "1"), terminating(g, "1")]
     il = Interlocking(trains)
-    assert il.can_enter(0) and il.can_enter(1)
+    assert il.can_enter(0, 0.0) and il.can_enter(1, 0.0)
     il.update(0.0, 1, 0.0)
     il.update(0.0, 0, 0.0)
     assert il.try_set(0.0) == []
@@ -96,6 +96,6 @@ def test_timetable_order_does_not_overtake(g):
     # two inbound trains for platform 1, the second requested first (faster) but scheduled later
     trains = [inbound(g, "1", dwell=30.0), inbound(g, "1", dwell=30.0)]
     il = Interlocking(trains, TIMETABLE, order_s=[0.0, 10.0])
-    assert il.can_enter(0)
-    assert not il.can_enter(1)  # B is held by train 0
+    assert il.can_enter(0, 0.0)
+    assert not il.can_enter(1, 0.0)  # B is held by train 0
     assert il.eoa_s(0) == pytest.approx(450.0)
