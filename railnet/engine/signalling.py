@@ -109,6 +109,10 @@ class SignallingControl:
         except ValueError as exc:
             raise InputError.single(file, "signalling", str(exc)) from None
         self.last: SignalCommand | None = None
+        # station interlocking (railnet.stations.engine_hook): callable (t_s, s_m, v_mps, on_track) -> (eoa, svl)
+        # in each train's running coordinate [m] (inf: no limit); entry_gate(i, t_s) -> whether train i may enter
+        self.authority = None
+        self.entry_gate = None
         self._tsr_version = -1
         self._off = np.array([r.direction * r.start_chainage_m for r in routes], dtype=float)  # u - s per train
 
@@ -136,6 +140,10 @@ class SignallingControl:
                     self.sup.set_speed_restrictions(i, [(a - off, b - off, v) for a, b, v in st.speed_restrictions[i]],
                                                     pack=False)
                 self.sup.repack()
+        if self.authority is not None:  # red start signals of routes not yet locked
+            a_eoa, a_svl = self.authority(t_s, s_m, v_mps, on_track)
+            eoa, svl = np.minimum(eoa, np.where(present, a_eoa, np.inf)), np.minimum(svl, np.where(present, a_svl,
+                                                                                                    np.inf))
         state = self.sup.update(t_s, s_m, v_mps, eoa, svl, next_stop, active=etcs & present,
                                 emergency=emergency & present, lookahead_s=dt_s, report_position_m=head_m)
         drv = self.drv.command(t_s, s_m, v_mps, a_mission, dt_s, state, eoa, info)

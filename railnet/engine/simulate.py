@@ -67,6 +67,10 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     """Run a scenario. Overrides: ``dt_s``, ``until_s``, ``record``, ``tables`` (a
     :class:`railnet.io.tables.TableStore` the time series stream to; default in memory, spilling to a temporary
     directory for big runs)."""
+    if getattr(scenario, "station", None) is not None:  # traffic through a station area's track graph
+        from railnet.stations.run import simulate_station
+
+        return simulate_station(scenario, progress, **overrides)
     t_start = time.perf_counter()
     spec = scenario.spec
     dt_s = float(overrides.get("dt_s") or spec.dt_s)

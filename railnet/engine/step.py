@@ -109,7 +109,8 @@ class Stepper:
         e, st, w = self.eng, self.eng.state, self.eng.work
         due = w.active & (st.pending <= w.now + 1e-9)
         for i in np.flatnonzero(due):
-            if st.status[i] == WAITING and e.signalling is not None and self._start_occupied(int(i)):
+            if st.status[i] == WAITING and e.signalling is not None and (self._start_occupied(int(i))
+                                                                         or self._gate_closed(int(i), t0)):
                 # a train can only enter once its start is clear of the train before it (interlocking)
                 if not e.held[i]:
                     e.event(float(st.pending[i]), int(i), "departure_held", "start occupied")
@@ -150,6 +151,11 @@ class Stepper:
         stop_coast = ch & ((c.a_cmd_mps2 < 0.0) | ~np.isnan(c.brake_request) | c.emergency)
         cmd[:, C_COAST] = np.where(stop_coast, 0.0, cmd[:, C_COAST])
         self.refresh_forces(e.fleet_arrays, st, w, np.ascontiguousarray(c.emergency & ch), ch)
+
+    def _gate_closed(self, i: int, t_s: float) -> bool:
+        """A station interlocking keeps train ``i`` out (its first sections are not free; railnet.stations)."""
+        gate = self.eng.signalling.entry_gate
+        return gate is not None and not gate(i, t_s)
 
     def _start_occupied(self, i: int) -> bool:
         """Another train on the same track overlaps train ``i``'s start position (its length plus a margin)."""

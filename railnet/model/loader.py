@@ -322,7 +322,12 @@ def _check_power(spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario with its topology and vehicles (paths relative to the scenario)."""
     file = str(path)
-    spec = validate(ScenarioFile, _read_kind(path, "scenario"), file)
+    data = _read_kind(path, "scenario")
+    if isinstance(data, dict) and "station_services" in data:  # traffic through a station area (railnet.stations)
+        from railnet.stations.run import load_station_scenario
+
+        return load_station_scenario(path)
+    spec = validate(ScenarioFile, data, file)
     base = Path(path).resolve().parent
     topo_path = _resolve(spec.topology, base, paths.topologies_dir(), file, "topology", "topology")
     topo = load_topology(topo_path, (file, "topology"))
@@ -378,7 +383,9 @@ def validate_file(path: str | Path) -> str:
     data = read_yaml(path)
     kind = infer_kind(data)
     if kind == "scenario":
-        check_budget(load_scenario(path))
+        scn = load_scenario(path)
+        if getattr(scn, "station", None) is None:  # a station scenario's budget is the engine's, checked at run
+            check_budget(scn)
     elif kind == "topology":
         load_topology(path)
     elif kind == "rollingstock":

@@ -171,7 +171,9 @@ class TrainRoutes:
                         for k in range(max(k_lo, 1), k_hi + 1) if it.steps[k].switch is not None]
             start = sigs[j - 1][1] if j else None
             end = sigs[j][1] if j < len(sigs) else None
-            spec = RouteSpec(f"{start or 'entry'}-{end or 'edge'}", start, end, tuple(secs), tuple(sws),
+            last = it.route.stop_names[-1]  # a platform id, or "SECTION:exit" at the graph's edge
+            end_label = end or (last if last.endswith(":exit") else f"platform {last}")
+            spec = RouteSpec(f"{start or 'entry'}-{end_label}", start, end, tuple(secs), tuple(sws),
                              tuple(flank_positions(g, sws)))
             if j == 0:
                 self.legs.append(Leg(spec, -np.inf, -np.inf, 0.0, release))

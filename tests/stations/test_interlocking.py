@@ -53,7 +53,7 @@ def test_route_table(g):
 def test_train_routes_along_itinerary(g):
     tr = inbound(g, "2")
     ids = [lg.route.id for lg in tr.legs]
-    assert ids == ["entry-SB", "SB-Y2", "Y2-edge"]
+    assert ids == ["entry-SB", "SB-Y2", "Y2-A:exit"]
     assert tr.legs[0].route.sections == ("B",)
     assert tr.legs[1].route.sections == ("P2",) and tr.legs[1].route.switches == (("E1", "diverging"),)
     assert tr.legs[1].s_signal_m == pytest.approx(450.0)

@@ -1,0 +1,115 @@
+"""Station traffic scenarios: services through a station area's track graph, as a scenario file.
+
+::
+
+    name: Firenze station hour
+    topology: firenze_station.yaml          # a topology with a track_graph
+    station: Firenze                        # stop names in the outputs: "Firenze 3" for platform 3
+    vehicles: {etr1000: etr1000.yaml}
+    dt_s: 0.5
+    interlocking: {policy: fcfs, approach_m: 1500, departure_lead_s: 30, terminal_hold_s: 600}
+    station_services:
+      - id: FR9501
+        vehicle: etr1000
+        enter: "07:00"                      # starts at the outer end of its first section (or at start_platform)
+        itinerary: {signals: [EE, X3W, BW]} # or {sections: [DE2, ME2, ...]}
+        stops: [{platform: "3", arrival: "07:03", departure: "07:06", min_dwell_s: 60}]
+      - {id: R1, vehicle: e464, enter: "07:10", itinerary: {signals: [EE, X2W]}, end_platform: "2",
+         arrival: "07:14"}
+      - {id: R2, vehicle: e464, formed_by: R1, start_platform: "2", enter: "07:25",
+         itinerary: {signals: [X2E, BE]}}
+
+A service ``formed_by`` another starts on the platform where that one terminated, once it has arrived
+(turning back). Times are clock times or seconds.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from railnet.model.base import SafeId, SafeName, SignalId, Strict, bounded
+from railnet.model.scenario import MAX_TIME_S, PowerSettings, VehicleRef
+from railnet.model.timetable import ClockS, OptClockS
+
+
+class ItinerarySpec(Strict):
+    """A path through the track graph: the signals passed, or every section, in running order."""
+
+    signals: list[SignalId] | None = Field(default=None, min_length=1)
+    sections: list[SafeId] | None = Field(default=None, min_length=1)
+
+    @model_validator(mode="after")
+    def _one(self) -> ItinerarySpec:
+        if (self.signals is None) == (self.sections is None):
+            raise ValueError("signals: give signals or sections, not both or neither")
+        return self
+
+
+class PlatformStop(Strict):
+    platform: SafeId
+    arrival: OptClockS = None
+    departure: OptClockS = None
+    min_dwell_s: bounded(0.0, 86_400.0, "s") = 30.0  # type: ignore[valid-type]
+
+
+class StationService(Strict):
+    id: SafeId
+    vehicle: SafeId
+    enter: ClockS = Field(description="entry time at the first section (or departure from start_platform)")
+    itinerary: ItinerarySpec
+    stops: list[PlatformStop] = Field(default_factory=list)
+    start_platform: SafeId | None = None
+    end_platform: SafeId | None = None
+    arrival: OptClockS = Field(default=None, description="scheduled arrival at end_platform")
+    formed_by: SafeId | None = Field(default=None, description="the terminating service this one turns back")
+
+
+class InterlockingSpec(Strict):
+    policy: Literal["fcfs", "timetable"] = "fcfs"
+    approach_m: bounded(0.0, 20_000.0, "m") = 1500.0  # type: ignore[valid-type]
+    departure_lead_s: bounded(0.0, 3600.0, "s") = 30.0  # type: ignore[valid-type]
+    terminal_hold_s: bounded(0.0, 86_400.0, "s") = 600.0  # type: ignore[valid-type]
+    overlap_m: bounded(0.0, 500.0, "m") = 50.0  # type: ignore[valid-type]
+
+
+class StationScenarioFile(Strict):
+    """A station traffic scenario file."""
+
+    name: str
+    description: str = ""
+    notes: list[str] = Field(default_factory=list)
+    topology: str
+    station: SafeName = "Station"
+    dt_s: bounded(0.001, 10.0, "s") = 0.5  # type: ignore[valid-type]
+    until_s: bounded(0.0, MAX_TIME_S, "s", lo_open=True) | None = None  # type: ignore[valid-type]
+    curve_formula: Literal["thesis", "roeckl"] = "thesis"
+    power: PowerSettings = Field(default_factory=PowerSettings)
+    vehicles: dict[SafeId, VehicleRef] = Field(min_length=1)
+    interlocking: InterlockingSpec = Field(default_factory=InterlockingSpec)
+    station_services: list[StationService] = Field(min_length=1, max_length=10_000)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _short_refs(cls, v: object) -> object:
+        if isinstance(v, dict) and isinstance(v.get("vehicles"), dict):
+            v = dict(v)
+            v["vehicles"] = {k: ({"file": x} if isinstance(x, str) else x) for k, x in v["vehicles"].items()}
+        return v
+
+    @model_validator(mode="after")
+    def _refs(self) -> StationScenarioFile:
+        ids = [s.id for s in self.station_services]
+        for i, s in enumerate(self.station_services):
+            if s.vehicle not in self.vehicles:
+                raise ValueError(f"station_services[{i}].vehicle: unknown vehicle {s.vehicle!r}, expected one of "
+                                 f"{sorted(self.vehicles)}")
+            if ids.index(s.id) != i:
+                raise ValueError(f"station_services[{i}].id: duplicate service id {s.id!r}")
+            if s.formed_by is not None and (s.formed_by not in ids or s.formed_by == s.id):
+                raise ValueError(f"station_services[{i}].formed_by: must name another service, got {s.formed_by!r}")
+            if s.formed_by is not None and s.start_platform is None:
+                raise ValueError(f"station_services[{i}].start_platform: a service formed_by another starts on "
+                                 "the platform where that one terminated")
+        return self

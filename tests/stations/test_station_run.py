@@ -1,0 +1,130 @@
+"""A station scenario run with the engine: a train held at a red signal by a conflicting route, released when
+the route frees; occupancy tables; closed ledgers; input errors with field paths."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import pytest
+import yaml
+
+from railnet import load_scenario, simulate
+
+ROOT = Path(__file__).resolve().parents[2]
+
+SERVICES = [
+    # a regional train from the Direttissima to platform 3 crosses throat track 1 (CEa, TE1) ...
+    {"id": "R1", "vehicle": "e464", "enter": 30, "itinerary": {"signals": ["EE", "X3W"]}, "end_platform": "3",
+     "arrival": 240},
+    # ... which a through train leaving platform 1 towards the Direttissima needs: it waits at X1E
+    {"id": "T1", "vehicle": "e464", "enter": 0, "itinerary": {"signals": ["EW", "X1E", "BE"]},
+     "stops": [{"platform": "1", "arrival": 130, "departure": 140, "min_dwell_s": 5}]},
+    {"id": "R2", "vehicle": "e464", "formed_by": "R1", "start_platform": "3", "enter": 700,
+     "itinerary": {"signals": ["X3E", "BE"]}},
+]
+
+
+def scenario(tmp_path: Path, services=SERVICES, **extra) -> Path:
+    doc = {"name": "station test", "topology": str(ROOT / "topologies" / "firenze_station.yaml"),
+           "station": "Firenze", "dt_s": 0.5, "vehicles": {"e464": "e464_5vivalto.yaml"},
+           "interlocking": {"terminal_hold_s": 300}, "station_services": services, **extra}
+    f = tmp_path / "st.yaml"
+    f.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return f
+
+
+@pytest.fixture(scope="module")
+def res(tmp_path_factory):
+    return simulate(load_scenario(scenario(tmp_path_factory.mktemp("st"))))
+
+
+def test_everyone_through(res):
+    s = res.summary
+    assert s["end_reason"] == "all trains arrived" and not s["stalled_trains"]
+    assert s["station"]["deadlock"] is None
+    assert abs(s["energy_kwh"]["residual"]) < 1e-6 and abs(s["mechanical_energy_kwh"]["residual"]) < 1e-6
+
+
+def test_held_at_red_and_released(res):
+    ev = res.events
+    held = ev[(ev.train_id == "T1") & (ev.event == "held_at_signal")]
+    assert len(held) >= 1 and held.detail.iloc[0] == "X1E"
+    locked = ev[(ev.train_id == "T1") & (ev.event == "route_locked") & (ev.detail == "X1E-BE")].t_s.iloc[0]
+    so = res.section_occupancy
+    te1 = so[(so.train_id == "R1") & (so.resource == "section:TE1")].iloc[0]
+    assert locked >= te1.released_s - 1e-9  # T1's exit route only once R1's tail has cleared TE1 (shared)
+    # T1 stood before its red exit signal (X1E, 440 m along P1) and left after the route was locked
+    tr = res.trains
+    t1 = tr[tr.train_id == "T1"]
+    t_held = float(held.t_s.iloc[0])
+    v_at = t1[(t1.t_s > t_held + 1.0) & (t1.t_s < locked)].speed_mps.to_numpy()
+    assert len(v_at) and v_at.max() < 0.1
+    assert res.summary["station"]["held_at_signals"]["T1"] > 0.0
+    st = res.stops
+    row = st[(st.service_id == "T1") & (st.stop == "Firenze 1")].iloc[0]
+    assert row.actual_departure_s < 170.0  # it left the platform after its dwell ...
+    assert row.actual_departure_s < locked  # ... and was then held at the exit signal
+
+
+def test_sections_never_shared(res):
+    by = defaultdict(list)
+    for r in res.section_occupancy.itertuples():
+        by[r.resource].append((r.locked_s, r.released_s, r.train_id))
+    for k, iv in by.items():
+        iv.sort()
+        for a, b in zip(iv[:-1], iv[1:], strict=True):
+            assert b[0] >= a[1] - 1e-9, (k, a, b)
+
+
+def test_turnback_takes_over_the_platform(res):
+    occ = res.route_occupancy
+    entry = occ[(occ.train_id == "R2") & (occ.route.str.startswith("entry"))].iloc[0]
+    assert entry.sections == "P3" and entry.locked_s == pytest.approx(700.0)
+    plat = res.platform_occupancy
+    assert set(plat.platform) == {"1", "3"}
+
+
+@pytest.mark.parametrize("edit, path, words", [
+    (lambda s: s[0]["itinerary"].update(signals=["EE", "X1E"]), "station_services[0].itinerary.signals[1]",
+     "cannot be reached"),
+    (lambda s: s[1]["stops"][0].update(platform="5"), "station_services[1].stops[0].platform", "not on the itinerary"),
+    (lambda s: s[2].update(start_platform="2"), "station_services[2].start_platform", "ends at platform '3'"),
+    (lambda s: s[0].update(vehicle="tgv"), "station_services[0].vehicle", "unknown vehicle"),
+    (lambda s: s[0].update(enter=float("nan")), "station_services[0].enter", ""),
+])
+def test_errors_exit_2(tmp_path, edit, path, words):
+    import copy
+
+    sv = copy.deepcopy(SERVICES)
+    edit(sv)
+    f = scenario(tmp_path, sv)
+    r = subprocess.run([sys.executable, "-m", "cli", "validate", str(f)], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert f"{f}: {path}: " in r.stdout + r.stderr and words in r.stdout + r.stderr, r.stdout + r.stderr
+    assert "Traceback" not in r.stderr
+
+
+@pytest.mark.slow
+def test_deadlock_reported_not_run_to_the_limit(tmp_path):
+    """On the small station (single track B both ways), a train leaving platform 1 for B and a train entering
+    B for platform 1 at the same time hold what the other needs: reported, and the run ends by the stall watch
+    (600 s), not at until_s."""
+    from .helpers import line_with
+
+    topo = tmp_path / "small.yaml"
+    topo.write_text(yaml.safe_dump(line_with()))
+    sv = [{"id": "IN", "vehicle": "e464", "enter": 0, "itinerary": {"sections": ["B", "P1"]}, "end_platform": "1"},
+          {"id": "OUT", "vehicle": "e464", "enter": 0, "start_platform": "1", "itinerary": {"sections": ["P1", "B"]}}]
+    f = scenario(tmp_path, sv, until_s=20_000)
+    d = yaml.safe_load(f.read_text())
+    d["topology"] = str(topo)
+    f.write_text(yaml.safe_dump(d))
+    res = simulate(load_scenario(f))
+    s = res.summary
+    assert s["station"]["deadlock"] is not None and sorted(s["station"]["deadlock"]["trains"]) == ["IN", "OUT"]
+    assert s["station"]["deadlock"]["t_s"] < 200.0
+    assert s["simulated_s"] < 2_000.0
+    assert (res.events.event == "deadlock").sum() == 2
