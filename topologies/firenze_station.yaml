@@ -13,7 +13,7 @@ notes:
   - "ELECTRICAL (thesis Table 4.2): 3 kV DC, substations 3700 V no-load behind 0.09 ohm, contact line (loop) 0.05 ohm/km on both tracks; non-reversible (rectifier diodes), each feeding tracks 1 and 2 through one busbar; no power or current rating is published, so none is set (unlimited)."
   - "SUBSTATION POSITIONS ARE ESTIMATES (not published): 18 substations SSE01-SSE18 from km 4.5 to km 254.4, 17 spans with the thesis's spacing (mean 14.7 km, min 12.0 km, max 16.8 km); ends fed one-sided (km 0-4.5 from SSE01, km 254.4-261.03 from SSE18). km 29.0-44.2 is one span holding the km 30 validation manoeuvre. Replace with the real RFI sites when available."
   - "PARALLELING POSTS (ESTIMATES): one midway in every span, bonding tracks 1 and 2 through 0.001 ohm (assumed)."
-  - "STATION AREA (SYNTHETIC, not the real Firenze SMN layout, which is a terminus): a through station like thesis Fig 5.1 with six 450 m platform tracks (platforms 25-425 m), two throats each with two approach tracks and two crossovers, 30 km/h ladder turnouts and 60 km/h crossovers; written by railnet.stations.layouts.through_station(). The east approaches join the Direttissima tracks 1 and 2 at km 0; the west approaches end at the edge of the model (towards a second line, not modelled). Electrical sections: W and E (throats), PA (platforms 1-3), PB (platforms 4-6)."
+  - "STATION AREA (SYNTHETIC, not the real Firenze SMN layout, which is a terminus): a through station like thesis Fig 5.1 with six 450 m platform tracks (platforms 25-425 m), two throats each with two approach tracks and two crossovers, 30 km/h ladder turnouts and 60 km/h crossovers; written by railnet.stations.layouts.through_station(). The east approaches join the Direttissima tracks 1 and 2 at km 0; the west approaches end at the edge of the model (towards a second line, not modelled). Electrical sections: W and E (throats), PA (platforms 1-3), PB (platforms 4-6), separated by section insulators; the station substation SSE_FI feeds each platform track and each throat (3700 V behind 0.09 ohm as the line's; feeder resistances ESTIMATES), the east throat also through the Direttissima's contact lines at km 0."
 length_km: 261.03
 tracks:
   - {id: "1", direction: increasing}
@@ -222,3 +222,16 @@ track_graph:
   - {id: '4', section: P4, from_m: 25.0, to_m: 425.0}
   - {id: '5', section: P5, from_m: 25.0, to_m: 425.0}
   - {id: '6', section: P6, from_m: 25.0, to_m: 425.0}
+  electrical:
+    contact_line_ohm_per_km: 0.05
+    substations:
+    - {id: SSE_FI, voltage_v: 3700.0, resistance_ohm: 0.09}
+    feeders:
+    - {id: F_P1, substation: SSE_FI, section: P1, offset_m: 225.0, resistance_ohm: 0.02}
+    - {id: F_P2, substation: SSE_FI, section: P2, offset_m: 225.0, resistance_ohm: 0.02}
+    - {id: F_P3, substation: SSE_FI, section: P3, offset_m: 225.0, resistance_ohm: 0.02}
+    - {id: F_P4, substation: SSE_FI, section: P4, offset_m: 225.0, resistance_ohm: 0.02}
+    - {id: F_P5, substation: SSE_FI, section: P5, offset_m: 225.0, resistance_ohm: 0.02}
+    - {id: F_P6, substation: SSE_FI, section: P6, offset_m: 225.0, resistance_ohm: 0.02}
+    - {id: F_W, substation: SSE_FI, section: TW1, offset_m: 75.0, resistance_ohm: 0.02}
+    - {id: F_E, substation: SSE_FI, section: TE1, offset_m: 75.0, resistance_ohm: 0.02}

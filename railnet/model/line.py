@@ -165,7 +165,9 @@ class Line(Strict):
             for path, msg in self.signalling.problems(ids, self.length_km):
                 raise ValueError(f"signalling.{path}: {msg}")
         if self.track_graph is not None:
-            for path, msg in self.track_graph.problems(ids, self.length_km):
+            el = self.electrical
+            for path, msg in self.track_graph.problems(ids, self.length_km,
+                                                       [x.id for x in el.substations] if el else [], el is not None):
                 raise ValueError(f"track_graph.{path}: {msg}")
         names = [s.name for s in self.stations]
         for i, n in enumerate(names):

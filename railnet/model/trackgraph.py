@@ -170,6 +170,44 @@ class Platform(Strict):
         return self.stop_down_m if self.stop_down_m is not None else min(self.to_m, self.from_m + 10.0)
 
 
+class StationSubstation(Strict):
+    """A substation of the station area: no-load voltage behind a resistance; rectifier unless reversible."""
+
+    id: SafeId
+    voltage_v: bounded(100.0, 50_000.0, "V")  # type: ignore[valid-type]
+    resistance_ohm: bounded(0.0, 100.0, "ohm", lo_open=True)  # type: ignore[valid-type]
+    reversible: bool = False
+    return_efficiency: bounded(0.0, 1.0, "", lo_open=True) = 1.0  # type: ignore[valid-type]
+    max_power_w: bounded(0.0, 1e9, "W", lo_open=True) | None = None  # type: ignore[valid-type]
+    max_current_a: bounded(0.0, 1e6, "A", lo_open=True) | None = None  # type: ignore[valid-type]
+
+
+class StationFeeder(Strict):
+    """A feeder cable from a substation's busbar (the station's or the line's) to a point of a track section."""
+
+    id: SafeId
+    substation: SafeId
+    section: SafeId
+    offset_m: Offset
+    resistance_ohm: bounded(0.0, 100.0, "ohm") = 0.0  # type: ignore[valid-type]
+
+
+class StationElectrical(Strict):
+    """The contact lines of the station area. Where two track sections meet (joint or switch), their contact
+    lines are one conductor when they belong to the same electrical section or the pair is listed in
+    ``joined`` (a closed sectioning switch); otherwise a section insulator separates them (``neutral``: a neutral
+    section, separating as well; its dead length is not modelled). At a boundary joined to a line with an
+    electrical part, the approach section's contact line continues into the line's, unless the boundary is
+    listed in ``insulated_boundaries``."""
+
+    contact_line_ohm_per_km: bounded(0.0, 10.0, "ohm/km", lo_open=True)  # type: ignore[valid-type]
+    joined: list[tuple[SafeId, SafeId]] = Field(default_factory=list)
+    neutral: list[tuple[SafeId, SafeId]] = Field(default_factory=list)
+    insulated_boundaries: list[SafeId] = Field(default_factory=list)
+    substations: list[StationSubstation] = Field(default_factory=list)
+    feeders: list[StationFeeder] = Field(default_factory=list)
+
+
 class TrackGraph(Strict):
     """A station area's tracks as a graph of sections, joints, switches, buffer stops and boundaries."""
 
@@ -180,6 +218,7 @@ class TrackGraph(Strict):
     boundaries: list[Boundary] = Field(default_factory=list)
     signals: list[SignalSpec] = Field(default_factory=list)
     platforms: list[Platform] = Field(default_factory=list)
+    electrical: StationElectrical | None = None
 
     @field_validator("sections")
     @classmethod
@@ -229,11 +268,33 @@ class TrackGraph(Strict):
             if p.to_m > lengths[p.section] + 1e-9:
                 raise ValueError(f"platforms[{i}].to_m: platform beyond its section's end "
                                  f"({lengths[p.section]} m), got {p.to_m}")
+        if self.electrical is not None:
+            el = self.electrical
+            esecs = {s.electrical_section for s in self.sections}
+            for what in ("joined", "neutral"):
+                for i, pair in enumerate(getattr(el, what)):
+                    for k, e in enumerate(pair):
+                        if e not in esecs:
+                            raise ValueError(f"electrical.{what}[{i}][{k}]: unknown electrical section {e!r}, "
+                                             f"expected one of {sorted(esecs)}")
+            bids = {b.id for b in self.boundaries}
+            for i, b in enumerate(el.insulated_boundaries):
+                if b not in bids:
+                    raise ValueError(f"electrical.insulated_boundaries[{i}]: unknown boundary {b!r}")
+            _unique([x.id for x in el.substations], "electrical.substations")
+            _unique([x.id for x in el.feeders], "electrical.feeders")
+            for i, f in enumerate(el.feeders):
+                if f.section not in lengths:
+                    raise ValueError(f"electrical.feeders[{i}].section: unknown section {f.section!r}")
+                if f.offset_m > lengths[f.section] + 1e-9:
+                    raise ValueError(f"electrical.feeders[{i}].offset_m: beyond the section's end "
+                                     f"({lengths[f.section]} m), got {f.offset_m}")
         return self
 
-    def problems(self, track_ids: list[str], length_km: float) -> list[tuple[str, str]]:
+    def problems(self, track_ids: list[str], length_km: float, line_substations: list[str] | None = None,
+                 line_has_electrical: bool = False) -> list[tuple[str, str]]:
         """(path, message) of what needs the line or the whole graph: boundary tracks and km, platforms that no
-        train can reach from a boundary."""
+        train can reach from a boundary, feeders' substations and electrical sections without a feed."""
         out: list[tuple[str, str]] = []
         for i, b in enumerate(self.boundaries):
             if b.track is None or b.km is None:
@@ -243,6 +304,10 @@ class TrackGraph(Strict):
             if b.km > length_km + 1e-9:
                 out.append((f"boundaries[{i}].km", f"beyond the end of the line (length_km {length_km}), got "
                                                    f"{b.km}"))
+        if self.electrical is not None:
+            from railnet.stations.power import electrical_problems
+
+            out += electrical_problems(self, line_substations, line_has_electrical)
         if self.boundaries:
             from railnet.stations.graph import StationGraph
 

@@ -75,6 +75,11 @@ def build_graph(topology: Topology) -> nx.MultiGraph:
         points[f.track].add(_m(f.km))
         if f.from_track is not None and f.from_km is not None:
             points[f.from_track].add(_m(f.from_km))
+    if topology.line.track_graph is not None:  # where a station area's contact lines join (railnet.stations)
+        from railnet.stations.power import line_points
+
+        for t, x in line_points(topology):
+            points[t].add(x)
 
     at: dict[tuple[str, float], list[LineNode]] = {}  # (track, x) -> nodes at x, lower side first
     for t in tracks:
@@ -125,6 +130,10 @@ def build_graph(topology: Topology) -> nx.MultiGraph:
         src = ("substation", f.substation) if f.substation is not None else lower(f.from_track, f.from_km)  # type: ignore[arg-type]
         g.add_edge(src, lower(f.track, f.km), kind="feeder", resistance_ohm=f.resistance_ohm,
                    id=f.id if f.id is not None else f"F{i + 1}")
+    if topology.line.track_graph is not None and topology.line.track_graph.electrical is not None:
+        from railnet.stations.power import add_station  # the station area's contact lines (railnet.stations)
+
+        add_station(g, topology, lower)
     return g
 
 

@@ -7,7 +7,9 @@ inbound approach reaches every platform and every platform reaches the outbound 
 modelled here: inbound ``DW1``, outbound ``DW2``). Throat track 1 fans out to platforms 1-3, throat track 2 to
 platforms 4-6, through two-switch ladders. Signals: an entry signal on each inbound approach, exit signals at
 both ends of every platform, a block signal near each outbound approach's outer end. Crossovers and the short
-pieces between switches carry no signals (flank protection applies to them).
+pieces between switches carry no signals (flank protection applies to them). Contact lines: four electrical
+sections (the throats W and E, platforms 1-3 PA, platforms 4-6 PB) each fed from the station's substation, the
+east throat also through the Direttissima's contact lines.
 """
 
 from __future__ import annotations
@@ -63,4 +65,18 @@ def through_station(approach_m: float = 1500.0, throat_m: float = 150.0, crossov
               for t in ("1", "2")]
     bounds += [{"id": f"West{t}", "port": f"DW{t}:start"} for t in ("1", "2")]
     plats = [{"id": str(k), "section": f"P{k}", "from_m": 25.0, "to_m": platform_m - 25.0} for k in range(1, 7)]
-    return {"sections": secs, "switches": sw, "boundaries": bounds, "signals": sig, "platforms": plats}
+    # contact lines: four electrical sections (W and E throats with their approaches, PA = platforms 1-3,
+    # PB = platforms 4-6) separated by section insulators where the ladders meet the platform tracks; the east
+    # throat continues into the Direttissima's contact lines at km 0; the station's substation feeds each platform
+    # track (a feeder cable per track of the group) and each throat (values as the line's: 3700 V behind
+    # 0.09 ohm, thesis Table 4.2)
+    elec = {"contact_line_ohm_per_km": 0.05,
+            "substations": [{"id": "SSE_FI", "voltage_v": 3700.0, "resistance_ohm": 0.09}],
+            "feeders": [{"id": f"F_P{k}", "substation": "SSE_FI", "section": f"P{k}", "offset_m": platform_m / 2,
+                         "resistance_ohm": 0.02} for k in range(1, 7)]
+            + [{"id": "F_W", "substation": "SSE_FI", "section": "TW1", "offset_m": throat_m / 2,
+                "resistance_ohm": 0.02},
+               {"id": "F_E", "substation": "SSE_FI", "section": "TE1", "offset_m": throat_m / 2,
+                "resistance_ohm": 0.02}]}
+    return {"sections": secs, "switches": sw, "boundaries": bounds, "signals": sig, "platforms": plats,
+            "electrical": elec}
