@@ -46,6 +46,12 @@ def test_everyone_through(res):
     assert s["end_reason"] == "all trains arrived" and not s["stalled_trains"]
     assert s["station"]["deadlock"] is None
     assert abs(s["energy_kwh"]["residual"]) < 1e-6 and abs(s["mechanical_energy_kwh"]["residual"]) < 1e-6
+    # the station's own network: its substation feeds the trains, the Direttissima's SSE01 helps through the
+    # east throat's contact lines (joined to the line at km 0)
+    assert s["supply"] == "dc network" and s["energy_kwh"]["line_losses"] > 0.0
+    e_sub = res.substations.groupby("id").power_w.sum()
+    assert e_sub["SSE_FI"] > e_sub["SSE01"] > 0.0
+    assert 3000.0 < s["min_pantograph_voltage_v"] < 3700.0
 
 
 def test_held_at_red_and_released(res):
