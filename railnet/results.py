@@ -144,6 +144,8 @@ class Results:
                 names.append(per_sub.name)
             if plot and set(PLOT_COLUMNS) <= set(self._sources["trains"].columns) and self._has_rows("trains"):
                 names.append(self._plot(st.path / "speed_forces.png").name)
+            for fig in (getattr(self, "figures", None) or []) if plot else []:  # a run's own figures (stations)
+                names.append(fig(st.path).name)
             self.summary["run_id"] = st.run_id
             written = st.commit(names, self.summary)
         finally:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -154,8 +154,6 @@ def load_station_scenario(path: str | Path) -> StationScenario:
 
 
 def _rename(r, names: list[str], sched_arr: np.ndarray):
-    from dataclasses import replace
-
     return replace(r, stop_names=names, sched_arrival_s=sched_arr)
 
 
@@ -288,10 +286,12 @@ def simulate_station(scn: StationScenario, progress: Callable[[float], None] | N
                        power_options=opts, limiter_tau_s=ps.limiter_tau_s, limiter_gain=ps.limiter_gain,
                        signalling=spec.signalling, source=scn.source, tables=overrides.get("tables"))
     vehicles = [scn.vehicles[r.vehicle] for r in spec.runs]
-    eng = Engine(scn.topology, vehicles, parts.virtual.routes, [r.depart_s for r in spec.runs],
-                 [r.id for r in spec.runs], cfg)
     has_net = parts.area.line.electrical is not None and parts.graph.tg.electrical is not None
-    if overrides.get("supply", ps.supply) == "auto" and has_net:
+    use_net = overrides.get("supply", ps.supply) == "auto" and has_net
+    # with the network, the engine's own (ideal-supply) recorder is replaced: it must not open the run's tables
+    eng = Engine(scn.topology, vehicles, parts.virtual.routes, [r.depart_s for r in spec.runs],
+                 [r.id for r in spec.runs], replace(cfg, tables=None) if use_net else cfg)
+    if use_net:
         _station_network(eng, parts, cfg)
     ctl = StationControl(eng, parts)
     eng.signalling.authority = ctl.authority
@@ -303,6 +303,9 @@ def simulate_station(scn: StationScenario, progress: Callable[[float], None] | N
     res.set_table("route_occupancy", route_occupancy(ctl, eng.ids))
     res.set_table("section_occupancy", section_occupancy(ctl, eng.ids))
     res.set_table("platform_occupancy", platform_occupancy(parts, _stops(res), out.simulated_s))
+    from railnet.stations.figures import figure_writers
+
+    res.figures = figure_writers(parts.graph, res)
     res.summary["station"] = {
         "topology": parts.area.name, "policy": parts.file.interlocking.policy,
         "routes_locked": int(sum(1 for r in ctl.il.locks if not r.route.startswith("entry"))),

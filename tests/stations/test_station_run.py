@@ -134,3 +134,15 @@ def test_deadlock_reported_not_run_to_the_limit(tmp_path):
     assert s["station"]["deadlock"]["t_s"] < 200.0
     assert s["simulated_s"] < 2_000.0
     assert (res.events.event == "deadlock").sum() == 2
+
+
+def test_run_writes_occupancy_and_figures(tmp_path, res):
+    written = res.write(tmp_path / "out", "csv")
+    names = {p.name for p in written}
+    assert {"route_occupancy.csv", "section_occupancy.csv", "platform_occupancy.csv", "station_layout.png",
+            "platform_gantt.png", "summary.json"} <= names
+    assert (tmp_path / "out" / "platform_gantt.png").stat().st_size > 10_000
+    from railnet.results import read_results
+
+    back = read_results(tmp_path / "out")
+    assert len(back.route_occupancy) == len(res.route_occupancy)

@@ -1,0 +1,62 @@
+"""Benchmark: the bundled hour through the Firenze station area (timetables/firenze_station_hour.yaml).
+
+32 services (through, terminating, turning back) with the interlocking, ETCS supervision and the station's DC
+network (or the ideal supply). Prints one JSON line per case: wall time of the simulation (loading and numba
+compilation excluded by a warm-up run), and the real-time factor over the busy span (first entry to the last
+train out) and over the whole simulated time (the engine's clock runs from 00:00, so the idle hours before the
+first entry add cheap steps):
+
+    python benchmarks/bench_station.py
+    python benchmarks/bench_station.py --dt 1.0 --supply ideal
+    python benchmarks/bench_station.py --profile prof.txt
+
+No timing is asserted anywhere.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import pstats
+import time
+
+import railnet
+from railnet.paths import timetables_dir
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dt", type=float, action="append", help="time step [s] (default 0.5; repeatable)")
+    ap.add_argument("--supply", action="append", choices=["auto", "ideal"], help="default: both")
+    ap.add_argument("--profile", help="write a cProfile (top 40 by cumulative time) of the first case here")
+    a = ap.parse_args()
+    scn = railnet.load_scenario(timetables_dir() / "firenze_station_hour.yaml")
+    first = min(r.depart_s for r in scn.spec.runs)
+    railnet.simulate(scn, until_s=first + 60.0)  # warm-up: numba caches, imports
+    for k, (dt, sup) in enumerate((d, s) for d in (a.dt or [0.5]) for s in (a.supply or ["auto", "ideal"])):
+        prof = cProfile.Profile() if (a.profile and k == 0) else None
+        t0 = time.perf_counter()
+        if prof is not None:
+            prof.enable()
+        res = railnet.simulate(scn, dt_s=dt, supply=sup)
+        if prof is not None:
+            prof.disable()
+        wall = time.perf_counter() - t0
+        s = res.summary
+        busy = s["simulated_s"] - first
+        print(json.dumps({"case": "firenze_station_hour", "dt_s": dt, "supply": s["supply"], "services": len(
+            scn.spec.runs), "steps": s["steps"], "wall_s": round(wall, 3), "busy_s": busy,
+            "rtf_busy": round(busy / wall), "rtf_all": round(s["simulated_s"] / wall),
+            "routes_locked": s["station"]["routes_locked"], "deadlock": s["station"]["deadlock"],
+            "residual_kwh": s["energy_kwh"]["residual"]}))
+        if prof is not None:
+            out = io.StringIO()
+            pstats.Stats(prof, stream=out).sort_stats("cumulative").print_stats(40)
+            with open(a.profile, "w", encoding="utf-8") as f:
+                f.write(out.getvalue())
+
+
+if __name__ == "__main__":
+    main()
