@@ -142,7 +142,7 @@ class ReturnPattern(Strict):
     id: str | None = None
     route: str
     offset: DurationS = 0.0
-    stops: list[TimetableStop] | None = None
+    stops: list[TimetableStop] | None = Field(default=None, min_length=2)
     vehicle: str | None = None
 
     @field_validator("route", "id", mode="before")
