@@ -20,7 +20,7 @@ from railnet.model.trackgraph import TrackGraph
 from railnet.units import KMH
 
 if TYPE_CHECKING:
-    import networkx as nx
+    pass
 
 MAX_LENGTH_KM = 10_000.0
 MAX_SPEED_KMH = 600.0
@@ -177,7 +177,7 @@ class Line(Strict):
 
 
 class Topology:
-    """A validated line with SI lookups for the physics and, lazily, its electrical graph."""
+    """A validated line with SI lookups for the physics (its electrical graph: railnet.power.network)."""
 
     def __init__(self, line: Line, source: str = "<memory>"):
         self.line = line
@@ -256,14 +256,7 @@ class Topology:
 
     @cached_property
     def station_graph(self):  # -> railnet.stations.graph.StationGraph | None
-        """The track graph of the station area (None for a purely linear line)."""
+        """The track graph of the station area (None for a purely linear line); networkx, no runtime package."""
         from railnet.stations.graph import StationGraph
 
         return None if self.line.track_graph is None else StationGraph(self.line.track_graph)
-
-    @property
-    def graph(self) -> nx.MultiGraph:
-        """The electrical network as a networkx graph (see railnet.power.network)."""
-        from railnet.power.network import build_graph
-
-        return build_graph(self)

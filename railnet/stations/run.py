@@ -23,9 +23,10 @@ from railnet.errors import InputError, Problem
 from railnet.io.yamlio import read_yaml
 from railnet.model.base import validate
 from railnet.model.line import Topology
-from railnet.model.loader import Scenario, load_topology, load_vehicle
+from railnet.model.loader import load_topology, load_vehicle
 from railnet.model.scenario import Run, ScenarioFile, StopSpec, TimetableProfile
 from railnet.physics.vehicle import VehicleParams
+from railnet.scenario import Scenario
 from railnet.stations.graph import PathError, StationGraph, entry_port
 from railnet.stations.interlocking import Interlocking, TrainRoutes
 from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, compile_itinerary
