@@ -69,12 +69,27 @@ def check_budget(file: str, dt_s: float, until_s: float | None, earliest_end_s: 
 
 def clock_process(env: simpy.Environment, dt_s: float, horizon_s: float, busy: Callable[[], bool],
                   step: Callable[[float], None], progress: Callable[[float], None] | None,
-                  counter: list[int]):
-    """simpy process: one ``step(t0)`` per tick while ``busy()`` and before the horizon; counts steps."""
+                  counter: list[int], stretch: Callable[[int, int], tuple[int, bool]] | None = None):
+    """simpy process: one ``step(t0)`` per tick while ``busy()`` and before the horizon; counts steps.
+
+    With ``stretch``, the ticks up to the next simpy event go to ``stretch(tick, limit_tick)`` (the compiled
+    multi-step loop, railnet.engine.stretch), which returns how many it ran and whether the tick after them
+    needs ``step``; the clock then moves by that many ticks at once.
+    """
     yield ClockTick(env, 0)
+    python_next = False
     while busy() and env.now * dt_s < horizon_s - 1e-9:
-        step(env.now * dt_s)
-        counter[0] += 1
-        if progress is not None and counter[0] % 200 == 0:
-            progress(env.now * dt_s)
-        yield ClockTick(env, 1)
+        done = 0
+        if stretch is not None and not python_next:
+            nxt = env.peek()  # the next simpy event (a departure or dwell end): it must run before its tick
+            limit = env.now + 1 if nxt <= env.now else (int(math.ceil(nxt - 1e-9)) if math.isfinite(nxt)
+                                                        else MAX_STEPS + env.now)
+            done, python_next = stretch(env.now, limit)
+        if done == 0:
+            step(env.now * dt_s)
+            done, python_next = 1, False
+        before = counter[0]
+        counter[0] += done
+        if progress is not None and counter[0] // 200 != before // 200:
+            progress((env.now + done) * dt_s)
+        yield ClockTick(env, done)

@@ -26,6 +26,7 @@ from railnet.engine.ledger import Ledger
 from railnet.engine.recorder import Recorder
 from railnet.engine.recording import EngineOutput, EventLog, StalledTrain, TrainEvent
 from railnet.engine.step import Stepper
+from railnet.engine.stretch import StretchRunner, compiled_loop_applies
 from railnet.engine.supply import NetworkSupply
 from railnet.model.line import Topology
 from railnet.physics.resistance import curve_resistance_per_mille
@@ -57,6 +58,7 @@ class EngineConfig:
     storage_source: str = "storage"
     signalling: object | None = None  # railnet.model.signalling.ScenarioSignalling (enabled) or None
     tables: object | None = None  # railnet.io.tables.TableStore the time series stream to; None: in memory
+    compiled_loop: bool = True  # ticks between simpy events in one compiled call where the step allows it
 
 
 def earliest_end_s(routes: list[Route], vehicles: list[VehicleParams], depart_s: list[float]) -> list[float]:
@@ -115,6 +117,7 @@ class Engine:
         self.book = (SupplyBook(self.supply, n, cfg.record, self.fleet.rheostat, self.recorder)
                      if self.supply is not None else None)
         self.stepper = Stepper(self)
+        self.stretch = StretchRunner(self) if cfg.compiled_loop and compiled_loop_applies(self) else None
         self.env = simpy.Environment()
         self.steps = 0
 
@@ -149,7 +152,7 @@ class Engine:
             self._at(float(self.depart[i]), i, WAITING)
         counter = [0]
         clock = self.env.process(clock_process(self.env, self.cfg.dt_s, self.horizon_s, self._busy,
-                                               self.stepper.step, progress, counter))
+                                               self.stepper.step, progress, counter, self.stretch))
         self.env.run(until=clock)  # later departures or dwell ends never reached do not move the clock
         self.steps = counter[0]
         st, book = self.state, self.book

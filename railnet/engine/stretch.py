@@ -1,0 +1,422 @@
+"""The compiled multi-step loop: many clock ticks in one compiled call between two simpy events.
+
+:func:`run_stretch` runs the same sequence as :meth:`railnet.engine.step.Stepper.step` (the same kernels, the
+network's compiled solve, the booking and the recording into preallocated buffers) for consecutive ticks, until
+the tick limit Python gives it (the next simpy event or the horizon) or until a tick needs Python:
+
+- a status change is due in it (departure, dwell end), a train stops (arrival, end of a braking mission) or is
+  newly stalled: the tick's state is restored to its start (every array the kernels write) and Python runs that
+  tick with the ordinary step, so the result is the same as if every tick had been run in Python;
+- a buffer is full (trains rows, substation rows, events): Python flushes it and calls again.
+
+Events the step only logs (braking by request, a braking point) go to an event buffer that Python turns into the
+event log after the call, in the order the ordinary step would have logged them.
+
+The loop is used where every part of a step has a compiled form: no signalling, no storage devices, no voltage
+limiter filter (tau = 0), no rail-potential model. Other runs use the ordinary step for every tick.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from railnet.driving.driver import C_TS, C_TV, DONE, WAITING
+from railnet.engine.kernels import A_PP, A_RH, book_supply, begin_step, move, next_phase, plan, record_rows
+from railnet.power.nodal import solve_core
+
+# why run_stretch returned
+END_LIMIT, END_PYTHON, END_FLUSH = 0, 1, 2
+# event buffer columns: t_s, train index, kind, s_m, v_mps, cmd target position [m], cmd target speed [m/s]
+EV_BRAKE_REQUEST, EV_BRAKING_POINT = 0, 1
+N_EV = 7
+# booking totals, in SupplyBook.totals order; counters in SupplyBook.counts order
+N_TOT, N_CNT = 6, 3
+
+
+class NetArrays(NamedTuple):
+    """The packed network of a :class:`railnet.power.solver.PowerNetwork` (what ``solve_core`` takes), the
+    track index of every train, and empty voltage-limit, injection and converter arrays."""
+
+    seg_f: np.ndarray
+    seg_i: np.ndarray
+    sub_f: np.ndarray
+    sub_node: np.ndarray
+    fe_a: np.ndarray
+    fe_b: np.ndarray
+    fe_g: np.ndarray
+    fix_order: np.ndarray
+    fix_pos: np.ndarray
+    b: np.ndarray
+    opt_f: np.ndarray
+    track_index: np.ndarray
+    vmax: np.ndarray
+    inj: np.ndarray
+    ci: np.ndarray
+    cf: np.ndarray
+
+
+class SubOut(NamedTuple):
+    """Substation results of the step's last solve: busbar voltage [V], current [A], power [W], conducting."""
+
+    voltage_v: np.ndarray
+    current_a: np.ndarray
+    power_w: np.ndarray
+    conducting: np.ndarray
+
+
+class Book(NamedTuple):
+    """Booking state: totals [J] (``N_TOT``), counters (``N_CNT``), pantograph voltage range [V] (min, max),
+    last step end each train was curtailed [s], trains with a rheostat, trains' rheostat mask for recording."""
+
+    tot: np.ndarray
+    cnt: np.ndarray
+    v_pant: np.ndarray
+    last_curtailed_t: np.ndarray
+    has_rheostat: np.ndarray
+
+
+class Bufs(NamedTuple):
+    """Preallocated output blocks: trains rows, substation times and rows, events; ``pos`` = fill positions
+    (trains rows, substation steps, events)."""
+
+    rows: np.ndarray
+    sub_t: np.ndarray
+    sub_rows: np.ndarray
+    events: np.ndarray
+    pos: np.ndarray
+
+
+@njit(cache=True)
+def net_solve(na, V, on_net, head, power, out, sub):  # pragma: no cover - compiled
+    """:meth:`NetworkSupply.solve` without storage, limiter filter or rail model: the trains in ``on_net`` at
+    chainage ``head`` [m] drawing ``power`` [W]; per-train results into ``out`` (a TrainSupply; zeros and NaN
+    voltage off the network), substations into ``sub``. Returns (new warm start, source, grid return,
+    substation losses, line losses [W], converged)."""
+    n = on_net.shape[0]
+    m = 0
+    for i in range(n):
+        m += on_net[i]
+    idx = np.empty(m, np.int64)
+    m = 0
+    for i in range(n):
+        if on_net[i]:
+            idx[m] = i
+            m += 1
+    ti = np.empty(m, np.int64)
+    x = np.empty(m)
+    p = np.empty(m)
+    for k in range(m):
+        i = idx[k]
+        ti[k] = na.track_index[i]
+        x[k] = head[i]
+        p[k] = power[i]
+    fb, ib, Vn = solve_core(na.seg_f, na.seg_i, na.sub_f, na.sub_node, na.fe_a, na.fe_b, na.fe_g, na.fix_order,
+                            na.fix_pos, na.b, na.opt_f, V, ti, x, p, na.vmax, na.inj, na.ci, na.cf)
+    for i in range(n):
+        out.accepted_w[i] = 0.0
+        out.rheostat_w[i] = 0.0
+        out.curtailed_w[i] = 0.0
+        out.voltage_v[i] = np.nan
+        out.current_a[i] = 0.0
+    for k in range(m):
+        i = idx[k]
+        out.voltage_v[i] = fb[k]
+        out.current_a[i] = fb[m + k]
+        out.accepted_w[i] = fb[2 * m + k]
+        out.rheostat_w[i] = fb[3 * m + k]
+        out.curtailed_w[i] = fb[4 * m + k]
+    ns = na.sub_node.shape[0]
+    o = 5 * m
+    for k in range(ns):
+        sub.voltage_v[k] = fb[o + k]
+        sub.current_a[k] = fb[o + ns + k]
+        sub.power_w[k] = fb[o + 2 * ns + k]
+        sub.conducting[k] = ib[2 * m + k] != 0
+    q = o + 3 * ns  # no converters
+    return Vn, fb[q], fb[q + 1], fb[q + 2], fb[q + 3], fb[q + 4] != 0.0
+
+
+@njit(cache=True)
+def _save(mut, bak):  # pragma: no cover - compiled
+    f1, i1, b1, f2 = mut
+    g1, j1, c1, g2 = bak
+    for k in range(len(f1)):
+        g1[k][:] = f1[k]
+    for k in range(len(i1)):
+        j1[k][:] = i1[k]
+    for k in range(len(b1)):
+        c1[k][:] = b1[k]
+    for k in range(len(f2)):
+        g2[k][:, :] = f2[k]
+
+
+@njit(cache=True)
+def _restore(mut, bak):  # pragma: no cover - compiled
+    _save(bak, mut)
+
+
+@njit(cache=True)
+def _log_flags(st, w, ev, pos):  # pragma: no cover - compiled
+    """The flags :func:`plan` raised, as the ordinary step logs them (all requests, then all braking points)."""
+    n = st.s.shape[0]
+    for c in range(2):
+        for i in range(n):
+            if w.flags[i, c]:
+                r = ev[pos]
+                r[0] = w.now[i]
+                r[1] = i
+                r[2] = c
+                r[3] = st.s[i]
+                r[4] = st.v[i]
+                r[5] = w.cmd[i, C_TS]
+                r[6] = w.cmd[i, C_TV]
+                pos += 1
+    return pos
+
+
+@njit(cache=True)
+def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, head0, na, V, bk, bufs,
+                k0, k1, dt, horizon_s, stall_s, network, record, rheostat):  # pragma: no cover - compiled
+    """Run ticks ``k0`` .. ``k1 - 1`` (while before ``horizon_s``) as :meth:`Stepper.step` does.
+
+    ``mut``/``bak``: the arrays the step writes (tuples by type) and their backups; ``na``/``V``: the network and
+    its warm start (``network`` False: the ideal supply); ``bk``: booking; ``bufs``: output blocks.
+    Returns (ticks run, why it ended: ``END_*``, the network's warm start).
+    """
+    n = st.s.shape[0]
+    rows, sub_t, sub_rows, ev, pos = bufs.rows, bufs.sub_t, bufs.sub_rows, bufs.events, bufs.pos
+    present = np.zeros(n, np.bool_)
+    on_net = np.zeros(n, np.bool_)
+    mean_w = np.zeros(n)
+    head = np.zeros(n)
+    src, grid, sloss, lloss, conv = 0.0, 0.0, 0.0, 0.0, True
+    k = k0
+    while k < k1:
+        t0 = k * dt
+        if not t0 < horizon_s - 1e-9:
+            return k - k0, END_LIMIT, V
+        if (record and pos[0] + n > rows.shape[0]) or (network and record and pos[1] == sub_t.shape[0]) \
+                or pos[2] + 4 * n > ev.shape[0]:
+            return k - k0, END_FLUSH, V
+        _save(mut, bak)
+        n_on, _ = begin_step(st, w, t0, dt)
+        if n_on == 0:
+            k += 1
+            continue
+        ev0 = pos[2]
+        V0 = V
+        sup = no_supply
+        has_sup = False
+        two_phases = False
+        back = False
+        for phase in range(1, 3):
+            n_act, n_due = next_phase(st, w, t0)
+            if n_act == 0:
+                break
+            two_phases = phase == 2
+            if n_due:
+                back = True
+                break
+            solve = network and phase == 1
+            if plan(fl, rt, ln, st, w, solve, dt):
+                pos[2] = _log_flags(st, w, ev, pos[2])
+            if solve:
+                head0[:] = w.head
+                for i in range(n):
+                    present[i] = w.active[i] and st.status[i] != WAITING and st.status[i] != DONE
+                V, src, grid, sloss, lloss, conv = net_solve(na, V, present, w.head, w.demand, sup1, subo)
+                sup = sup1
+                has_sup = True
+            bits = move(fl, rt, st, w, J, sup, has_sup, phase == 1, stall_s)
+            if bits:
+                back = True
+                break
+            for i in range(n):
+                w.remaining[i] = w.remaining[i] - w.dur[i]
+                w.elapsed[i] = w.elapsed[i] + w.dur[i]
+        if back:
+            _restore(mut, bak)
+            pos[2] = ev0
+            return k - k0, END_PYTHON, V0
+        for i in range(n):
+            on_net[i] = w.on_net[i] and st.status[i] != WAITING
+        if network:
+            if two_phases:
+                for i in range(n):
+                    mean_w[i] = w.acc[i, A_PP] / dt if on_net[i] else 0.0
+                V, src, grid, sloss, lloss, conv = net_solve(na, V, on_net, head0, mean_w, sup2, subo)
+                sup = sup2
+            vmin, vmax = book_supply(J, on_net, sup, dt, sup.accepted_w, False, bk.has_rheostat)
+            if vmin <= vmax:
+                bk.v_pant[0] = min(bk.v_pant[0], vmin)
+                bk.v_pant[1] = max(bk.v_pant[1], vmax)
+            tot = bk.tot
+            tot[0] += src * dt
+            tot[1] += grid * dt
+            tot[2] += sloss * dt
+            tot[3] += lloss * dt
+            bk.cnt[0] += 1
+            bk.cnt[1] += int(not conv)
+            short = False
+            for i in range(n):
+                if on_net[i] and sup.curtailed_w[i] > 1.0:
+                    short = True
+                    bk.last_curtailed_t[i] = t0 + dt
+            if short:
+                bk.cnt[2] += 1
+            if record:
+                j = pos[1]
+                sub_t[j] = t0 + dt
+                for q in range(subo.voltage_v.shape[0]):
+                    sub_rows[0, j, q] = subo.voltage_v[q]
+                    sub_rows[1, j, q] = subo.current_a[q]
+                    sub_rows[2, j, q] = subo.power_w[q]
+                    sub_rows[3, j, q] = 1.0 if subo.conducting[q] else 0.0
+                pos[1] = j + 1
+        if record:
+            for i in range(n):
+                head[i] = rt.start_c[i] + rt.direction[i] * st.s[i]
+            if has_sup:
+                for i in range(n):
+                    w.acc[i, A_PP] = (sup.accepted_w[i] if on_net[i] else 0.0) * dt
+                    w.acc[i, A_RH] += (sup.rheostat_w[i] if (on_net[i] and rheostat[i]) else 0.0) * dt
+            start = pos[0]
+            pos[0] = record_rows(rows, start, on_net, t0 + dt, head, st.v, w.v_start, w.acc, dt)
+            if network:
+                c = rows.shape[1] - 2
+                for r in range(start, pos[0]):
+                    i = int(rows[r, 0])
+                    rows[r, c] = sup.voltage_v[i]
+                    rows[r, c + 1] = sup.current_a[i]
+        k += 1
+    return k - k0, END_LIMIT, V
+
+
+def _mutable(st, w, J) -> tuple:
+    """The arrays a step writes, grouped by type (float, int, bool 1-D; float 2-D): what a rollback restores."""
+    f1 = (st.s, st.v, st.pending, st.vmax_seen, st.anchor_s, st.anchor_t, w.head, w.grade, w.curve, w.remaining,
+          w.elapsed, w.now, w.dur, w.dur_present, w.eta, w.t_move, w.v_start, w.demand, w.trac_el, w.regen_offer)
+    i1 = (st.status, st.next_stop, st.brake_count)
+    b1 = (st.latched, st.braking, st.brake_on, st.stalled, w.active, w.stopped, w.on_net)
+    f2 = (w.cmd, w.force, w.acc, J)
+    return f1, i1, b1, f2
+
+
+def compiled_loop_applies(eng) -> bool:
+    """Every part of this engine's step has a compiled form (see the module docstring)."""
+    sup = eng.supply
+    return eng.signalling is None and (sup is None or (sup.bank is None and sup.tau_s <= 0.0
+                                                       and sup.net.rail is None))
+
+
+class StretchRunner:
+    """Runs stretches of ticks of an :class:`railnet.engine.core.Engine` in :func:`run_stretch` and hands the
+    ticks that need Python to its :class:`railnet.engine.step.Stepper`."""
+
+    def __init__(self, eng):
+        from railnet.engine.kernels import Bound, TrainSupply
+
+        self.eng = eng
+        n = eng.n
+        st, w = eng.state, eng.work
+        self.mut = _mutable(st, w, eng.ledger.J)
+        self.bak = tuple(tuple(a.copy() for a in group) for group in self.mut)
+
+        def sup_rec():
+            return TrainSupply(np.zeros(n), np.zeros(n), np.zeros(n), np.full(n, np.nan), np.zeros(n))
+
+        self.no_supply = eng.stepper.no_supply
+        self.sup1, self.sup2 = sup_rec(), sup_rec()
+        self.head0 = np.zeros(n)
+        supply = eng.supply
+        self.network = supply is not None
+        if supply is not None:
+            net = supply.net
+            self.na = NetArrays(net._seg_f, net._seg_i, net._sub_f, net._sub_node, net._fe_a, net._fe_b, net._fe_g,
+                                net._fix_order, net._fix_pos, net._b, net._opt_f,
+                                np.ascontiguousarray(supply.track_index, dtype=np.int64), np.zeros(0), np.zeros(0),
+                                np.zeros((2, 0), np.int64), np.zeros((6, 0)))
+            ns = len(net.sub_ids)
+        else:
+            self.na = NetArrays(np.zeros((0, 1)), np.zeros((0, 1), np.int64), np.zeros((0, 1)),
+                                np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0),
+                                np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(1),
+                                np.zeros(n, np.int64), np.zeros(0), np.zeros(0), np.zeros((2, 0), np.int64),
+                                np.zeros((6, 0)))
+            ns = 0
+        self.subo = SubOut(np.zeros(ns), np.zeros(ns), np.zeros(ns), np.zeros(ns, dtype=bool))
+        b = eng.book
+        self.bk = Book(np.zeros(N_TOT), np.zeros(N_CNT, np.int64), np.array([np.inf, -np.inf]),
+                       b.last_curtailed_t if b is not None else np.zeros(n),
+                       b.has_rheostat if b is not None else np.zeros(n, dtype=bool))
+        self.events = np.zeros((max(4096, 8 * n), N_EV))
+        self.pos = np.zeros(3, np.int64)
+        self.rheostat = np.ascontiguousarray(eng.fleet.rheostat, dtype=bool)
+        self._run = Bound(run_stretch)
+
+    # -- booking and buffers shared with the Python step ---------------------------------------------------------
+    _TOT = ("substations", "grid_return", "substation_losses", "line_losses")
+    _CNT = ("snapshots", "non_converged_steps", "curtailed_steps")
+
+    def _load(self) -> None:
+        b, r = self.eng.book, self.eng.recorder
+        if b is not None:
+            for k, name in enumerate(self._TOT):
+                self.bk.tot[k] = b.totals[name]
+            for k, name in enumerate(self._CNT):
+                self.bk.cnt[k] = b.counts[name]
+            self.bk.v_pant[:] = b.v_pant
+        self.pos[0], self.pos[1] = r.pos, r.sub_pos
+
+    def _store(self) -> None:
+        e = self.eng
+        b, r = e.book, e.recorder
+        if b is not None:
+            for k, name in enumerate(self._TOT):
+                b.totals[name] = float(self.bk.tot[k])
+            for k, name in enumerate(self._CNT):
+                b.counts[name] = int(self.bk.cnt[k])
+            b.v_pant = (float(self.bk.v_pant[0]), float(self.bk.v_pant[1]))
+        r.pos, r.sub_pos = int(self.pos[0]), int(self.pos[1])
+        self._log_events()
+
+    def _log_events(self) -> None:
+        from railnet.units import MPS_TO_KMH
+
+        e = self.eng
+        rt = e.route_arrays
+        for t, i, kind, s, v, ts, tv in self.events[: self.pos[2]].tolist():
+            i = int(i)
+            if kind == EV_BRAKE_REQUEST:
+                e.log.add(t, i, "brake_by_request", s, v, f"request {e.pack.request[i]:.3f}")
+            else:
+                tgt = rt.start_c[i] + rt.direction[i] * ts
+                e.log.add(t, i, "braking_point", s, v, f"target {tv * MPS_TO_KMH:.1f} km/h at {tgt:.1f} m")
+        self.pos[2] = 0
+
+    def __call__(self, tick: int, limit: int) -> tuple[int, bool]:
+        """Run ticks from ``tick`` up to ``limit`` (exclusive); returns (ticks run, the next tick needs Python)."""
+        e = self.eng
+        done = 0
+        V = e.supply.net._V if self.network else np.zeros(0)
+        rec = e.recorder
+        while True:
+            self._load()
+            k, why, V = self._run(e.fleet_arrays, e.route_arrays, e.line_arrays, e.state, e.work, e.ledger.J,
+                                  self.mut, self.bak, self.no_supply, self.sup1, self.sup2, self.subo, self.head0,
+                                  self.na, V, self.bk, Bufs(rec.buf, rec.sub_t, rec.sub_buf, self.events, self.pos),
+                                  int(tick + done), int(limit), float(e.cfg.dt_s), float(e.horizon_s),
+                                  float(e.cfg.stall_time_s), self.network, bool(e.cfg.record), self.rheostat)
+            done += k
+            self._store()
+            if self.network:
+                e.supply.net._V = V
+            if why != END_FLUSH:
+                return done, why == END_PYTHON
+            if rec.pos + self.eng.n > len(rec.buf):
+                rec.flush()
+            if rec.sub_pos == len(rec.sub_t):
+                rec.flush_substations()
