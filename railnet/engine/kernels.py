@@ -256,13 +256,13 @@ def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
     return n_flags
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _efficiency(fl, i, force_n, v_mps):  # pragma: no cover - compiled
     return chain_efficiency(fl.P[i, P_ETA], fl.eta_f[i], fl.eta_v[i], fl.eta_tab[i], fl.eta_nf[i], fl.eta_nv[i],
                             force_n, v_mps)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _phase_force(fl, i, v, grad, curv, cmd, hold, remaining, emergency, out):  # pragma: no cover - compiled
     P = fl.P[i]
     forces_one(P, fl.trac_row[i], fl.trac_tv[i], fl.trac_tf[i], fl.trac_tn[i], fl.eb_row[i], fl.eb_tv[i],
@@ -306,7 +306,7 @@ def loads(fl, st, w, present, dt):  # pragma: no cover - compiled
         w.demand[i] = pantograph_power_w(F[F_T], F[F_EB], v_mid, eta, fl.P[i, P_AUX], rg)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _limit_to_supply(fl, st, w, sup, i):  # pragma: no cover - compiled
     """Reduce traction to what the line supplies; without a rheostat, electric braking to what it takes back
     (the pneumatic brake makes up the difference)."""
@@ -375,7 +375,7 @@ def move(fl, rt, st, w, J, sup, use_supply, first, stall_s):  # pragma: no cover
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _duration(rt, st, w, i, first):  # pragma: no cover - compiled
     """Duration of this phase for train ``i``: up to its next mode change (first phase) or the step's rest."""
     d = 0.0
@@ -395,7 +395,7 @@ def _duration(rt, st, w, i, first):  # pragma: no cover - compiled
     w.dur_present[i] = d if (st.status[i] != WAITING and st.status[i] != DONE) else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _advance(fl, st, w, J, i):  # pragma: no cover - compiled
     """Move train ``i`` for its phase under constant forces; book the work of each force exactly.
 
