@@ -67,23 +67,38 @@ def check_budget(file: str, dt_s: float, until_s: float | None, earliest_end_s: 
     return until_s if until_s is not None else max_time_s
 
 
+def end_tick(horizon_s: float, dt_s: float) -> int:
+    """The first tick the clock does not run: the first k with k * dt_s >= horizon_s - 1e-9."""
+    k = max(0, int(math.ceil((horizon_s - 1e-9) / dt_s)))
+    while k > 0 and not (k - 1) * dt_s < horizon_s - 1e-9:
+        k -= 1
+    while k * dt_s < horizon_s - 1e-9:
+        k += 1
+    return k
+
+
 def clock_process(env: simpy.Environment, dt_s: float, horizon_s: float, busy: Callable[[], bool],
                   step: Callable[[float], None], progress: Callable[[float], None] | None,
-                  counter: list[int], stretch: Callable[[int, int], tuple[int, bool]] | None = None):
+                  counter: list[int], stretch: Callable[[int, int], tuple[int, bool]] | None = None,
+                  idle: Callable[[], bool] | None = None):
     """simpy process: one ``step(t0)`` per tick while ``busy()`` and before the horizon; counts steps.
 
     With ``stretch``, the ticks up to the next simpy event go to ``stretch(tick, limit_tick)`` (the compiled
     multi-step loop, railnet.engine.stretch), which returns how many it ran and whether the tick after them
-    needs ``step``; the clock then moves by that many ticks at once.
+    needs ``step``; the clock then moves by that many ticks at once. While ``idle()`` (no train on the network
+    and no status change due: a step would do nothing) the clock jumps to the next simpy event, counting the
+    ticks it passes as steps.
     """
     yield ClockTick(env, 0)
     python_next = False
     while busy() and env.now * dt_s < horizon_s - 1e-9:
         done = 0
-        if stretch is not None and not python_next:
-            nxt = env.peek()  # the next simpy event (a departure or dwell end): it must run before its tick
-            limit = env.now + 1 if nxt <= env.now else (int(math.ceil(nxt - 1e-9)) if math.isfinite(nxt)
-                                                        else MAX_STEPS + env.now)
+        nxt = env.peek()  # the next simpy event (a departure or dwell end): it must run before its tick
+        limit = env.now + 1 if nxt <= env.now else (int(math.ceil(nxt - 1e-9)) if math.isfinite(nxt)
+                                                    else MAX_STEPS + env.now)
+        if idle is not None and not python_next and idle():
+            done = max(1, min(limit, end_tick(horizon_s, dt_s)) - env.now)
+        elif stretch is not None and not python_next:
             done, python_next = stretch(env.now, limit)
         if done == 0:
             step(env.now * dt_s)

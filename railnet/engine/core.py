@@ -142,6 +142,13 @@ class Engine:
                 st.pending[i] = t_s
         return self.env.process(proc())
 
+    def _idle(self) -> bool:
+        """No train is on the network and no status change is due: a step would change nothing (the network is
+        not solved while no train is on it, as in :meth:`Stepper.step`)."""
+        st = self.state
+        k = st.status
+        return bool(np.all(((k == WAITING) | (k == DONE)) & np.isinf(st.pending)))
+
     def _busy(self) -> bool:
         """Something can still happen: a train waits, runs or dwells (statuses below DONE)."""
         return bool((self.state.status < DONE).any())
@@ -152,7 +159,7 @@ class Engine:
             self._at(float(self.depart[i]), i, WAITING)
         counter = [0]
         clock = self.env.process(clock_process(self.env, self.cfg.dt_s, self.horizon_s, self._busy,
-                                               self.stepper.step, progress, counter, self.stretch))
+                                               self.stepper.step, progress, counter, self.stretch, self._idle))
         self.env.run(until=clock)  # later departures or dwell ends never reached do not move the clock
         self.steps = counter[0]
         st, book = self.state, self.book
