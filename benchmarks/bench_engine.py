@@ -9,7 +9,10 @@ step-cost scaling (trains on the line vs cost per step). Prints one JSON line pe
     python benchmarks/bench_engine.py --headway-min 1 --headway-min 0.5   # scaling
     python benchmarks/bench_engine.py --profile prof.txt   # cProfile of the run, top 40 by cumulative time
 
-Wall times exclude loading and numba compilation (a short warm-up run first). No timing is asserted anywhere.
+Wall times exclude loading and numba compilation (a short warm-up run first); ``engine_s`` is the engine's run alone
+(``Engine.run``: the clock and its steps, without results assembly), ``cpu_s`` the process CPU time of the run (less
+sensitive than the wall time to other jobs on a shared machine). ``PYTHONPATH=DIR python benchmarks/bench_engine.py``
+times the railnet package in DIR (an older commit, for a before/after ratio). No timing is asserted anywhere.
 """
 
 from __future__ import annotations
@@ -57,6 +60,20 @@ def bench(headway_min: float, hours: float, dt_s: float, signalling: bool, recor
     scn = load(peak_scenario(headway_min, hours, dt_s))
     railnet.simulate(scn, until_s=60.0, signalling=signalling)  # warm-up: numba caches, imports
     prof = cProfile.Profile() if profile else None
+    from railnet.engine.core import Engine
+
+    engine_s = [0.0]
+    run = Engine.run
+
+    def timed_run(self, *a, **k):
+        t = time.perf_counter()
+        try:
+            return run(self, *a, **k)
+        finally:
+            engine_s[0] += time.perf_counter() - t
+
+    Engine.run = timed_run
+    c0 = time.process_time()
     t0 = time.perf_counter()
     if prof:
         prof.enable()
@@ -64,13 +81,16 @@ def bench(headway_min: float, hours: float, dt_s: float, signalling: bool, recor
     if prof:
         prof.disable()
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
+    Engine.run = run
     s = res.summary
     tr = res.trains
     on_line = tr.groupby("t_s").size() if len(tr) else None
     out = {"case": scn.spec.name, "signalling": signalling, "record": record, "runs": len(scn.spec.runs),
            "dt_s": dt_s, "simulated_s": s["simulated_s"], "steps": s["steps"], "wall_s": round(wall, 3),
            "real_time_factor": round(s["simulated_s"] / wall, 1),
-           "step_ms": round(1e3 * wall / max(s["steps"], 1), 4),
+           "step_ms": round(1e3 * wall / max(s["steps"], 1), 4), "cpu_s": round(cpu, 3),
+           "engine_s": round(engine_s[0], 3), "engine_step_ms": round(1e3 * engine_s[0] / max(s["steps"], 1), 4),
            "mean_trains_on_line": None if on_line is None else round(float(on_line.mean()), 1),
            "max_trains_on_line": None if on_line is None else int(on_line.max()),
            "snapshots": s["solver"]["snapshots"]}
