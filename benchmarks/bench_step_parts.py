@@ -1,0 +1,111 @@
+"""Benchmark: what one compiled step costs, part by part, on the Direttissima peak (cProfile sees the compiled
+multi-step loop as one call, so its inside is timed here).
+
+The peak of bench_engine.py is run to ``--at`` seconds (default 3000 s, about 25 trains on the line); from that
+state each part of a step is called ``--repeat`` times from compiled loops (no Python between calls), the state
+restored before each call: ``plan`` (commands, forces, pantograph demand), the network solve (``solve_core``),
+``move`` (supply limits, phase durations, exact advance, ledger) and the rollback save. Prints one JSON line, in
+microseconds per call. No timing is asserted anywhere.
+
+    python benchmarks/bench_step_parts.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+import bench_engine  # noqa: E402
+
+import railnet  # noqa: E402
+import railnet.engine.core as core  # noqa: E402
+from railnet.engine import stretch as S  # noqa: E402
+from railnet.engine.kernels import move, plan  # noqa: E402
+from railnet.power.nodal import solve_core  # noqa: E402
+
+
+@njit
+def _plan_n(fl, rt, ln, st, w, mut, bak, n, dt):  # pragma: no cover - compiled
+    for _ in range(n):
+        S._restore(mut, bak)
+        plan(fl, rt, ln, st, w, True, dt)
+
+
+@njit
+def _move_n(fl, rt, st, w, J, sup, mut, bak, n):  # pragma: no cover - compiled
+    for _ in range(n):
+        S._restore(mut, bak)
+        move(fl, rt, st, w, J, sup, True, True, 600.0)
+
+
+@njit
+def _save_n(mut, bak, n):  # pragma: no cover - compiled
+    for _ in range(n):
+        S._restore(mut, bak)
+
+
+@njit
+def _solve_n(na, V, ti, x, p, n):  # pragma: no cover - compiled
+    for _ in range(n):
+        solve_core(na.seg_f, na.seg_i, na.sub_f, na.sub_node, na.fe_a, na.fe_b, na.fe_g, na.fix_order, na.fix_pos,
+                   na.b, na.opt_f, V, ti, x, p, na.vmax, na.inj, na.ci, na.cf)
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--at", type=float, default=3000.0, help="simulated time of the state timed [s]")
+    ap.add_argument("--repeat", type=int, default=2000)
+    a = ap.parse_args(argv)
+    scn = bench_engine.load(bench_engine.peak_scenario())
+    grab = {}
+    run = core.Engine.run
+
+    def keep(self, *args, **kw):
+        grab["e"] = self
+        return run(self, *args, **kw)
+
+    core.Engine.run = keep
+    railnet.simulate(scn, until_s=a.at)
+    core.Engine.run = run
+    e = grab["e"]
+    st, w, fl, rt, ln, sp = e.state, e.work, e.fleet_arrays, e.route_arrays, e.line_arrays, e.stepper
+    t0, dt = float(a.at), float(e.cfg.dt_s)
+    runner = S.StretchRunner(e)
+    mut, bak = runner.mut, runner.bak
+    n_on, _ = sp.begin_step(st, w, t0, dt)
+    sp.next_phase(st, w, t0)
+    sp.plan(fl, rt, ln, st, w, True, dt)
+    present = w.active & (st.status != 0) & (st.status != 3)
+    idx = np.flatnonzero(present)
+    ti = np.ascontiguousarray(e.supply.track_index[idx])
+    x, p = np.ascontiguousarray(w.head[idx]), np.ascontiguousarray(w.demand[idx])
+    V = e.supply.net._V
+    V1, _, _, _, _, _ = S.net_solve(runner.na, V, present, w.head, w.demand, runner.sup1, runner.subo)
+    S._save(mut, bak)
+    parts = {
+        "plan": lambda n: _plan_n(fl, rt, ln, st, w, mut, bak, n, dt),
+        "move": lambda n: _move_n(fl, rt, st, w, e.ledger.J, runner.sup1, mut, bak, n),
+        "solve_core": lambda n: _solve_n(runner.na, V, ti, x, p, n),
+        "save_or_restore": lambda n: _save_n(mut, bak, n),
+    }
+    out = {"trains_on_line": int(n_on), "t_s": t0}
+    for name, f in parts.items():
+        f(1)  # compile
+        t = time.perf_counter()
+        f(a.repeat)
+        out[f"{name}_us"] = round((time.perf_counter() - t) / a.repeat * 1e6, 2)
+    for name in ("plan", "move"):  # the timed loops restore the state before each call
+        out[f"{name}_us"] = round(out[f"{name}_us"] - out["save_or_restore_us"], 2)
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
