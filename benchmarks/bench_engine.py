@@ -11,8 +11,9 @@ step-cost scaling (trains on the line vs cost per step). Prints one JSON line pe
 
 Wall times exclude loading and numba compilation (a short warm-up run first); ``engine_s`` is the engine's run alone
 (``Engine.run``: the clock and its steps, without results assembly), ``cpu_s`` and ``engine_cpu_s`` the process CPU
-time of the run and of the engine alone (less sensitive than wall times to other jobs on a shared machine). ``PYTHONPATH=DIR python benchmarks/bench_engine.py``
-times the railnet package in DIR (an older commit, for a before/after ratio). No timing is asserted anywhere.
+time of the run and of the engine alone (less sensitive than wall times to other jobs on a shared machine).
+``PYTHONPATH=DIR python benchmarks/bench_engine.py`` times the railnet package in DIR (an older commit, for a
+before/after ratio). No timing is asserted anywhere.
 """
 
 from __future__ import annotations
@@ -91,7 +92,8 @@ def bench(headway_min: float, hours: float, dt_s: float, signalling: bool, recor
            "dt_s": dt_s, "simulated_s": s["simulated_s"], "steps": s["steps"], "wall_s": round(wall, 3),
            "real_time_factor": round(s["simulated_s"] / wall, 1),
            "step_ms": round(1e3 * wall / max(s["steps"], 1), 4), "cpu_s": round(cpu, 3),
-           "engine_s": round(engine_s[0], 3), "engine_cpu_s": round(engine_s[1], 3), "engine_step_ms": round(1e3 * engine_s[0] / max(s["steps"], 1), 4),
+           "engine_s": round(engine_s[0], 3), "engine_cpu_s": round(engine_s[1], 3),
+           "engine_step_ms": round(1e3 * engine_s[0] / max(s["steps"], 1), 4),
            "mean_trains_on_line": None if on_line is None else round(float(on_line.mean()), 1),
            "max_trains_on_line": None if on_line is None else int(on_line.max()),
            "snapshots": s["solver"]["snapshots"]}

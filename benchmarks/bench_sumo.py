@@ -9,7 +9,8 @@ before it to the midpoint after it; the trains carry SUMO's elecHybrid device. S
 runs the same 72 services (non-stop Firenze SMN <-> Roma Termini) with its DC network, with and without
 signalling, writing its outputs. Both are timed in this one process on this machine, wall clock from start to
 end of the simulation (SUMO: the whole ``sumo`` process including network loading; railnet: ``railnet run`` as a
-subprocess, interpreter start included, after a warm-up run that fills numba's cache).
+subprocess, interpreter start included, after a warm-up run that fills numba's cache), and the CPU time of each
+process (user + system; on a shared, loaded machine the fairer comparison of the two).
 
     python benchmarks/bench_sumo.py [--hours 3] [--headway-min 5] [--sumo-venv ~/.cache/railnet-sumo]
 
@@ -168,20 +169,21 @@ import json, resource, subprocess, sys, time
 t0 = time.perf_counter()
 p = subprocess.run(sys.argv[1:], capture_output=True, text=True)
 wall = time.perf_counter() - t0
-print(json.dumps({"rc": p.returncode, "wall_s": wall, "err": p.stderr[-2000:],
-                  "peak_kb": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}))
+r = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(json.dumps({"rc": p.returncode, "wall_s": wall, "err": p.stderr[-2000:], "peak_kb": r.ru_maxrss,
+                  "cpu_s": r.ru_utime + r.ru_stime}))
 """
 
 
-def _timed(cmd: list[str], cwd: Path, env: dict | None = None) -> tuple[float, float]:
-    """(wall time [s], peak resident memory [MB]) of one command, measured by a fresh parent process of its own
-    (getrusage of the children of that parent is then the command's own peak)."""
+def _timed(cmd: list[str], cwd: Path, env: dict | None = None) -> tuple[float, float, float]:
+    """(wall time [s], peak resident memory [MB], CPU time [s]) of one command, measured by a fresh parent process
+    of its own (getrusage of the children of that parent is then the command's own peak and CPU time)."""
     out = subprocess.run([sys.executable, "-c", _MEASURE, *cmd], cwd=cwd, env=env, capture_output=True, text=True,
                          check=True)
     m = json.loads(out.stdout)
     if m["rc"] != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({m['rc']}):\n{m['err']}")
-    return float(m["wall_s"]), m["peak_kb"] / 1024.0
+    return float(m["wall_s"]), m["peak_kb"] / 1024.0, float(m["cpu_s"])
 
 
 def run_sumo(home: Path, work: Path, hours: float, headway_s: float, step_s: float) -> dict:
@@ -190,9 +192,9 @@ def run_sumo(home: Path, work: Path, hours: float, headway_s: float, step_s: flo
     subprocess.run([str(home / "bin" / "netconvert"), "-n", "line.nod.xml", "-e", "line.edg.xml", "-o", net.name,
                     "--no-turnarounds", "true", "--offset.disable-normalization", "true"], cwd=work, check=True,
                    capture_output=True, env=env)
-    wall, mem = _timed([str(home / "bin" / "sumo"), "-c", "line.sumocfg"], work, env)
+    wall, mem, cpu = _timed([str(home / "bin" / "sumo"), "-c", "line.sumocfg"], work, env)
     return {"simulator": f"SUMO {SUMO_VERSION} (overhead-wire solver on, no outputs)", "vehicles": n,
-            "wall_s": wall, "peak_mb": mem}
+            "wall_s": wall, "peak_mb": mem, "cpu_s": cpu}
 
 
 # -- railnet ----------------------------------------------------------------------------------------------------
@@ -219,10 +221,10 @@ def run_railnet(work: Path, hours: float, headway_s: float, step_s: float, signa
     cmd = [sys.executable, "-m", "cli", "run", str(scn), "--out", str(work / f"out_{scn.stem}"), "--no-plot"]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     _timed(cmd + ["--until", "60"], ROOT, env)  # warm-up: numba cache
-    wall, mem = _timed(cmd, ROOT, env)
+    wall, mem, cpu = _timed(cmd, ROOT, env)
     summary = json.loads((work / f"out_{scn.stem}" / "summary.json").read_text())
     return {"simulator": f"railnet ({'signalling on' if signalling else 'no signalling'}, DC network, outputs)",
-            "vehicles": len(summary["trains"]), "wall_s": wall, "peak_mb": mem,
+            "vehicles": len(summary["trains"]), "wall_s": wall, "peak_mb": mem, "cpu_s": cpu,
             "simulated_s": summary["simulated_s"], "engine_wall_s": summary.get("wall_s")}
 
 
@@ -248,6 +250,7 @@ def main(argv: list[str] | None = None) -> int:
     base = rows[0]["wall_s"]
     for r in rows:
         r["wall_vs_sumo"] = r["wall_s"] / base
+        r["cpu_vs_sumo"] = r["cpu_s"] / rows[0]["cpu_s"]
     if a.json:
         print(json.dumps(rows, indent=2))
         return 0
@@ -259,7 +262,7 @@ def main(argv: list[str] | None = None) -> int:
                      f"(process) / {r['simulated_s'] / eng:,.0f}x (summary wall_s {eng:.2f} s: load to last file, "
                      f"interpreter start and imports excluded)")
         print(f"{r['simulator']}: {r['vehicles']} trains, wall {r['wall_s']:.2f} s ({r['wall_vs_sumo']:.2f}x SUMO), "
-              f"peak {r['peak_mb']:.0f} MB{extra}")
+              f"CPU {r['cpu_s']:.2f} s ({r['cpu_vs_sumo']:.2f}x SUMO), peak {r['peak_mb']:.0f} MB{extra}")
     return 0
 
 

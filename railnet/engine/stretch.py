@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from railnet.driving.driver import C_TS, C_TV, DONE, WAITING
-from railnet.engine.kernels import A_PP, A_RH, book_supply, begin_step, move, next_phase, plan, record_rows
+from railnet.engine.kernels import A_PP, A_RH, begin_step, book_supply, move, next_phase, plan, record_rows
 from railnet.power.nodal import solve_core
 
 # why run_stretch returned

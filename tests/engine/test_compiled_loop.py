@@ -61,6 +61,19 @@ def test_compiled_loop_same_as_python_step(monkeypatch, name, kw):
     assert _summary(cl) == _summary(py)
 
 
+def test_compiled_loop_flushes_full_blocks_like_the_python_step(monkeypatch):
+    """Small chunks: the trains and substation blocks fill many times inside stretches."""
+    from railnet.io.tables import TableStore
+
+    name = "single/e464_rimini_bologna.yaml"
+    py, _ = _run(monkeypatch, name, False, tables=TableStore(chunk_rows=37), until_s=900.0)
+    cl, ticks = _run(monkeypatch, name, True, tables=TableStore(chunk_rows=37), until_s=900.0)
+    assert ticks > 0.9 * cl.summary["steps"]
+    assert cl.trains.equals(py.trains)
+    assert cl.substations.equals(py.substations)
+    assert _summary(cl) == _summary(py)
+
+
 def test_compiled_loop_not_used_where_the_step_needs_python(monkeypatch):
     """Storage devices (a Python bank) keep the Python step for every tick."""
     _, ticks = _run(monkeypatch, "thesis/e464_oneway_sim1.yaml", True, until_s=60.0)
