@@ -2,10 +2,10 @@
 multi-step loop as one call, so its inside is timed here).
 
 The peak of bench_engine.py is run to ``--at`` seconds (default 3000 s, about 25 trains on the line); from that
-state each part of a step is called ``--repeat`` times from compiled loops (no Python between calls), the state
-restored before each call: ``plan`` (commands, forces, pantograph demand), the network solve (``solve_core``),
-``move`` (supply limits, phase durations, exact advance, ledger) and the rollback save. Prints one JSON line, in
-microseconds per call. No timing is asserted anywhere.
+state each part of a step is called ``--repeat`` times from compiled loops (no Python between calls; 7 interleaved
+rounds, the best kept), the state restored before each call: ``plan`` (commands, forces, pantograph demand), the
+network solve (``solve_core``), ``move`` (supply limits, phase durations, exact advance, ledger) and the rollback
+save. Prints one JSON line, in microseconds per call. No timing is asserted anywhere.
 
     python benchmarks/bench_step_parts.py
 """
@@ -97,11 +97,16 @@ def main(argv: list[str] | None = None) -> None:
         "save_or_restore": lambda n: _save_n(mut, bak, n),
     }
     out = {"trains_on_line": int(n_on), "t_s": t0}
-    for name, f in parts.items():
+    for f in parts.values():
         f(1)  # compile
-        t = time.perf_counter()
-        f(a.repeat)
-        out[f"{name}_us"] = round((time.perf_counter() - t) / a.repeat * 1e6, 2)
+    best = dict.fromkeys(parts, np.inf)
+    for _ in range(7):  # interleaved rounds, the best of each: other jobs on the machine only add time
+        for name, f in parts.items():
+            t = time.perf_counter()
+            f(a.repeat // 7 + 1)
+            best[name] = min(best[name], (time.perf_counter() - t) / (a.repeat // 7 + 1))
+    for name in parts:
+        out[f"{name}_us"] = round(best[name] * 1e6, 2)
     for name in ("plan", "move"):  # the timed loops restore the state before each call
         out[f"{name}_us"] = round(out[f"{name}_us"] - out["save_or_restore_us"], 2)
     print(json.dumps(out))

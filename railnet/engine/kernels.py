@@ -248,7 +248,8 @@ def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
             st.braking[i] = on_curve
         w.grade[i] = grad
         w.curve[i] = curv
-        _phase_force(fl, i, v, grad, curv, w.cmd[i], hold, w.remaining[i], False, w.force[i])
+        _phase_force(fl.P, fl.trac_row, fl.trac_tv, fl.trac_tf, fl.trac_tn, fl.eb_row, fl.eb_tv, fl.eb_tf, fl.eb_tn,
+                     i, v, grad, curv, w.cmd[i], hold, w.remaining[i], False, w.force[i])
         n_flags += w.flags[i, 0] + w.flags[i, 1]
     if with_loads:
         present = w.active & (st.status != WAITING) & (st.status != DONE)
@@ -257,23 +258,24 @@ def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always")
-def _efficiency(fl, i, force_n, v_mps):  # pragma: no cover - compiled
-    return chain_efficiency(fl.P[i, P_ETA], fl.eta_f[i], fl.eta_v[i], fl.eta_tab[i], fl.eta_nf[i], fl.eta_nv[i],
-                            force_n, v_mps)
+def _efficiency(P, eta_f, eta_v, eta_tab, eta_nf, eta_nv, i, force_n, v_mps):  # pragma: no cover - compiled
+    return chain_efficiency(P[i, P_ETA], eta_f[i], eta_v[i], eta_tab[i], eta_nf[i], eta_nv[i], force_n, v_mps)
 
 
 @njit(cache=True, inline="always")
-def _phase_force(fl, i, v, grad, curv, cmd, hold, remaining, emergency, out):  # pragma: no cover - compiled
-    P = fl.P[i]
-    forces_one(P, fl.trac_row[i], fl.trac_tv[i], fl.trac_tf[i], fl.trac_tn[i], fl.eb_row[i], fl.eb_tv[i],
-               fl.eb_tf[i], fl.eb_tn[i], v, grad, curv, cmd[0], cmd[1], cmd[2] > 0, hold, np.inf, out, emergency)
+def _phase_force(P_all, trac_row, trac_tv, trac_tf, trac_tn, eb_row, eb_tv, eb_tf, eb_tn, i, v, grad, curv, cmd, hold,
+                 remaining, emergency, out):  # pragma: no cover - compiled
+    # the fleet's arrays one by one, not the record: a record passed to a function costs a reference count
+    # per array per call, many times the arithmetic here
+    P = P_all[i]
+    forces_one(P, trac_row[i], trac_tv[i], trac_tf[i], trac_tn[i], eb_row[i], eb_tv[i], eb_tf[i], eb_tn[i], v, grad,
+               curv, cmd[0], cmd[1], cmd[2] > 0, hold, np.inf, out, emergency)
     if not hold and remaining > 0.0 and out[F_A] != 0.0:
         # midpoint rule: forces at the phase's mean speed while moving, so that speed-dependent forces (power
         # hyperbola, resistance) act with their mean value and the wheel power never exceeds the curve's power
         vm = phase_mean_speed_mps(v, out[F_A], remaining)
-        forces_one(P, fl.trac_row[i], fl.trac_tv[i], fl.trac_tf[i], fl.trac_tn[i], fl.eb_row[i], fl.eb_tv[i],
-                   fl.eb_tf[i], fl.eb_tn[i], vm, grad, curv, cmd[0], cmd[1], cmd[2] > 0, hold, np.inf, out,
-                   emergency)
+        forces_one(P, trac_row[i], trac_tv[i], trac_tf[i], trac_tn[i], eb_row[i], eb_tv[i], eb_tf[i], eb_tn[i], vm,
+                   grad, curv, cmd[0], cmd[1], cmd[2] > 0, hold, np.inf, out, emergency)
 
 
 @njit(cache=True)
@@ -281,8 +283,9 @@ def refresh_forces(fl, st, w, emergency, mask):  # pragma: no cover - compiled
     """Recompute the forces of the trains in ``mask`` after their commands changed (signalling)."""
     for i in range(st.v.shape[0]):
         if mask[i]:
-            _phase_force(fl, i, st.v[i], w.grade[i], w.curve[i], w.cmd[i], st.status[i] != RUNNING, w.remaining[i],
-                         emergency[i], w.force[i])
+            _phase_force(fl.P, fl.trac_row, fl.trac_tv, fl.trac_tf, fl.trac_tn, fl.eb_row, fl.eb_tv, fl.eb_tf,
+                         fl.eb_tn, i, st.v[i], w.grade[i], w.curve[i], w.cmd[i], st.status[i] != RUNNING,
+                         w.remaining[i], emergency[i], w.force[i])
 
 
 @njit(cache=True)
@@ -299,7 +302,7 @@ def loads(fl, st, w, present, dt):  # pragma: no cover - compiled
         F = w.force[i]
         v = st.v[i]
         v_mid = phase_mean_speed_mps(v, F[F_A], dt)
-        eta = _efficiency(fl, i, max(F[F_T], F[F_EB]), v)
+        eta = _efficiency(fl.P, fl.eta_f, fl.eta_v, fl.eta_tab, fl.eta_nf, fl.eta_nv, i, max(F[F_T], F[F_EB]), v)
         rg = fl.P[i, P_REGEN] > 0
         w.regen_offer[i] = F[F_EB] * v_mid * eta if rg else 0.0
         w.trac_el[i] = F[F_T] * v_mid / eta
@@ -307,26 +310,26 @@ def loads(fl, st, w, present, dt):  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always")
-def _limit_to_supply(fl, st, w, sup, i):  # pragma: no cover - compiled
+def _limit_to_supply(P, force, trac_el, regen_offer, v, curtailed_w, rheostat_w, i):  # pragma: no cover - compiled
     """Reduce traction to what the line supplies; without a rheostat, electric braking to what it takes back
     (the pneumatic brake makes up the difference)."""
-    F = w.force[i]
+    F = force[i]
     changed = False
-    if sup.curtailed_w[i] > 0.0:
-        te = w.trac_el[i]
-        k = max(te - sup.curtailed_w[i], 0.0) / te if te > 0 else 1.0
+    if curtailed_w[i] > 0.0:
+        te = trac_el[i]
+        k = max(te - curtailed_w[i], 0.0) / te if te > 0 else 1.0
         F[F_T] = F[F_T] * min(max(k, 0.0), 1.0)
         changed = True
-    if sup.rheostat_w[i] > 0.0 and fl.P[i, P_RHEO] == 0:
-        ro = w.regen_offer[i]
-        k = 1.0 - (sup.rheostat_w[i] / ro if ro > 0 else 0.0)
+    if rheostat_w[i] > 0.0 and P[i, P_RHEO] == 0:
+        ro = regen_offer[i]
+        k = 1.0 - (rheostat_w[i] / ro if ro > 0 else 0.0)
         eb_new = F[F_EB] * min(max(k, 0.0), 1.0)
         F[F_PB] += F[F_EB] - eb_new
         F[F_EB] = eb_new
         changed = True
     if changed:
-        acc = acceleration_mps2(F[F_T], F[F_EB], F[F_PB], F[F_R], F[F_G], fl.P[i, P_MI])
-        F[F_A] = 0.0 if (st.v[i] <= 0.0 and acc < 0.0) else acc
+        acc = acceleration_mps2(F[F_T], F[F_EB], F[F_PB], F[F_R], F[F_G], P[i, P_MI])
+        F[F_A] = 0.0 if (v[i] <= 0.0 and acc < 0.0) else acc
 
 
 @njit(cache=True)
@@ -342,11 +345,15 @@ def move(fl, rt, st, w, J, sup, use_supply, first, stall_s):  # pragma: no cover
             w.stopped[i] = False
             continue
         if use_supply:
-            _limit_to_supply(fl, st, w, sup, i)
-        _duration(rt, st, w, i, first)
+            _limit_to_supply(fl.P, w.force, w.trac_el, w.regen_offer, st.v, sup.curtailed_w, sup.rheostat_w, i)
+        w.dur[i], w.dur_present[i] = _duration(
+            rt.mrsp_s, rt.mrsp_v, rt.lim_s, rt.lim_v, rt.stop_s, rt.coast_s, rt.brake_at, rt.decel, rt.brake_at_t,
+            st.s, st.v, st.status, st.pending, st.next_stop, st.latched, w.force, w.cmd, w.remaining, w.now,
+            w.active, i, first)
         F = w.force[i]
-        w.eta[i] = _efficiency(fl, i, max(F[F_T], F[F_EB]), st.v[i])
-        _advance(fl, st, w, J[i], i)
+        w.eta[i] = _efficiency(fl.P, fl.eta_f, fl.eta_v, fl.eta_tab, fl.eta_nf, fl.eta_nv, i, max(F[F_T], F[F_EB]),
+                               st.v[i])
+        _advance(fl.P, st.s, st.v, w.acc, w.force, w.eta, w.dur_present, w.stopped, w.t_move, J[i], i)
         if st.v[i] > st.vmax_seen[i]:
             st.vmax_seen[i] = st.v[i]  # at phase ends: peaks inside a step count
         T = w.dur_present[i]
@@ -376,49 +383,49 @@ def move(fl, rt, st, w, J, sup, use_supply, first, stall_s):  # pragma: no cover
 
 
 @njit(cache=True, inline="always")
-def _duration(rt, st, w, i, first):  # pragma: no cover - compiled
-    """Duration of this phase for train ``i``: up to its next mode change (first phase) or the step's rest."""
+def _duration(mrsp_s, mrsp_v, lim_s, lim_v, stop_s, coast_s, brake_at, decel, brake_at_t, s, v, status, pending,
+              next_stop, latched, force, cmd, remaining, now, active, i, first):  # pragma: no cover - compiled
+    """Duration of this phase for train ``i`` [s]: up to its next mode change (first phase) or the step's rest;
+    and its part present on the line. Returns (duration, present duration)."""
     d = 0.0
-    if w.active[i]:
+    if active[i]:
         if first:
-            tau = event_time_one(rt.mrsp_s[i], rt.mrsp_v[i], rt.lim_s[i], rt.lim_v[i], rt.stop_s[i], rt.coast_s[i],
-                                 rt.brake_at[i], rt.decel[i], st.s[i], st.v[i], w.force[i, F_A], w.cmd[i],
-                                 st.next_stop[i], st.latched[i], w.remaining[i])
-            if st.status[i] != RUNNING and np.isfinite(st.pending[i]):
-                tau = min(tau, st.pending[i] - w.now[i])
-            if st.status[i] == RUNNING and not st.latched[i] and rt.brake_at_t[i] > w.now[i]:
-                tau = min(tau, rt.brake_at_t[i] - w.now[i])
-            d = min(max(tau, 0.0), w.remaining[i])
+            tau = event_time_one(mrsp_s[i], mrsp_v[i], lim_s[i], lim_v[i], stop_s[i], coast_s[i], brake_at[i],
+                                 decel[i], s[i], v[i], force[i, F_A], cmd[i], next_stop[i], latched[i], remaining[i])
+            if status[i] != RUNNING and np.isfinite(pending[i]):
+                tau = min(tau, pending[i] - now[i])
+            if status[i] == RUNNING and not latched[i] and brake_at_t[i] > now[i]:
+                tau = min(tau, brake_at_t[i] - now[i])
+            d = min(max(tau, 0.0), remaining[i])
         else:
-            d = w.remaining[i]
-    w.dur[i] = d
-    w.dur_present[i] = d if (st.status[i] != WAITING and st.status[i] != DONE) else 0.0
+            d = remaining[i]
+    return d, (d if (status[i] != WAITING and status[i] != DONE) else 0.0)
 
 
 @njit(cache=True, inline="always")
-def _advance(fl, st, w, J, i):  # pragma: no cover - compiled
+def _advance(P, s, v, acc_all, force, eta, dur_present, stopped, t_move, J, i):  # pragma: no cover - compiled
     """Move train ``i`` for its phase under constant forces; book the work of each force exactly.
 
     Constant acceleration over the phase: speed linear in time, position quadratic; a train reaching
     standstill stops there (``stopped``, after ``t_move`` seconds). Pantograph power (ideal supply) is linear
     in time within the phase, so its drawn and returned parts are integrated exactly.
     """
-    w.stopped[i] = False
-    w.t_move[i] = 0.0
-    T = w.dur_present[i]
+    stopped[i] = False
+    t_move[i] = 0.0
+    T = dur_present[i]
     if T <= 0.0:
         return
-    acc, F = w.acc[i], w.force[i]
-    v0 = st.v[i]
+    acc, F = acc_all[i], force[i]
+    v0 = v[i]
     a = F[F_A]
     stop = a < 0.0 and v0 > 0.0 and v0 + a * T <= 0.0
     tm = -v0 / a if stop else T
     v1 = 0.0 if stop else max(v0 + a * tm, 0.0)
     ds = max(v0 * tm + 0.5 * a * tm * tm, 0.0)
     ft, eb, pb = F[F_T], F[F_EB], F[F_PB]
-    e = w.eta[i]
-    aux = fl.P[i, P_AUX]
-    rg = fl.P[i, P_REGEN] > 0
+    e = eta[i]
+    aux = P[i, P_AUX]
+    rg = P[i, P_REGEN] > 0
     p0 = pantograph_power_w(ft, eb, v0, e, aux, rg)
     p1 = pantograph_power_w(ft, eb, v1, e, aux, rg)
     draw = positive_part(p0, p1, tm) + aux * (T - tm)
@@ -445,10 +452,10 @@ def _advance(fl, st, w, J, i):  # pragma: no cover - compiled
     acc[A_PW] += (ft - eb - pb) * ds
     acc[A_PP] += draw - back
     acc[A_PN] += pb * ds
-    st.s[i] += ds
-    st.v[i] = v1
-    w.stopped[i] = stop
-    w.t_move[i] = tm
+    s[i] += ds
+    v[i] = v1
+    stopped[i] = stop
+    t_move[i] = tm
 
 
 @njit(cache=True)

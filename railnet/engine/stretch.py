@@ -38,7 +38,11 @@ N_TOT, N_CNT = 6, 3
 
 class NetArrays(NamedTuple):
     """The packed network of a :class:`railnet.power.solver.PowerNetwork` (what ``solve_core`` takes), the
-    track index of every train, and empty voltage-limit, injection and converter arrays."""
+    track index of every train, and empty voltage-limit, injection and converter arrays.
+
+    ``track_index`` is the very array ``NetworkSupply.track_index`` (int64, one per train): the one place a train
+    is mapped to its contact line, read by both the Python and the compiled step; a change of a train's section
+    along its itinerary is a write into it, from Python, between stretches."""
 
     seg_f: np.ndarray
     seg_i: np.ndarray
@@ -337,7 +341,7 @@ class StretchRunner:
             net = supply.net
             self.na = NetArrays(net._seg_f, net._seg_i, net._sub_f, net._sub_node, net._fe_a, net._fe_b, net._fe_g,
                                 net._fix_order, net._fix_pos, net._b, net._opt_f,
-                                np.ascontiguousarray(supply.track_index, dtype=np.int64), np.zeros(0), np.zeros(0),
+                                supply.track_index, np.zeros(0), np.zeros(0),
                                 np.zeros((2, 0), np.int64), np.zeros((6, 0)))
             ns = len(net.sub_ids)
         else:
