@@ -33,8 +33,9 @@ import yaml
 import railnet
 
 
-def peak_scenario(headway_min: float = 5.0, hours: float = 3.0, dt_s: float = 1.0) -> dict:
-    """Scenario document: ETR 1000 Firenze -> Roma (track 1) and Roma -> Firenze (track 2) every ``headway_min``."""
+def peak_scenario(headway_min: float = 5.0, hours: float = 3.0, dt_s: float = 1.0, signalling: bool = False) -> dict:
+    """Scenario document: ETR 1000 Firenze -> Roma (track 1) and Roma -> Firenze (track 2) every ``headway_min``;
+    ``signalling``: the topology's signalling enabled (``signalling: {enabled: true}``)."""
     n = int(round(hours * 60.0 / headway_min))
     runs = []
     for k in range(n):
@@ -43,10 +44,13 @@ def peak_scenario(headway_min: float = 5.0, hours: float = 3.0, dt_s: float = 1.
                                  ("2", "Roma Termini", "Firenze SMN", "RF")):
             runs.append({"id": f"{tag}{k:03d}", "vehicle": "etr1000", "track": track, "depart_s": t,
                          "profile": {"kind": "timetable", "from": a, "to": b, "stops": [], "supplement_percent": 0}})
-    return {"name": f"direttissima_peak_{headway_min:g}min", "topology": "direttissima", "dt_s": dt_s,
-            "until_s": hours * 3600.0,
-            "vehicles": {"etr1000": {"file": "etr1000", "supply_system": "3kV_DC", "traction_power_kw": 9800}},
-            "runs": runs}
+    doc = {"name": f"direttissima_peak_{headway_min:g}min", "topology": "direttissima", "dt_s": dt_s,
+           "until_s": hours * 3600.0,
+           "vehicles": {"etr1000": {"file": "etr1000", "supply_system": "3kV_DC", "traction_power_kw": 9800}},
+           "runs": runs}
+    if signalling:
+        doc["signalling"] = {"enabled": True}  # simulate(signalling=True) only keeps what the scenario asks for
+    return doc
 
 
 def load(doc: dict):
@@ -58,7 +62,7 @@ def load(doc: dict):
 
 def bench(headway_min: float, hours: float, dt_s: float, signalling: bool, record: bool,
           profile: str | None = None) -> dict:
-    scn = load(peak_scenario(headway_min, hours, dt_s))
+    scn = load(peak_scenario(headway_min, hours, dt_s, signalling))
     railnet.simulate(scn, until_s=60.0, signalling=signalling)  # warm-up: numba caches, imports
     prof = cProfile.Profile() if profile else None
     from railnet.engine.core import Engine
