@@ -1,7 +1,8 @@
 """The engine: N trains on one topology, each with its route, vehicle and departure time.
 
 :class:`Engine` owns the train state and wires the parts together: the clock (railnet.engine.clock: simpy
-ticks and the run's budget), the step (railnet.engine.step with the compiled kernels), the supply and its
+ticks and the run's budget), the step (railnet.engine.step with the compiled kernels; railnet.engine.stretch runs
+the ticks between simpy events in one compiled call where it applies), the supply and its
 booking (railnet.engine.supply, railnet.engine.booking) and the recording (railnet.engine.recorder for the
 trains table, railnet.engine.recording for events and the raw output). simpy schedules what happens at a
 moment (departures, dwell ends); status changes (arrival, dwell, stall) are handled here.
