@@ -78,3 +78,24 @@ def test_compiled_loop_not_used_where_the_step_needs_python(monkeypatch):
     """Storage devices (a Python bank) keep the Python step for every tick."""
     _, ticks = _run(monkeypatch, "thesis/e464_oneway_sim1.yaml", True, until_s=60.0)
     assert ticks == 0
+
+
+def test_compiled_loop_with_a_substation_outage_same_as_python_step(monkeypatch, tmp_path):
+    """An outage starts and ends as simpy events: a stretch ends before each, and the loop sees the new mask."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "studies"))
+    from n1_line import scenario
+
+    path = scenario(tmp_path, [{"substation": "SB", "from_s": 60, "to_s": 180}])
+    results = []
+    for compiled in (False, True):
+        if not compiled:
+            monkeypatch.setattr(core, "compiled_loop_applies", lambda eng: False)
+        results.append(railnet.simulate(railnet.load_scenario(path), until_s=300.0))
+        monkeypatch.undo()
+    py, cl = results
+    assert cl.trains.equals(py.trains)
+    assert cl.substations.equals(py.substations)
+    assert _summary(cl) == _summary(py)
