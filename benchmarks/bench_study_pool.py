@@ -17,19 +17,20 @@ from pathlib import Path
 
 
 def main(workers: int = 2) -> None:
+    from railnet.studies.common import Runner
     from railnet.studies.feasibility import feasibility_sweep, mission_scenario
 
     with tempfile.TemporaryDirectory() as tmp:
         scn = mission_scenario("e464_5vivalto", "rimini_bologna", (78.2, 94.3), Path(tmp) / "s.yaml",
                                target_kmh=160.0, blending="electric_request")
         req, pos = [0.25, 0.5, 0.75, 1.0], [0.2, 0.5, 0.8]
-        feasibility_sweep(scn, req[:1], pos[:1], (78.2, 94.3), False, 1)  # warm the compiled kernels' cache
+        feasibility_sweep(scn, req[:1], pos[:1], (78.2, 94.3), False, Runner(1, progress=False))  # warm the kernels
         times = {}
         for w in (1, workers):
             load = os.getloadavg()[0]
             cpu0 = time.process_time() + resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
             t0 = time.perf_counter()
-            df = feasibility_sweep(scn, req, pos, (78.2, 94.3), False, w)
+            df = feasibility_sweep(scn, req, pos, (78.2, 94.3), False, Runner(w, progress=False))
             times[w] = time.perf_counter() - t0
             cpu = time.process_time() + resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - cpu0
             print(f"{len(df)} cases on {w} worker(s): {times[w]:.1f} s wall, {cpu:.1f} s CPU (load average "

@@ -15,7 +15,8 @@ import numpy as np
 import typer
 
 from railnet.cliutil import exit_with_problems
-from railnet.errors import InputError, Problem
+from railnet.commands.grid import parse_grid
+from railnet.errors import InputError
 from railnet.signalling.frame import load_frame
 from railnet.signalling.subset026 import CURVE_LABELS, KMH, ceiling_limits
 
@@ -29,27 +30,8 @@ def _group() -> None:
 
 
 def parse_speeds(text: str) -> np.ndarray:
-    """``a:b:s`` (b included) or a comma list, in km/h; returns km/h values."""
-    try:
-        if ":" in text:
-            parts = [float(p) for p in text.split(":")]
-            if len(parts) != 3:
-                raise ValueError
-            a, b, s = parts
-            if s <= 0 or b < a or a < 0:
-                raise ValueError
-            n = int(np.floor((b - a) / s + 1e-9))
-            vals = a + s * np.arange(n + 1)
-            if b - vals[-1] > 1e-9 * max(1.0, abs(b)):
-                vals = np.append(vals, b)
-            return vals
-        vals = np.array([float(p) for p in text.split(",") if p.strip()])
-        if len(vals) == 0 or np.any(vals < 0):
-            raise ValueError
-        return vals
-    except ValueError:
-        raise InputError(Problem("--speeds", "", f"expected a:b:s in km/h with a <= b and s > 0 (or a comma list "
-                                                 f"of speeds >= 0), got {text!r}")) from None
+    """Speeds [km/h] of ``--speeds`` (:func:`railnet.commands.grid.parse_grid`: TO included), all >= 0."""
+    return np.array(parse_grid(text, "--speeds", 0.0, None, "km/h"))
 
 
 def _fmt(x: float) -> str:
@@ -104,7 +86,7 @@ def _write_atomic(path: Path, text: str) -> None:
         raise
 
 
-SPEEDS_HELP = "Speeds in km/h, start:stop:step with stop included (e.g. 0:200:5), or a list like 40,80,120."
+SPEEDS_HELP = "Speeds in km/h, FROM:TO:STEP with TO included (e.g. 0:200:5), or a list like 40,80,120."
 
 
 def _print_csv(table: Callable[[Path, np.ndarray], str], frame: Path, speeds: str, out: Path | None) -> None:

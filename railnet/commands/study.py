@@ -11,6 +11,7 @@ import typer
 
 from railnet.cliutil import exit_with_problems
 from railnet.errors import InputError, Problem
+from railnet.studies.common import Runner
 
 app = typer.Typer(help="Studies of thesis chapter 4: feasibility (4.3), traffic (4.4), signalling (4.5).",
                   no_args_is_help=True)
@@ -23,6 +24,22 @@ def _fail(exc: InputError) -> None:
 def _out_dir(out: Path) -> None:
     if out.exists() and not out.is_dir():
         _fail(InputError(Problem("--out", "", f"must be a directory, {out} is a file")))
+
+
+Workers = Annotated[int, typer.Option(help="local worker processes (with --dask-local: LocalCluster workers)")]
+Scheduler = Annotated[str | None, typer.Option(
+    help="run the cases on the Dask cluster at this scheduler, tcp://HOST:PORT (needs railnet[cluster])")]
+DaskLocal = Annotated[bool, typer.Option(help="run the cases on a Dask LocalCluster started for this study")]
+Cache = Annotated[bool, typer.Option(
+    help="keep each finished case in OUT/cache and reuse it: a rerun (after an interruption, or with more cases) "
+         "computes only the cases not yet there")]
+
+
+def _runner(out: Path, workers: int, scheduler: str | None, dask_local: bool, cache: bool) -> Runner:
+    if scheduler is not None and dask_local:
+        raise InputError(Problem("--scheduler", "", "give either --scheduler or --dask-local, not both"))
+    return Runner(workers=workers, scheduler=scheduler, dask_local=dask_local,
+                  cache_dir=out / "cache" if cache else None)
 
 
 def _span(text: str) -> tuple[float, float]:
@@ -53,7 +70,13 @@ def feasibility(
         help="braking positions x/l of Eq 4.2 [-], FROM:TO:STEP or a comma list")] = "0:1:0.1",
     without_storage: Annotated[bool, typer.Option(
         help="also run every case without the batteries at the span's substations")] = True,
-    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+    charge_offset_v: Annotated[float, typer.Option(
+        help="the batteries charge above the substation no-load voltage + this [V]; 0: the thesis's reversible "
+             "system, 100: the storage converter default of the traffic scenarios")] = 0.0,
+    workers: Workers = 1,
+    scheduler: Scheduler = None,
+    dask_local: DaskLocal = False,
+    cache: Cache = True,
 ) -> None:
     """Thesis 4.3 feasibility analysis: a train brakes in a span at every braking request x braking position, with
     batteries in parallel with the span's two substations (the thesis's reversible system) and without.
@@ -64,9 +87,9 @@ def feasibility(
 
     Example: railnet study feasibility --vehicle etr1000 --topology direttissima --span 59:73.5 --workers 2
     """
+    from railnet.commands.grid import parse_grid
     from railnet.io.writers import atomic_write, write_table
     from railnet.studies import feasibility as fz
-    from railnet.studies.common import parse_grid
     from railnet.studies.figures import feasibility_heatmaps_png, feasibility_lines_png
 
     t0 = time.perf_counter()
@@ -79,6 +102,9 @@ def feasibility(
         if min(req) <= 0:
             raise InputError(Problem("--requests", "", "braking requests must be > 0 (a fraction of the effort)"))
         pos = parse_grid(positions, "--positions", 0.0, 1.0)
+        if not 0.0 <= charge_offset_v <= 1000.0:
+            raise InputError(Problem("--charge-offset-v", "", f"must be within 0..1000 V, got {charge_offset_v:g}"))
+        runner = _runner(out, workers, scheduler, dask_local, cache)
         with tempfile.TemporaryDirectory(prefix="railnet-feasibility-") as tmp:
             generated = None
             if scenario is None:
@@ -89,10 +115,13 @@ def feasibility(
                                                                f"pneumatic_only or electric_request, got {blending!r}"))
                 generated = fz.mission_scenario(vehicle, topology, sp, Path(tmp) / "feasibility_scenario.yaml",
                                                 target_kmh, blending=blending)
-            df = fz.feasibility_sweep(scenario or generated, req, pos, sp, without_storage, workers)
-            if generated is not None:  # keep the generated mission beside the results, for reproduction
+            if generated is not None:  # in OUT (once valid), so that cached cases keep naming the same file
+                fz.feasibility_cases(generated, req[:1], pos[:1], sp)
                 text = generated.read_text()
-                atomic_write(out / "feasibility_scenario.yaml", lambda p: p.write_text(text))
+                generated = out / "feasibility_scenario.yaml"
+                if not generated.is_file() or generated.read_text() != text:
+                    atomic_write(generated, lambda p: p.write_text(text))
+            df = fz.feasibility_sweep(scenario or generated, req, pos, sp, without_storage, runner, charge_offset_v)
     except InputError as exc:
         _fail(exc)
     write_table(out / "feasibility", df, "csv")
@@ -100,7 +129,7 @@ def feasibility(
             feasibility_lines_png(df, out / "feasibility_lines.png")]
     for line in fz.summary_lines(df):
         typer.echo(line)
-    typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s on {workers} worker(s): "
+    typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s on {runner.describe()}: "
                f"{out / 'feasibility.csv'}, " + ", ".join(str(f) for f in figs))
 
 
@@ -109,7 +138,10 @@ def traffic(
     scenarios: Annotated[list[Path] | None, typer.Argument(
         help="traffic scenario files (default: the ten bundled timetables/thesis/*.yaml)", show_default=False)] = None,
     out: Annotated[Path, typer.Option(help="output directory")] = Path("out/traffic"),
-    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+    workers: Workers = 1,
+    scheduler: Scheduler = None,
+    dask_local: DaskLocal = False,
+    cache: Cache = True,
 ) -> None:
     """Thesis 4.4 traffic scenarios as one study: energy fluxes of the braking window and the state of charge of
     every battery, per scenario.
@@ -128,7 +160,8 @@ def traffic(
     t0 = time.perf_counter()
     try:
         _out_dir(out)
-        results = traffic_study(scenarios, workers)
+        runner = _runner(out, workers, scheduler, dask_local, cache)
+        results = traffic_study(scenarios, runner)
     except InputError as exc:
         _fail(exc)
     table = pd.DataFrame([r.row for r in results])
@@ -149,7 +182,8 @@ def traffic(
         gains = ", ".join(f"{x.battery} {x.soc_gain_pct:+.1f}" for x in b.itertuples())
         typer.echo(f"{row['scenario']}: recovered {row['recovered_kwh']:.0f} kWh, into batteries "
                    f"{row['storage_charge_kwh']:.0f} kWh, rheostat {row['rheostat_kwh']:.0f} kWh; SOC gain % {gains}")
-    typer.echo(f"{len(table)} scenarios in {time.perf_counter() - t0:.1f} s: {out / 'traffic.csv'} and "
+    typer.echo(f"{len(table)} scenarios in {time.perf_counter() - t0:.1f} s on {runner.describe()}: "
+               f"{out / 'traffic.csv'} and "
                f"{len(figs)} figures")
 
 
@@ -164,7 +198,10 @@ def signalling(
         help="routes of the emergency part: short, medium, long")] = "short,medium,long",
     interventions: Annotated[str, typer.Option(help="numbers of emergency interventions, comma list")] = "0,1,2,3",
     batteries: Annotated[str, typer.Option(help="numbers of batteries of the batteries part, comma list")] = "0,1,2,3",
-    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+    workers: Workers = 1,
+    scheduler: Scheduler = None,
+    dask_local: DaskLocal = False,
+    cache: Cache = True,
 ) -> None:
     """Thesis 4.5 signalling impact: recovered energy with and without signalling for 0-3 batteries; energy saved
     against the number of ETCS emergency interventions on short, medium and long routes; a sudden slowdown handled
@@ -180,7 +217,7 @@ def signalling(
 
     from railnet.io.writers import write_table
     from railnet.studies import signalling as sg
-    from railnet.studies.common import run_pool
+    from railnet.studies.common import run_study_cases
     from railnet.studies.figures import bars_png, lines_png
 
     t0 = time.perf_counter()
@@ -201,6 +238,7 @@ def signalling(
                 raise InputError(Problem("--routes", "", f"unknown route {r!r}, expected short, medium, long"))
         ns = sorted({0, *_ints(interventions, "--interventions", 0, 5)})  # 0: the reference of the saving
         bs = _ints(batteries, "--batteries", 0, 4)
+        runner = _runner(out, workers, scheduler, dask_local, cache)
         with tempfile.TemporaryDirectory(prefix="railnet-signalling-") as tmp:
             work = Path(tmp)
             cases: list[tuple[str, dict, str]] = []
@@ -211,7 +249,9 @@ def signalling(
                     cases += [("emergency", lab, f) for lab, f in sg.emergency_cases(v, work, rs, ns)]
                 if "slowdown" in ps:
                     cases += [("slowdown", lab, f) for lab, f in sg.slowdown_cases(v, work)]
-            results = run_pool(sg.run_file, [f for _, _, f in cases], workers)
+            results = run_study_cases(sg.signalling_case,
+                                      [sg.file_case(f, lab.get("planned_train")) for _, lab, f in cases], runner,
+                                      "signalling runs")
     except InputError as exc:
         _fail(exc)
     figs = []
@@ -231,14 +271,22 @@ def signalling(
             if part == "batteries":
                 t = g.pivot_table(index="batteries", columns="signalling", values="recovered_pct_of_braking")
                 t = t.rename(columns={False: "without", True: "with"})
+                p = g.pivot_table(index="batteries", columns="signalling", values="planned_recovered_pct_of_braking")
+                t[["planned_without", "planned_with"]] = p[[False, True]].to_numpy()
+                who = g["planned_train"].iloc[0]
                 figs.append(bars_png(t.rename(index=lambda n: f"{n} batteries"),
-                                     [("without", "without signalling"), ("with", "with signalling")],
+                                     [("without", "all braking, without signalling"),
+                                      ("with", "all braking, with signalling"),
+                                      ("planned_without", f"planned braking ({who}), without signalling"),
+                                      ("planned_with", f"planned braking ({who}), with signalling")],
                                      out / f"signalling_batteries_{v}.png", "recovered / braking work [%]",
                                      f"{v}: recovered energy with and without signalling (Figs 4.42-4.43)"))
                 for n, h in g.groupby("batteries"):
                     w, s = h[~h["signalling"]].iloc[0], h[h["signalling"]].iloc[0]
                     typer.echo(f"{v} batteries {n}: recovered {w['recovered_pct_of_braking']:.1f} % of the braking "
-                               f"work without signalling, {s['recovered_pct_of_braking']:.1f} % with")
+                               f"work without signalling, {s['recovered_pct_of_braking']:.1f} % with; of the planned "
+                               f"braking ({who}) {w['planned_recovered_pct_of_braking']:.1f} % and "
+                               f"{s['planned_recovered_pct_of_braking']:.1f} %")
             elif part == "emergency":
                 series = {f"{r} ({h['route_km'].iloc[0]:.0f} km)": (h["interventions"].to_numpy(),
                                                                     h["saved_kwh"].to_numpy())
@@ -259,7 +307,7 @@ def signalling(
                 for x in g.itertuples():
                     typer.echo(f"{v} slowdown by {x.handled_by}: recovered {x.regen_to_line_kwh:.0f} kWh, pneumatic "
                                f"{x.pneumatic_brake_kwh:.0f} kWh")
-    typer.echo(f"{len(cases)} runs in {time.perf_counter() - t0:.1f} s on {workers} worker(s): {len(figs)} figures "
+    typer.echo(f"{len(cases)} runs in {time.perf_counter() - t0:.1f} s on {runner.describe()}: {len(figs)} figures "
                f"in {out}")
 
 

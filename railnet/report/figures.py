@@ -4,7 +4,8 @@ written). Figures stay legible with many trains: legends sit outside the axes an
 :data:`MAX_LEGEND` entries (then colours follow the departure order); every substation is drawn (lines up to
 :data:`MAX_LINES`, a heat map above).
 
-Units shown: time [min], speed [km/h], position [km], voltage [V], current [A], power [MW], SOC [%].
+Units shown: time [min] (clock time HH:MM for timetabled runs, ``clock=True``), speed [km/h], position [km],
+voltage [V], current [A], power [MW], SOC [%].
 """
 
 from __future__ import annotations
@@ -47,6 +48,21 @@ def save_png(fig: Any, path: Path, dpi: int = 100) -> Path:
     return path
 
 
+def _time_axis(ax: Any, clock: bool) -> None:
+    """Label the x axis, which is in minutes of the run's clock: ``time [min]``, or with ``clock`` (timetabled
+    runs, whose clock is the time of day) ticks as HH:MM at a whole number of 5, 10, 15, 30 or 60 minutes."""
+    if not clock:
+        ax.set_xlabel("time [min]")
+        return
+    from matplotlib.ticker import FuncFormatter, MultipleLocator
+
+    lo, hi = ax.get_xlim()
+    step = next((m for m in (5, 10, 15, 30, 60, 120, 240) if (hi - lo) / m <= 12), 480)
+    ax.xaxis.set_major_locator(MultipleLocator(step))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda m, _pos: f"{int(m // 60) % 24:02d}:{int(round(m % 60)):02d}"))
+    ax.set_xlabel("time of day [HH:MM]")
+
+
 def _colours(n: int) -> list[Any]:
     import matplotlib
 
@@ -81,49 +97,114 @@ def _by_train(trains: pd.DataFrame) -> Iterator[tuple[str, pd.DataFrame, Any]]:
 
 
 def _per_train_figure(trains: pd.DataFrame, column: str, scale: float, ylabel: str, title: str,
-                      height_in: float) -> Any:
-    """``column`` x ``scale`` against time [min], one line per train, legend as :func:`_legend` places it."""
+                      height_in: float, clock: bool = False) -> Any:
+    """``column`` x ``scale`` against time [min] (``clock``: HH:MM), one line per train, legend as
+    :func:`_legend` places it."""
     with pyplot() as plt:
         fig, ax = plt.subplots(figsize=(10, height_in))
         n = 0
         for tid, g, col in _by_train(trains):
             ax.plot(g["t_s"] / 60.0, g[column] * scale, lw=1.0, color=col, label=tid)
             n += 1
-        ax.set_xlabel("time [min]")
+        _time_axis(ax, clock)
         ax.set_ylabel(ylabel)
         ax.set_title(title)
         _legend(ax, n, "trains")
         return fig
 
 
-def speed_figure(trains: pd.DataFrame) -> Any:
-    """Speed [km/h] against time [min], one line per train."""
-    return _per_train_figure(trains, "speed_mps", MPS_TO_KMH, "speed [km/h]", "Speed of every train", 3.6)
-
-
-def time_distance_figure(trains: pd.DataFrame) -> Any:
-    """Time-distance diagram: head position [km] against time [min], one line per train."""
-    return _per_train_figure(trains, "position_m", 1e-3, "position [km]", "Time-distance diagram", 4.5)
-
-
-def pantograph_figure(trains: pd.DataFrame) -> Any:
-    """Pantograph voltage [V] and current [A] against time [min], every train."""
+def speed_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
+    """Speed [km/h] against time [min], one line per train; above :data:`MAX_LEGEND` trains (where the lines of
+    successive trains cover each other in time) speed against position [km], one panel per track, so that the
+    trains' speed profiles lie on top of each other and an outlier shows."""
+    if trains["train_id"].nunique() <= MAX_LEGEND:
+        return _per_train_figure(trains, "speed_mps", MPS_TO_KMH, "speed [km/h]", "Speed of every train", 3.6,
+                                 clock)
+    tracks = list(dict.fromkeys(trains["track"].astype(str))) if "track" in trains else ["all"]
     with pyplot() as plt:
-        fig, (ax_v, ax_i) = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
+        fig, axes = plt.subplots(len(tracks), 1, figsize=(10, 2.6 * len(tracks) + 0.6), sharex=True, squeeze=False)
         n = 0
-        for tid, g, col in _by_train(trains):
-            ax_v.plot(g["t_s"] / 60.0, g["pantograph_voltage_v"], lw=0.8, color=col, label=tid)
-            ax_i.plot(g["t_s"] / 60.0, g["pantograph_current_a"], lw=0.8, color=col, label=tid)
-            n += 1
-        ax_v.set_ylabel("pantograph voltage [V]")
-        ax_i.set_ylabel("pantograph current [A]\n(+ drawn, - returned)")
-        ax_i.set_xlabel("time [min]")
-        ax_v.set_title("Pantograph voltage and current")
-        _legend(ax_v, n, "trains")
+        for ax, tr in zip(axes[:, 0], tracks, strict=True):
+            sel = trains if tr == "all" else trains[trains["track"].astype(str) == tr]
+            k = 0
+            for tid, g, col in _by_train(trains):
+                h = sel[sel["train_id"].astype(str) == tid] if tr != "all" else g
+                if len(h):
+                    ax.plot(h["position_m"] / 1000.0, h["speed_mps"] * MPS_TO_KMH, lw=0.6, color=col, label=tid)
+                    k += 1
+            n += k
+            ax.set_ylabel("speed [km/h]")
+            ax.set_title(f"Speed along the line, track {tr} ({k} trains)" if tr != "all" else "Speed along the line")
+        axes[-1, 0].set_xlabel("position [km]")
+        _legend(axes[0, 0], n, "trains")
         return fig
 
 
-def substations_figure(subs: pd.DataFrame, order: Sequence[str] | None = None) -> Any:
+def time_distance_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
+    """Time-distance diagram: head position [km] against time [min], one line per train; above
+    :data:`MAX_LEGEND` trains coloured by track (direction), with a legend of the tracks."""
+    if trains["train_id"].nunique() <= MAX_LEGEND or "track" not in trains:
+        return _per_train_figure(trains, "position_m", 1e-3, "position [km]", "Time-distance diagram", 4.5, clock)
+    tracks = list(dict.fromkeys(trains["track"].astype(str)))
+    colour = dict(zip(tracks, _colours(len(tracks)), strict=True))
+    with pyplot() as plt:
+        fig, ax = plt.subplots(figsize=(10, 4.5))
+        count = dict.fromkeys(tracks, 0)
+        for _tid, g, _col in _by_train(trains):
+            tr = str(g["track"].iloc[0])
+            ax.plot(g["t_s"] / 60.0, g["position_m"] / 1000.0, lw=0.8, color=colour[tr])
+            count[tr] += 1
+        for tr in tracks:
+            ax.plot([], [], color=colour[tr], label=f"track {tr} ({count[tr]} trains)")
+        _time_axis(ax, clock)
+        ax.set_ylabel("position [km]")
+        ax.set_title(f"Time-distance diagram, {sum(count.values())} trains")
+        _legend(ax, len(tracks), "tracks")
+        return fig
+
+
+def _spread(trains: pd.DataFrame, column: str) -> pd.DataFrame:
+    """Lowest, median and highest of ``column`` over the trains running at each time: index t_s."""
+    v = trains[["t_s", column]].dropna()
+    return v.groupby("t_s")[column].agg(["min", "median", "max"])
+
+
+def pantograph_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
+    """Pantograph voltage [V] and current [A] against time [min], every train; above :data:`MAX_LEGEND` trains
+    the lowest, median and highest over the trains running at each instant instead."""
+    many = trains["train_id"].nunique() > MAX_LEGEND
+    with pyplot() as plt:
+        fig, (ax_v, ax_i) = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
+        n = 0
+        if many:
+            for ax, col in ((ax_v, "pantograph_voltage_v"), (ax_i, "pantograph_current_a")):
+                sp = _spread(trains, col)
+                t = sp.index.to_numpy(dtype=float) / 60.0
+                ax.fill_between(t, sp["min"], sp["max"], color="tab:blue", alpha=0.25, lw=0,
+                                label="lowest to highest")
+                ax.plot(t, sp["median"], color="tab:blue", lw=0.8, label="median")
+                ax.plot(t, sp["min" if col == "pantograph_voltage_v" else "max"], color="tab:red", lw=0.6,
+                        label="lowest" if col == "pantograph_voltage_v" else "highest")
+            n = trains["train_id"].nunique()
+        else:
+            for tid, g, col in _by_train(trains):
+                ax_v.plot(g["t_s"] / 60.0, g["pantograph_voltage_v"], lw=0.8, color=col, label=tid)
+                ax_i.plot(g["t_s"] / 60.0, g["pantograph_current_a"], lw=0.8, color=col, label=tid)
+                n += 1
+        ax_v.set_ylabel("pantograph voltage [V]")
+        ax_i.set_ylabel("pantograph current [A]\n(+ drawn, - returned)")
+        _time_axis(ax_i, clock)
+        ax_v.set_title(f"Pantograph voltage and current over the {n} running trains" if many
+                       else "Pantograph voltage and current")
+        if many:
+            for ax in (ax_v, ax_i):
+                ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+        else:
+            _legend(ax_v, n, "trains")
+        return fig
+
+
+def substations_figure(subs: pd.DataFrame, order: Sequence[str] | None = None, clock: bool = False) -> Any:
     """Busbar power [MW] against time [min] of every substation (in ``order``, line order): lines up to
     MAX_LINES substations, a heat map (substation x time) above."""
     ids = list(order) if order else list(dict.fromkeys(subs["id"].astype(str)))
@@ -135,7 +216,7 @@ def substations_figure(subs: pd.DataFrame, order: Sequence[str] | None = None) -
             for sid, col in zip(ids, _colours(len(ids)), strict=True):
                 g = groups[sid]
                 ax.plot(g["t_s"] / 60.0, g["power_w"] / 1e6, lw=1.0, color=col, label=sid)
-            ax.set_xlabel("time [min]")
+            _time_axis(ax, clock)
             ax.set_ylabel("busbar power [MW]")
             ax.set_title("Substation busbar power" + (f", all {len(ids)} substations" if len(ids) > 1 else ""))
             _legend(ax, len(ids), "substations")
@@ -150,20 +231,20 @@ def substations_figure(subs: pd.DataFrame, order: Sequence[str] | None = None) -
                        extent=(t[0] / 60.0, t[-1] / 60.0, len(ids) - 0.5, -0.5))
         ax.set_yticks(range(len(ids)), ids, fontsize=max(4, min(8, int(200 / len(ids)))))
         ax.grid(False)
-        ax.set_xlabel("time [min]")
+        _time_axis(ax, clock)
         ax.set_title(f"Substation busbar power, all {len(ids)} substations (line order)")
         fig.colorbar(im, ax=ax, label="busbar power [MW]", pad=0.01)
         return fig
 
 
-def soc_figure(storage: pd.DataFrame) -> Any:
+def soc_figure(storage: pd.DataFrame, clock: bool = False) -> Any:
     """State of charge [%] against time [min] of every storage device."""
     groups = dict(tuple(storage.groupby(storage["id"].astype(str), sort=False)))
     with pyplot() as plt:
         fig, ax = plt.subplots(figsize=(10, 3.2))
         for (sid, g), col in zip(groups.items(), _colours(len(groups)), strict=True):
             ax.plot(g["t_s"] / 60.0, g["soc"] * 100.0, lw=1.0, color=col, label=sid)
-        ax.set_xlabel("time [min]")
+        _time_axis(ax, clock)
         ax.set_ylabel("state of charge [%]")
         ax.set_title("State of charge" + (f", all {len(groups)} storage devices" if len(groups) > 1 else ""))
         _legend(ax, len(groups), "devices")

@@ -21,7 +21,7 @@ from railnet.report import figures as F
 from railnet.report.balance import balance_rows, kwh_text
 
 MAX_TRAIN_PANELS = 10  # per-train panels only for runs with at most this many trains
-TABLES = ("trains", "substations", "storage", "events")
+TABLES = ("trains", "substations", "storage", "events", "stops")
 
 
 @dataclass
@@ -211,14 +211,18 @@ def build_report(run_dir: Path) -> list[Path]:
         figs.append((title, F.save_png(fig, _inside(out, name)), caption))
 
     n_trains = trains["train_id"].nunique()
-    add("Speed", "report_speed.png", F.speed_figure(trains), f"Every train ({n_trains}), speed in km/h.")
+    clock = not data.table("stops").empty  # timetabled: the run's clock is the time of day
+    add("Speed", "report_speed.png", F.speed_figure(trains, clock),
+        f"Every train ({n_trains}), speed in km/h" + (" against position, per track." if n_trains > F.MAX_LEGEND
+                                                      else "."))
     if n_trains > 1:
-        add("Time-distance diagram", "report_time_distance.png", F.time_distance_figure(trains),
+        add("Time-distance diagram", "report_time_distance.png", F.time_distance_figure(trains, clock),
             "Head position of every train against time.")
     has_v = "pantograph_voltage_v" in trains and trains["pantograph_voltage_v"].notna().any()
     if has_v and "pantograph_current_a" in trains:
-        add("Pantograph voltage and current", "report_pantograph.png", F.pantograph_figure(trains),
-            "Every train; current positive when drawn.")
+        add("Pantograph voltage and current", "report_pantograph.png", F.pantograph_figure(trains, clock),
+            ("Lowest, median and highest over the trains running at each instant" if n_trains > F.MAX_LEGEND
+             else "Every train") + "; current positive when drawn.")
         env = F.voltage_envelope(trains)
         sites = [(str(k), float(v["km"])) for k, v in (s.get("substations") or {}).items() if v.get("km") is not None]
         add("Voltage envelope along the line", "report_voltage_envelope.png", F.voltage_envelope_figure(env, sites),
@@ -227,10 +231,10 @@ def build_report(run_dir: Path) -> list[Path]:
     if not subs.empty:
         order = list((s.get("substations") or {}).keys()) or None
         n_subs = subs["id"].nunique()
-        add("Substation power", "report_substations.png", F.substations_figure(subs, order),
+        add("Substation power", "report_substations.png", F.substations_figure(subs, order, clock),
             f"Busbar power of every substation ({n_subs}).")
     if not storage.empty and "soc" in storage:
-        add("State of charge", "report_soc.png", F.soc_figure(storage),
+        add("State of charge", "report_soc.png", F.soc_figure(storage, clock),
             f"Every storage device ({storage['id'].nunique()}).")
     panel_note = ""
     if n_trains <= MAX_TRAIN_PANELS:

@@ -1,12 +1,11 @@
-"""Shared pieces of the thesis chapter 4 studies: value grids, the local process pool, the thesis battery, and
-energies of a time window of a finished run."""
+"""Shared pieces of the thesis chapter 4 studies: running the cases (through :mod:`railnet.sweep`), the thesis
+battery, and energies of a time window of a finished run."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
@@ -15,68 +14,70 @@ from railnet.errors import InputError, Problem
 from railnet.model.storage import StorageDevice
 from railnet.results import Results
 
-T = TypeVar("T")
 R = TypeVar("R")
 
 J_PER_KWH = 3.6e6
 
 
-def parse_grid(spec: str, option: str, lo: float | None = None, hi: float | None = None) -> list[float]:
-    """``a:b:step`` (b included) or a comma list; values must be finite and within [lo, hi]."""
-    problem = f"expected a:b:step (b >= a, step > 0) or a comma list of numbers, got {spec!r}"
+@dataclass(frozen=True)
+class Runner:
+    """Where and how a study runs its cases (the CLI's ``--workers``, ``--scheduler``, ``--dask-local``,
+    ``--cache``): passed to :func:`run_study_cases`."""
+
+    workers: int = 1
+    scheduler: str | None = None
+    dask_local: bool = False
+    cache_dir: str | Path | None = None
+    progress: bool = True
+
+    def describe(self) -> str:
+        where = (f"the Dask cluster at {self.scheduler}" if self.scheduler else
+                 f"a Dask LocalCluster of {self.workers} worker(s)" if self.dask_local else
+                 f"{self.workers} worker(s)")
+        return where + (f", cache {self.cache_dir}" if self.cache_dir is not None else "")
+
+
+def run_study_cases(fn: Callable[[Any], R], cases: Sequence[Any], runner: Runner | None = None,
+                    description: str = "cases") -> list[R]:
+    """``[fn(c) for c in cases]`` in case order through :func:`railnet.sweep.run_cases` (process pool, Dask,
+    content-hash cache: a rerun computes only the cases not yet cached). Bad runner options and a case's own
+    InputError are InputErrors; any other failure of a case is raised as :class:`railnet.sweep.CaseFailed`."""
+    from railnet.sweep import CaseFailed, SweepError, run_cases
+
+    r = runner or Runner()
+    if r.workers < 1:
+        raise InputError(Problem("--workers", "", f"must be >= 1, got {r.workers}"))
     try:
-        if ":" in spec:
-            parts = [float(x) for x in spec.split(":")]
-            if len(parts) != 3:
-                raise ValueError
-            a, b, st = parts
-            if not (st > 0 and b >= a):
-                raise ValueError
-            n = int(math.floor((b - a) / st + 1e-9))
-            vals = [round(a + k * st, 10) for k in range(n + 1)]
-        else:
-            vals = [float(x) for x in spec.split(",") if x.strip()]
-    except ValueError:
-        raise InputError(Problem(option, "", problem)) from None
-    if not vals:
-        raise InputError(Problem(option, "", f"empty range: {problem}"))
-    for v in vals:
-        if not math.isfinite(v) or (lo is not None and v < lo) or (hi is not None and v > hi):
-            raise InputError(Problem(option, "", f"every value must be a finite number in [{lo}, {hi}], got {v}"))
-    return vals
+        return run_cases(fn, cases, workers=r.workers, scheduler=r.scheduler, dask_local=r.dask_local,
+                         cache_dir=r.cache_dir, progress=r.progress, description=description)
+    except SweepError as exc:
+        raise InputError(Problem("--scheduler" if r.scheduler else "--dask-local" if r.dask_local else "--workers",
+                                 "", str(exc))) from None
+    except CaseFailed as exc:
+        if isinstance(exc.__cause__, InputError):
+            raise exc.__cause__ from None
+        raise
 
 
-def run_pool(fn: Callable[[T], R], cases: Sequence[T], workers: int,
-             progress: Callable[[int, int], None] | None = None) -> list[R]:
-    """``[fn(c) for c in cases]`` on ``workers`` local processes (1: in this process), in input order."""
-    if workers < 1:
-        raise InputError(Problem("--workers", "", f"must be >= 1, got {workers}"))
-    out: list[R] = []
-    if workers == 1 or len(cases) <= 1:
-        for k, c in enumerate(cases):
-            out.append(fn(c))
-            if progress is not None:
-                progress(k + 1, len(cases))
-        return out
-    with ProcessPoolExecutor(max_workers=min(workers, len(cases))) as pool:
-        for k, r in enumerate(pool.map(fn, cases)):
-            out.append(r)
-            if progress is not None:
-                progress(k + 1, len(cases))
-    return out
-
-
-def thesis_battery_doc(device_id: str, substation: str) -> dict:
+def thesis_battery_doc(device_id: str, substation: str, charge_offset_v: float | None = None) -> dict:
     """The Li-ion pack of thesis 4.3/4.6 at a substation busbar, as a scenario ``storage`` entry: 4 stacks x 1010
-    cells, 53 Ah, SOC 0.5. The thesis connects it without a converter limit: a 12 MW converter never binds."""
+    cells, 53 Ah, SOC 0.5. The thesis connects it without a converter limit: a 12 MW converter never binds.
+
+    ``charge_offset_v``: the converter's charge threshold above the substation's no-load voltage [V]; None: the
+    converter default (+100 V, as the bundled traffic scenarios use). 0 is the thesis's feasibility set-up,
+    storage "in parallel with the ESSs, to represent a reversible system": the pack takes whatever would lift the
+    busbar above the no-load voltage."""
+    conv: dict[str, float] = {"rated_power_w": 12.0e6}
+    if charge_offset_v is not None:
+        conv["charge_offset_v"] = float(charge_offset_v)
     return {"id": device_id, "substation": substation,
             "battery": {"cells_series": 1010, "stacks_parallel": 4, "cell_capacity_ah": 53.0, "soc_initial": 0.5},
-            "converter": {"rated_power_w": 12.0e6}}
+            "converter": conv}
 
 
-def thesis_battery(device_id: str, substation: str) -> StorageDevice:
+def thesis_battery(device_id: str, substation: str, charge_offset_v: float | None = None) -> StorageDevice:
     """:func:`thesis_battery_doc` validated."""
-    return StorageDevice.model_validate(thesis_battery_doc(device_id, substation))
+    return StorageDevice.model_validate(thesis_battery_doc(device_id, substation, charge_offset_v))
 
 
 @dataclass(frozen=True)

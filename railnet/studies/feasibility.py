@@ -10,7 +10,7 @@ the braking phase only (Figs 4.14-4.17). Every case is a pure function of its in
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
@@ -20,12 +20,16 @@ import pandas as pd
 from railnet.errors import InputError
 from railnet.model.loader import Scenario, load_scenario
 from railnet.model.scenario import MissionProfile
-from railnet.studies.common import run_pool, thesis_battery, window_energy
+from railnet.studies.common import Runner, run_study_cases, thesis_battery, window_energy
+from railnet.sweep import case_function
 
 KMH = 1 / 3.6
 #: braking that starts more than this below the target speed is flagged (the train had not reached it)
 TARGET_TOLERANCE_KMH = 1.0
 SUBSTATION_TOLERANCE_KM = 0.5
+#: thesis 4.3: storage "in parallel with the ESSs, to represent a reversible system": it charges from the
+#: substation's no-load voltage up (docs/studies.md: with the converter's default +100 V the ETR 1000 limits)
+REVERSIBLE_OFFSET_V = 0.0
 
 
 @dataclass(frozen=True)
@@ -37,6 +41,16 @@ class FeasibilityCase:
     position: float
     span_km: tuple[float, float]
     storage_at: tuple[str, ...]
+    #: the batteries' charge threshold above the substation no-load voltage [V] (0: the thesis's reversible system)
+    charge_offset_v: float = REVERSIBLE_OFFSET_V
+
+    def as_case(self) -> dict:
+        """The case for :func:`railnet.sweep.run_cases`: its fields as parameters, the files the run reads."""
+        from railnet.sweep import scenario_files
+
+        return {"scenario": self.scenario, "request": self.request, "position": self.position,
+                "span_km": list(self.span_km), "storage_at": list(self.storage_at),
+                "charge_offset_v": self.charge_offset_v, "files": scenario_files(self.scenario)}
 
 
 @lru_cache(maxsize=4)
@@ -95,7 +109,8 @@ def _case_scenario(scn: Scenario, case: FeasibilityCase) -> tuple[Scenario, floa
                                        "brake_after_stop_of": None})
     spec = scn.spec.model_copy(update={
         "runs": [run.model_copy(update={"profile": new_prof})],
-        "storage": list(scn.spec.storage) + [thesis_battery(f"FEAS_{s}", s) for s in case.storage_at],
+        "storage": list(scn.spec.storage) + [thesis_battery(f"FEAS_{s}", s, case.charge_offset_v)
+                                          for s in case.storage_at],
         "until_s": None})
     return replace(scn, spec=spec), km
 
@@ -144,8 +159,17 @@ def run_case(case: FeasibilityCase) -> dict[str, float | str | bool]:
     return row
 
 
+@case_function(version="1")
+def feasibility_case(case: dict) -> dict[str, float | str | bool]:
+    """:func:`run_case` of a case made by :meth:`FeasibilityCase.as_case` (the sweep's case function)."""
+    return run_case(FeasibilityCase(case["scenario"], float(case["request"]), float(case["position"]),
+                                    (float(case["span_km"][0]), float(case["span_km"][1])),
+                                    tuple(case["storage_at"]), float(case["charge_offset_v"])))
+
+
 def feasibility_cases(scenario: str | Path, requests: Sequence[float], positions: Sequence[float],
-                      span_km: tuple[float, float], storage: bool | Sequence[str] = True) -> list[FeasibilityCase]:
+                      span_km: tuple[float, float], storage: bool | Sequence[str] = True,
+                      charge_offset_v: float = REVERSIBLE_OFFSET_V) -> list[FeasibilityCase]:
     """The case list: with ``storage`` True batteries at the span's two substations, False none, or the given
     substation ids. Validates the scenario and the span (InputError on bad input)."""
     scn = _load(str(scenario))
@@ -156,18 +180,20 @@ def feasibility_cases(scenario: str | Path, requests: Sequence[float], positions
         at = ()
     else:
         at = tuple(storage)
-    return [FeasibilityCase(str(scenario), float(r), float(x), (float(span_km[0]), float(span_km[1])), at)
-            for r in requests for x in positions]
+    return [FeasibilityCase(str(scenario), float(r), float(x), (float(span_km[0]), float(span_km[1])), at,
+                            float(charge_offset_v)) for r in requests for x in positions]
 
 
 def feasibility_sweep(scenario: str | Path, requests: Sequence[float], positions: Sequence[float],
-                      span_km: tuple[float, float], compare_without_storage: bool = True, workers: int = 1,
-                      progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
-    """The study table: one row per (storage, request, position), with storage first, then without."""
-    cases = feasibility_cases(scenario, requests, positions, span_km, True)
+                      span_km: tuple[float, float], compare_without_storage: bool = True,
+                      runner: Runner | None = None, charge_offset_v: float = REVERSIBLE_OFFSET_V) -> pd.DataFrame:
+    """The study table: one row per (storage, request, position), with storage first, then without; cases run
+    as ``runner`` says (default: in this process, no cache)."""
+    cases = feasibility_cases(scenario, requests, positions, span_km, True, charge_offset_v)
     if compare_without_storage:
         cases += feasibility_cases(scenario, requests, positions, span_km, False)
-    return pd.DataFrame(run_pool(run_case, cases, workers, progress))
+    return pd.DataFrame(run_study_cases(feasibility_case, [c.as_case() for c in cases], runner,
+                                        "feasibility cases"))
 
 
 def summary_lines(df: pd.DataFrame) -> list[str]:

@@ -10,8 +10,8 @@
 - :func:`slowdown_cases` (Figs 4.44-4.46): one train meeting a sudden slowdown, handled by the driver, by an ETCS
   service brake intervention (late driver) or by an emergency intervention (late driver, no service brake command).
 
-Cases are scenario files written into a work directory and simulated by :func:`run_file` (a pure function of the
-file), so they run on the local process pool.
+Cases are scenario files written into a work directory; :func:`signalling_case` simulates one from its text (a
+pure function of the text and of the topology and vehicle files it names), through :mod:`railnet.sweep`.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ import yaml
 
 from railnet.errors import InputError
 from railnet.studies.common import thesis_battery_doc
+from railnet.sweep import case_function
 
 KMH = 1 / 3.6
 
@@ -56,8 +57,9 @@ def thesis_vehicle(name: str) -> dict[str, Any]:
     return THESIS_VEHICLES[name]
 
 
-def run_file(path: str) -> dict[str, float]:
-    """Simulate a scenario file; the whole-run energies [kWh] and intervention counts."""
+def run_file(path: str, planned_train: str | None = None) -> dict[str, float]:
+    """Simulate a scenario file; the whole-run energies [kWh] and intervention counts. With ``planned_train``
+    also that train's own regeneration and braking work (``planned_*``: the braking the schedule planned)."""
     from railnet.engine.simulate import simulate
     from railnet.model.loader import load_scenario
 
@@ -80,7 +82,35 @@ def run_file(path: str) -> dict[str, float]:
     braking = out["electric_brake_kwh"] + out["pneumatic_brake_kwh"]
     out["recovered_pct_of_braking"] = 100.0 * out["regen_to_line_kwh"] / max(braking, 1e-9)
     out["simulated_s"] = float(res.summary["simulated_s"])
+    if planned_train is not None:
+        g = tr[tr["train_id"] == planned_train]
+        out["planned_regen_kwh"] = float((-g["power_pantograph_w"]).clip(lower=0).sum() * dt / 3.6e6)
+        out["planned_braking_kwh"] = float(((g["brake_electric_n"] + g["brake_pneumatic_n"]) * g["speed_mps"]).sum()
+                                           * dt / 3.6e6)
+        out["planned_recovered_pct_of_braking"] = 100.0 * out["planned_regen_kwh"] / max(out["planned_braking_kwh"],
+                                                                                         1e-9)
     return out
+
+
+@case_function(version="1")
+def signalling_case(case: dict) -> dict[str, float]:
+    """:func:`run_file` of the scenario text ``case["scenario_yaml"]`` (the sweep's case function): the text is the
+    case, so a rerun finds it in the cache wherever the generated file was written."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="railnet-signalling-case-") as tmp:
+        path = Path(tmp) / case["name"]
+        path.write_text(case["scenario_yaml"])
+        return run_file(str(path), case.get("planned_train"))
+
+
+def file_case(path: str, planned_train: str | None = None) -> dict:
+    """The sweep case of a generated scenario file: its text, its name, and its topology and vehicle files
+    (``planned_train``: see :func:`run_file`)."""
+    from railnet.sweep import scenario_files
+
+    return {"scenario_yaml": Path(path).read_text(), "name": Path(path).name, "planned_train": planned_train,
+            "files": scenario_files(path)[1:]}
 
 
 def _write(doc: dict, path: Path) -> str:
@@ -125,7 +155,7 @@ def batteries_cases(vehicle: str, work: Path, counts: Sequence[int] = (0, 1, 2, 
     subs = dict(_substations(tv["topology"]))
     own = [d["substation"] for d in base["storage"]]
     order = sorted(own, key=lambda s: min(abs(subs[s] - k) for k in brake_km))
-    red = _red_for_the_running_train(base, notice_m, work)
+    red, planned = _red_for_the_running_train(base, notice_m, work)
     cases = []
     for n in counts:
         if not 0 <= n <= len(order):
@@ -136,12 +166,13 @@ def batteries_cases(vehicle: str, work: Path, counts: Sequence[int] = (0, 1, 2, 
             doc["storage"] = [thesis_battery_doc(f"B_{s.replace(' ', '_')}", s) for s in order[:n]]
             if sig:
                 doc["signalling"] = {"enabled": True, "constraints": [red]}
-            cases.append(({"vehicle": vehicle, "batteries": n, "signalling": sig},
+            cases.append(({"vehicle": vehicle, "batteries": n, "signalling": sig, "planned_train": planned},
                           _write(doc, work / f"{doc['name']}.yaml")))
     return cases
 
 
-def _red_for_the_running_train(base: dict, notice_m: float, work: Path) -> dict:
+def _red_for_the_running_train(base: dict, notice_m: float, work: Path) -> tuple[dict, str]:
+    """The red-signal constraint for the train that goes on, and the id of the train that brakes first."""
     from railnet import paths
     from railnet.engine.simulate import simulate
     from railnet.model.loader import load_scenario, load_topology
@@ -165,7 +196,7 @@ def _red_for_the_running_train(base: dict, notice_m: float, work: Path) -> dict:
                if x.track == str(other["track"]) and x.direction == d)
     ahead = [(sid, m) for sid, m in zip(lay.signal_ids, lay.signal_m, strict=True) if d * (m - pos) >= notice_m]
     sid = min(ahead, key=lambda p: d * (p[1] - pos))[0]
-    return {"kind": "red_signal", "signal": sid, "from_s": t_see, "until_s": t_stop + 60.0}
+    return {"kind": "red_signal", "signal": sid, "from_s": t_see, "until_s": t_stop + 60.0}, first
 
 
 # ------------------------------------------------------------------------------------------------------------------
@@ -180,7 +211,10 @@ def _km(topology: str, station: str) -> float:
     return load_topology(paths.topologies_dir() / f"{topology}.yaml").station(station).km
 
 
-def route_doc(vehicle: str, route: str, emergency_at_s: Sequence[float] = (), hold_s: float = 120.0,
+HOLD_S = 120.0  # an emergency stop is held this long [s]: the train stops, waits and goes on
+
+
+def route_doc(vehicle: str, route: str, emergency_at_s: Sequence[float] = (), hold_s: float = HOLD_S,
               ideal: bool = False, dt_s: float = 0.5) -> dict:
     """One train on a timetable route (``short``/``medium``/``long``) stopping at its stations, with a battery at
     every substation of the route; an unconditional emergency stop at each time of ``emergency_at_s`` (active
@@ -231,11 +265,46 @@ def _time_at_km(doc: dict, km: float, work: Path) -> float:
     return float(tr["t_s"].iloc[int(np.argmax(ok))])
 
 
+#: an emergency intervention is placed where the train cruises: at this share of the run's top speed or more, ...
+CRUISE_SHARE = 0.9
+#: ... not braking, and at least this far before its next braking (for a stop or a speed limit) [m]
+CLEAR_OF_BRAKING_M = 3000.0
+
+
+def _intervention_time(doc: dict, km: float, after_s: float, work: Path) -> float:
+    """Time [s] of an emergency intervention aimed at ``km``: the moment, later than ``after_s``, nearest to ``km``
+    at which the train of the pre-run ``doc`` cruises (:data:`CRUISE_SHARE` of its top speed, not braking, at least
+    :data:`CLEAR_OF_BRAKING_M` before it next brakes). So every intervention stops the train from cruising speed
+    in the open line and costs a full stop and restart; an intervention just before a planned stop would cost
+    little (the train was about to brake anyway). Without such a moment (short routes that never cruise that
+    long): the first passage of ``km`` at 70 % of the top speed."""
+    from railnet.engine.simulate import simulate
+    from railnet.model.loader import load_scenario
+
+    res = simulate(load_scenario(_write(doc, work / "_pre.yaml")))
+    tr = res.trains
+    t, x, v = (tr[c].to_numpy() for c in ("t_s", "position_m", "speed_mps"))
+    braking = (tr["brake_electric_n"].to_numpy() + tr["brake_pneumatic_n"].to_numpy()) > 0.0
+    next_brake_m = np.empty_like(x)  # position where the train next brakes (inf: never again)
+    nxt = np.inf
+    for i in range(len(x) - 1, -1, -1):
+        if braking[i]:
+            nxt = x[i]
+        next_brake_m[i] = nxt
+    ok = (v >= CRUISE_SHARE * v.max()) & ~braking & (next_brake_m - x >= CLEAR_OF_BRAKING_M) & (t > after_s)
+    if not ok.any():
+        late = (x >= km * 1000.0) & (v >= 0.7 * v.max()) & (t > after_s)
+        return float(t[int(np.argmax(late))])
+    idx = np.flatnonzero(ok)
+    return float(t[idx[int(np.argmin(np.abs(x[idx] - km * 1000.0)))]])
+
+
 def emergency_cases(vehicle: str, work: Path, routes: Sequence[str] = ("short", "medium", "long"),
                     counts: Sequence[int] = (0, 1, 2, 3), dt_s: float = 0.5) -> list[tuple[dict, str]]:
-    """(labels, scenario file) per route and number of emergency interventions. The n interventions start when
-    the train passes origin + length k / (n + 1), k = 1..n, at speed (times found by pre-runs on an ideal supply,
-    each with the earlier interventions in place)."""
+    """(labels, scenario file) per route and number of emergency interventions. The n interventions are aimed at
+    origin + length k / (n + 1), k = 1..n, each moved to the nearest moment the train cruises clear of its next
+    braking (:func:`_intervention_time`; times from pre-runs on an ideal supply, each with the earlier
+    interventions in place)."""
     tv = thesis_vehicle(vehicle)
     cases = []
     for route in routes:
@@ -246,8 +315,9 @@ def emergency_cases(vehicle: str, work: Path, routes: Sequence[str] = ("short", 
                 raise InputError.single("--interventions", "", f"must be in 0..5, got {n}")
             times: list[float] = []
             for k in range(1, n + 1):
-                times.append(_time_at_km(route_doc(vehicle, route, times, ideal=True, dt_s=dt_s),
-                                         start + length * k / (n + 1), work))
+                after = times[-1] + HOLD_S if times else 0.0
+                times.append(_intervention_time(route_doc(vehicle, route, times, ideal=True, dt_s=dt_s),
+                                                start + length * k / (n + 1), after, work))
             doc = route_doc(vehicle, route, times, dt_s=dt_s)
             cases.append(({"vehicle": vehicle, "route": route, "route_km": length, "interventions": n},
                           _write(doc, work / f"{doc['name']}.yaml")))

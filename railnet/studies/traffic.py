@@ -8,14 +8,15 @@ charge of every battery (Figs 4.24-4.38) and its gain. Each scenario is a pure f
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 
 from railnet.errors import InputError
-from railnet.studies.common import run_pool, window_energy
+from railnet.studies.common import Runner, run_study_cases, window_energy
+from railnet.sweep import case_function, scenario_files
 
 
 @dataclass
@@ -73,14 +74,20 @@ def run_scenario(path: str) -> TrafficResult:
     return TrafficResult(row, bats, st[["t_s", "id", "soc"]].copy())
 
 
-def traffic_study(paths_: Sequence[str | Path] | None = None, workers: int = 1,
-                  progress: Callable[[int, int], None] | None = None) -> list[TrafficResult]:
-    """Run the given scenario files (default: the bundled ten) on ``workers`` processes."""
+@case_function(version="1")
+def traffic_case(case: dict) -> TrafficResult:
+    """:func:`run_scenario` of ``case["scenario"]`` (the sweep's case function)."""
+    return run_scenario(case["scenario"])
+
+
+def traffic_study(paths_: Sequence[str | Path] | None = None, runner: Runner | None = None) -> list[TrafficResult]:
+    """Run the given scenario files (default: the bundled ten) as ``runner`` says (default: in this process)."""
     files = [str(p) for p in (bundled_scenarios() if not paths_ else paths_)]
     for f in files:
         if not Path(f).is_file():
             raise InputError.single(f, "", "no such scenario file")
-    return run_pool(run_scenario, files, workers, progress)
+    cases = [{"scenario": f, "files": scenario_files(f)} for f in files]
+    return run_study_cases(traffic_case, cases, runner, "traffic scenarios")
 
 
 #: what thesis 4.4 reports per scenario (text of Section 4.4), for the comparison column of the table

@@ -1,11 +1,11 @@
-"""Thesis 4.3 feasibility directions (Figs 4.13-4.15, 4.18-4.19) on a small line with diode substations and the
-thesis's batteries in parallel with the span's substations: the voltage peak rises with the braking request up to
-the limiter and is lower near a substation; the energy recovered while braking rises as braking moves towards the
-substation; braking-phase energies close; bad input is a clear error with exit code 2."""
+"""Thesis 4.3 feasibility directions (Figs 4.13-4.15, 4.18-4.19) with the thesis's batteries in parallel with the
+span's substations (its reversible system): on a small line with diode substations the E464's voltage peak rises
+with the braking request, stays below the limiter and is lower near a substation, and the energy recovered while
+braking rises as braking moves towards the substation; on the bundled Direttissima the ETR 1000 reaches the
+limiter mid-span but not at 80 % of the span; braking-phase energies close; bad input is a clear error with exit
+code 2."""
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pandas as pd
@@ -15,8 +15,9 @@ from typer.testing import CliRunner
 
 from cli import app
 from railnet.errors import InputError
-from railnet.studies.common import run_pool
-from railnet.studies.feasibility import feasibility_sweep
+from railnet.studies.common import Runner
+from railnet.studies.feasibility import feasibility_sweep, mission_scenario
+from railnet.sweep import ResultCache
 
 SPAN = {
     "name": "span", "length_km": 50.0, "tracks": [{"id": "1"}, {"id": "2"}],
@@ -50,13 +51,13 @@ def at(df: pd.DataFrame, pos: float) -> pd.DataFrame:
 
 def test_thesis_directions(sweep):
     mid, near = at(sweep, 0.5), at(sweep, 0.9)
-    # Fig 4.13/4.18: the peak grows with the request up to the limiter (3900 V, then the rheostat works) ...
+    # Fig 4.18: the E464's peak grows with the request but stays below the 3900 V limiter even mid-span, so
+    # nothing goes to the rheostat ...
     peaks = mid["peak_voltage_v"].to_numpy()
-    assert np.all(np.diff(peaks) > 0) and peaks[0] < 3850.0 and peaks[-1] == pytest.approx(3900.0, abs=0.5)
-    assert mid["rheostat_kwh"].iloc[0] == pytest.approx(0.0, abs=1e-6) and mid["rheostat_kwh"].iloc[-1] > 1.0
+    assert np.all(np.diff(peaks) > 0) and peaks[0] < 3800.0 and peaks[-1] < 3899.0
+    assert (sweep["rheostat_kwh"] < 1e-6).all()
     # ... and is lower near the substation with its battery
     assert (near["peak_voltage_v"] < mid["peak_voltage_v"]).all()
-    assert near["peak_voltage_v"].max() < 3899.0 and (near["rheostat_kwh"] < 1e-6).all()
     # Figs 4.14-4.15: towards the substation the recovered energy rises and the line losses fall
     assert (near["recovered_kwh"] > mid["recovered_kwh"] - 1e-6).all()
     assert near["recovered_kwh"].iloc[-1] > mid["recovered_kwh"].iloc[-1] + 1.0
@@ -65,6 +66,21 @@ def test_thesis_directions(sweep):
     assert np.all(np.diff(near["recovered_kwh"].to_numpy()) > 0)
     # Figs 4.11-4.12: distance and time fall with the request
     assert np.all(np.diff(mid["braking_distance_m"]) < 0) and np.all(np.diff(mid["braking_time_s"]) < 0)
+
+
+def test_etr1000_limiter_mid_span_not_near_the_substation(tmp_path):
+    """Fig 4.13 / thesis 4.3: at 45 % request the ETR 1000 reaches the 3900 V limiter at x/l 0.5 (the rheostat
+    works) but not at x/l 0.8, where the battery at SSE06 (2.9 km away) takes the braking power. With a converter
+    that charges only 100 V above the no-load voltage (the traffic scenarios' storage) 0.8 limits too: the
+    direction rests on the storage taking energy from the no-load voltage up (docs/studies.md)."""
+    scn = mission_scenario("etr1000", "direttissima", (59.0, 73.5), tmp_path / "etr.yaml")
+    rev = feasibility_sweep(scn, [0.45], [0.5, 0.8], (59.0, 73.5), False)
+    mid, near = at(rev, 0.5).iloc[0], at(rev, 0.8).iloc[0]
+    assert mid["peak_voltage_v"] == pytest.approx(3900.0, abs=0.5) and mid["rheostat_kwh"] > 0.5
+    assert near["peak_voltage_v"] < 3890.0 and near["rheostat_kwh"] == 0.0
+    assert near["recovered_kwh"] > mid["recovered_kwh"]
+    conv = feasibility_sweep(scn, [0.45], [0.8], (59.0, 73.5), False, charge_offset_v=100.0).iloc[0]
+    assert conv["peak_voltage_v"] == pytest.approx(3900.0, abs=0.5) and conv["rheostat_kwh"] > 5.0
 
 
 def test_braking_phase_energy_closes(sweep):
@@ -93,11 +109,18 @@ def test_warning_where_braking_starts_below_the_target(tmp_path):
     assert "below the target 140 km/h" in early and late == ""
 
 
-def test_pool_keeps_the_case_order():
-    assert run_pool(math.sqrt, [16.0, 1.0, 9.0, 4.0], 2) == [4.0, 1.0, 3.0, 2.0]
-    assert run_pool(math.sqrt, [16.0], 1) == [4.0]
+def test_cases_run_through_the_sweep_cache(tmp_path):
+    """The study's cases go through railnet.sweep: a second run with the same cache recomputes nothing (the
+    cached rows are the computed ones), a changed case is computed; bad --workers is an InputError."""
+    path = write(tmp_path)
+    runner = Runner(workers=1, cache_dir=tmp_path / "cache", progress=False)
+    first = feasibility_sweep(path, [1.0], [0.9], (15.0, 30.0), False, runner)
+    assert len(ResultCache(tmp_path / "cache").keys()) == 1
+    again = feasibility_sweep(path, [1.0, 0.5], [0.9], (15.0, 30.0), False, runner)
+    assert len(ResultCache(tmp_path / "cache").keys()) == 2
+    pd.testing.assert_frame_equal(again.iloc[[0]], first)
     with pytest.raises(InputError, match="--workers"):
-        run_pool(math.sqrt, [1.0], 0)
+        feasibility_sweep(path, [1.0], [0.9], (15.0, 30.0), False, Runner(workers=0))
 
 
 def test_cli_two_by_two(tmp_path):

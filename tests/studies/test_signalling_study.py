@@ -1,5 +1,6 @@
-"""Thesis 4.5 directions: with signalling less is recovered than without; more emergency interventions save less;
-the third battery adds less than the second; the bundled headway restriction slows FR2 only; bad input exits 2."""
+"""Thesis 4.5 directions: with signalling less of the planned braking is recovered than without; more emergency
+interventions save less; the third battery adds less than the second; the bundled headway restriction slows FR2
+only; bad input exits 2."""
 
 from __future__ import annotations
 
@@ -10,7 +11,14 @@ from typer.testing import CliRunner
 import railnet
 from cli import app
 from railnet.studies import signalling as sg
-from railnet.studies.common import run_pool
+from railnet.studies.common import Runner, run_study_cases
+
+
+def run_all(cases: list[tuple[dict, str]]) -> pd.DataFrame:
+    """The labels and results of the study's cases, one row each, run on two workers."""
+    res = run_study_cases(sg.signalling_case, [sg.file_case(f, lab.get("planned_train")) for lab, f in cases],
+                          Runner(workers=2))
+    return pd.DataFrame([{**lab, **r} for (lab, _), r in zip(cases, res, strict=True)])
 
 
 def test_emergency_interventions_save_less(tmp_path):
@@ -25,12 +33,13 @@ def test_emergency_interventions_save_less(tmp_path):
 
 
 @pytest.mark.slow
-def test_more_interventions_save_less_on_every_route(tmp_path):
-    cases = sg.emergency_cases("e464", tmp_path, ["short", "medium", "long"], [0, 1, 2, 3])
-    df = pd.DataFrame([{**lab, **r} for (lab, _), r in zip(cases, run_pool(sg.run_file, [f for _, f in cases], 2),
-                                                             strict=True)])
+@pytest.mark.parametrize("vehicle", ["e464", "etr1000"])
+def test_more_interventions_save_less_on_every_route(tmp_path, vehicle):
+    """Figs 4.47-4.48, each intervention at cruising speed clear of the next braking (a full stop and restart)."""
+    df = run_all(sg.emergency_cases(vehicle, tmp_path, ["short", "medium", "long"], [0, 1, 2, 3]))
     for _, g in df.groupby("route"):
         g = g.sort_values("interventions")
+        assert list(g["emergency_interventions"]) == [0, 1, 2, 3]
         saved = g["regen_to_line_kwh"] - (g["traction_kwh"] - g["traction_kwh"].iloc[0])
         assert (saved.diff().dropna() < 0).all()
     # relative loss of three interventions is smaller on the long route (thesis Figs 4.47-4.48)
@@ -43,16 +52,26 @@ def test_more_interventions_save_less_on_every_route(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("vehicle", ["e464", "etr1000"])
 def test_signalling_recovers_less_and_third_battery_adds_less(tmp_path, vehicle):
-    cases = sg.batteries_cases(vehicle, tmp_path, [0, 1, 2, 3])
-    df = pd.DataFrame([{**lab, **r} for (lab, _), r in zip(cases, run_pool(sg.run_file, [f for _, f in cases], 2),
-                                                             strict=True)])
-    t = df.pivot_table(index="batteries", columns="signalling", values="recovered_pct_of_braking")
-    # the ETR 1000's third battery (SSE07) is 4 km from where the held train brakes for the red signal, so with
-    # three batteries signalling recovers more there (docs/studies.md); the other cases follow the thesis
-    checked = t if vehicle == "e464" else t.loc[[0, 1, 2]]
-    assert (checked[True] < checked[False]).all()
-    free = t[False]
-    assert free[3] - free[2] < free[2] - free[1]
+    """Figs 4.42-4.43. Of the braking the schedule planned (the first train's, whose energy the other train uses
+    when it runs on), less is recovered with signalling at every battery count; without signalling the third
+    battery adds less than the second."""
+    df = run_all(sg.batteries_cases(vehicle, tmp_path, [0, 1, 2, 3]))
+    planned = df.pivot_table(index="batteries", columns="signalling", values="planned_recovered_pct_of_braking")
+    assert (planned[True] < planned[False]).all()
+    share = df.pivot_table(index="batteries", columns="signalling", values="recovered_pct_of_braking")
+    free = share[False]
+    assert free[2] - free[1] > 0.5 and free[3] - free[2] < free[2] - free[1]
+    assert (share[True].diff().dropna() >= -1e-6).all()  # a battery never lowers the share
+    if vehicle == "e464":
+        assert (share[True] < share[False]).all()
+    else:
+        # ETR 1000, all braking counted: with signalling the held train's own braking for the red signal (at km
+        # 84.2) is extra braking work, and the third battery (SSE07, km 88.6) is 4 km from it: with three
+        # batteries it recovers that braking too, so signalling's share is then the higher (docs/studies.md)
+        assert (share.loc[[0, 1, 2], True] < share.loc[[0, 1, 2], False]).all()
+        held = df[df["signalling"]].set_index("batteries")
+        assert held.loc[3, "regen_to_line_kwh"] - held.loc[2, "regen_to_line_kwh"] > 30.0
+        assert share.loc[3, True] > share.loc[3, False]
 
 
 def test_cli_bad_input_exit_2(tmp_path):

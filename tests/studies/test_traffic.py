@@ -9,6 +9,7 @@ from typer.testing import CliRunner
 
 import railnet
 from cli import app
+from railnet.studies.common import Runner
 from railnet.studies.traffic import bundled_scenarios, traffic_study
 
 THESIS = railnet.paths.timetables_dir() / "thesis"
@@ -39,7 +40,7 @@ def test_missing_scenario_exit_2(tmp_path):
 
 @pytest.mark.slow
 def test_all_ten_scenarios_thesis_directions():
-    res = {r.row["scenario"]: r for r in traffic_study(bundled_scenarios(), workers=2)}
+    res = {r.row["scenario"]: r for r in traffic_study(bundled_scenarios(), Runner(workers=2))}
     assert len(res) == 10
     gain = {k: {b["battery"]: b["soc_gain_pct"] for b in r.batteries} for k, r in res.items()}
     # ETR 1000 one way sim 1: the central battery gains most (thesis: about 5 %, the span ends 2-3 %)
