@@ -267,17 +267,19 @@ def _time_at_km(doc: dict, km: float, work: Path) -> float:
 
 #: an emergency intervention is placed where the train cruises: at this share of the run's top speed or more, ...
 CRUISE_SHARE = 0.9
-#: ... not braking, and at least this far before its next braking (for a stop or a speed limit) [m]
+#: ... not braking, and far enough before its next braking to reach that speed again after the stop: the distance
+#: the train needed from its first departure to that speed, plus this margin [m]
 CLEAR_OF_BRAKING_M = 3000.0
 
 
 def _intervention_time(doc: dict, km: float, after_s: float, work: Path) -> float:
     """Time [s] of an emergency intervention aimed at ``km``: the moment, later than ``after_s``, nearest to ``km``
-    at which the train of the pre-run ``doc`` cruises (:data:`CRUISE_SHARE` of its top speed, not braking, at least
-    :data:`CLEAR_OF_BRAKING_M` before it next brakes). So every intervention stops the train from cruising speed
-    in the open line and costs a full stop and restart; an intervention just before a planned stop would cost
-    little (the train was about to brake anyway). Without such a moment (short routes that never cruise that
-    long): the first passage of ``km`` at 70 % of the top speed."""
+    at which the train of the pre-run ``doc`` cruises (:data:`CRUISE_SHARE` of its top speed, not braking) so far
+    before it next brakes that, stopped there, it would reach cruising speed again (its own acceleration distance
+    from the first departure + :data:`CLEAR_OF_BRAKING_M`). So every intervention costs a full stop from cruising
+    speed and a full restart; one just before a planned stop would cost little (the train was about to brake
+    anyway and restarts only for the last stretch). Without such a moment (routes that never cruise that long):
+    the first passage of ``km`` at 70 % of the top speed."""
     from railnet.engine.simulate import simulate
     from railnet.model.loader import load_scenario
 
@@ -285,13 +287,15 @@ def _intervention_time(doc: dict, km: float, after_s: float, work: Path) -> floa
     tr = res.trains
     t, x, v = (tr[c].to_numpy() for c in ("t_s", "position_m", "speed_mps"))
     braking = (tr["brake_electric_n"].to_numpy() + tr["brake_pneumatic_n"].to_numpy()) > 0.0
+    cruise = v >= CRUISE_SHARE * v.max()
+    accel_m = abs(x[int(np.argmax(cruise))] - x[0])
     next_brake_m = np.empty_like(x)  # position where the train next brakes (inf: never again)
     nxt = np.inf
     for i in range(len(x) - 1, -1, -1):
         if braking[i]:
             nxt = x[i]
         next_brake_m[i] = nxt
-    ok = (v >= CRUISE_SHARE * v.max()) & ~braking & (next_brake_m - x >= CLEAR_OF_BRAKING_M) & (t > after_s)
+    ok = cruise & ~braking & (next_brake_m - x >= accel_m + CLEAR_OF_BRAKING_M) & (t > after_s)
     if not ok.any():
         late = (x >= km * 1000.0) & (v >= 0.7 * v.max()) & (t > after_s)
         return float(t[int(np.argmax(late))])

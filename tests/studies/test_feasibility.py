@@ -58,10 +58,12 @@ def test_thesis_directions(sweep):
     assert (sweep["rheostat_kwh"] < 1e-6).all()
     # ... and is lower near the substation with its battery
     assert (near["peak_voltage_v"] < mid["peak_voltage_v"]).all()
-    # Figs 4.14-4.15: towards the substation the recovered energy rises and the line losses fall
+    # Figs 4.14-4.15: towards the substation the recovered energy does not fall, the line losses fall and more
+    # reaches the batteries (below the limiter what the train returns cannot depend on where it brakes: only the
+    # losses on its way to the batteries do; docs/studies.md)
     assert (near["recovered_kwh"] > mid["recovered_kwh"] - 1e-6).all()
-    assert near["recovered_kwh"].iloc[-1] > mid["recovered_kwh"].iloc[-1] + 1.0
     assert (near["line_losses_kwh"] < mid["line_losses_kwh"]).all()
+    assert (near["storage_charge_kwh"] > mid["storage_charge_kwh"]).all()
     # Fig 4.19 (E464): the recovered energy rises with the braking request
     assert np.all(np.diff(near["recovered_kwh"].to_numpy()) > 0)
     # Figs 4.11-4.12: distance and time fall with the request
