@@ -120,7 +120,7 @@ def speed_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
     if trains["train_id"].nunique() <= MAX_LEGEND:
         return _per_train_figure(trains, "speed_mps", MPS_TO_KMH, "speed [km/h]", "Speed of every train", 3.6,
                                  clock)
-    tracks = list(dict.fromkeys(trains["track"].astype(str))) if "track" in trains else ["all"]
+    tracks = sorted(set(trains["track"].astype(str))) if "track" in trains else ["all"]
     with pyplot() as plt:
         fig, axes = plt.subplots(len(tracks), 1, figsize=(10, 2.6 * len(tracks) + 0.6), sharex=True, squeeze=False)
         n = 0
@@ -145,7 +145,7 @@ def time_distance_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
     :data:`MAX_LEGEND` trains coloured by track (direction), with a legend of the tracks."""
     if trains["train_id"].nunique() <= MAX_LEGEND or "track" not in trains:
         return _per_train_figure(trains, "position_m", 1e-3, "position [km]", "Time-distance diagram", 4.5, clock)
-    tracks = list(dict.fromkeys(trains["track"].astype(str)))
+    tracks = sorted(set(trains["track"].astype(str)))
     colour = dict(zip(tracks, _colours(len(tracks)), strict=True))
     with pyplot() as plt:
         fig, ax = plt.subplots(figsize=(10, 4.5))

@@ -234,3 +234,32 @@ def test_a_directory_mixing_two_runs_is_refused(tmp_path, run_dir):
     (run / "summary.json").write_text(json.dumps(s))
     r = runner.invoke(app, ["report", str(run)])
     assert r.exit_code == 2 and "mixes two runs" in r.stderr
+
+
+def test_clock_axes_for_timetabled_runs(run_dir):
+    """A timetabled run's clock is the time of day: ticks HH:MM at whole minutes, the data unchanged (minutes)."""
+    trains = pd.read_csv(run_dir / "trains.csv").assign(t_s=lambda d: d["t_s"] + 7 * 3600.0)  # from 07:00
+    ax = F.speed_figure(trains, clock=True).axes[0]
+    ax.figure.canvas.draw()
+    labels = [t.get_text() for t in ax.get_xticklabels() if t.get_text()]
+    assert labels and all(len(x) == 5 and x[2] == ":" for x in labels) and "07:00" in labels
+    assert ax.get_xlabel() == "time of day [HH:MM]"
+    np.testing.assert_allclose(ax.lines[0].get_xdata(), trains[trains["train_id"] == "T1"]["t_s"] / 60.0)
+    assert F.speed_figure(trains).axes[0].get_xlabel() == "time [min]"
+
+
+def test_many_trains_pantograph_spread_and_tracks(tmp_path):
+    """Above MAX_LEGEND trains the pantograph figure shows the lowest / median / highest over the running trains
+    (checked against the table), the time-distance diagram one colour and legend entry per track."""
+    ids = [f"R{i:03d}" for i in range(30)]
+    trains = pd.read_csv(_synthetic_run(tmp_path / "run", ids, 2) / "trains.csv", dtype={"track": str})
+    trains.loc[trains["train_id"].isin(ids[::2]), "track"] = "2"
+    ax_v = F.pantograph_figure(trains).axes[0]
+    median, lowest = ax_v.lines[0], ax_v.lines[1]
+    expect = trains.groupby("t_s")["pantograph_voltage_v"]
+    np.testing.assert_allclose(lowest.get_ydata(), expect.min().to_numpy())
+    np.testing.assert_allclose(median.get_ydata(), expect.median().to_numpy())
+    td = F.time_distance_figure(trains).axes[0]
+    assert [t.get_text() for t in td.get_legend().get_texts()] == ["track 1 (15 trains)", "track 2 (15 trains)"]
+    sp = F.speed_figure(trains)
+    assert len(sp.axes) == 2 and sum(len(a.lines) for a in sp.axes) == 30
