@@ -272,7 +272,7 @@ def signalling(
                 t = g.pivot_table(index="batteries", columns="signalling", values="recovered_pct_of_braking")
                 t = t.rename(columns={False: "without", True: "with"})
                 p = g.pivot_table(index="batteries", columns="signalling", values="planned_recovered_pct_of_braking")
-                t[["planned_without", "planned_with"]] = p[[False, True]].to_numpy()
+                t = t.join(p.rename(columns={False: "planned_without", True: "planned_with"}))
                 who = g["planned_train"].iloc[0]
                 figs.append(bars_png(t.rename(index=lambda n: f"{n} batteries"),
                                      [("without", "all braking, without signalling"),

@@ -80,7 +80,7 @@ def test_etr1000_limiter_mid_span_not_near_the_substation(tmp_path):
     mid, near = at(rev, 0.5).iloc[0], at(rev, 0.8).iloc[0]
     assert mid["peak_voltage_v"] == pytest.approx(3900.0, abs=0.5) and mid["rheostat_kwh"] > 0.5
     assert near["peak_voltage_v"] < 3890.0 and near["rheostat_kwh"] == 0.0
-    assert near["recovered_kwh"] > mid["recovered_kwh"]
+    assert near["line_losses_kwh"] < 0.7 * mid["line_losses_kwh"]
     conv = feasibility_sweep(scn, [0.45], [0.8], (59.0, 73.5), False, charge_offset_v=100.0).iloc[0]
     assert conv["peak_voltage_v"] == pytest.approx(3900.0, abs=0.5) and conv["rheostat_kwh"] > 5.0
 

@@ -91,3 +91,19 @@ def test_headway_restriction_slows_fr2_only():
     inside = tr[(tr["position_m"] > 80_500) & (tr["position_m"] < 85_000)]
     vmax = inside.groupby("train_id")["speed_mps"].max() * 3.6
     assert vmax["FR1"] > 200.0 and vmax["FR2"] <= 120.0 + 1.0
+
+
+@pytest.mark.slow
+def test_cli_batteries_part_resumes_from_its_cache(tmp_path):
+    args = ["study", "signalling", "--vehicles", "e464", "--parts", "batteries", "--batteries", "0,1",
+            "--workers", "2", "--out", str(tmp_path / "o")]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    df = pd.read_csv(tmp_path / "o" / "signalling_batteries.csv")
+    assert len(df) == 4 and df["planned_recovered_pct_of_braking"].between(0, 100).all()
+    assert (tmp_path / "o" / "signalling_batteries_e464.png").stat().st_size > 10_000
+    cached = sorted(p.name for p in (tmp_path / "o" / "cache").glob("??/*.pkl"))
+    assert len(cached) == 4
+    again = CliRunner().invoke(app, args)  # every case from the cache: the same table
+    assert again.exit_code == 0
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "o" / "signalling_batteries.csv"), df)
