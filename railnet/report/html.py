@@ -156,15 +156,26 @@ def _balance_html(summary: dict[str, Any]) -> str:
     return _html_table(["", "kWh", "note"], rows, "balance")
 
 
-def _trains_html(summary: dict[str, Any]) -> str:
+def _clock(t_s: Any) -> str:
+    """HH:MM:SS of a time of day [s] (hours may pass 24); '-' when absent."""
+    if not isinstance(t_s, int | float) or t_s != t_s:
+        return "-"
+    k = int(round(float(t_s)))
+    return f"{k // 3600:02d}:{k % 3600 // 60:02d}:{k % 60:02d}"
+
+
+def _trains_html(summary: dict[str, Any], clock: bool = False) -> str:
+    """The per-train table; ``clock``: departure and arrival as times of day (timetabled runs)."""
     rows = []
+    when = (lambda x: _clock(x)) if clock else (lambda x: _num(x, ",.0f"))  # noqa: E731
     for tid, t in (summary.get("trains") or {}).items():
-        rows.append([_e(tid), _e(t.get("vehicle", "")), _e(t.get("track", "")), _num(t.get("depart_s"), ",.0f"),
-                     _num(t.get("arrival_s"), ",.0f"), _num((t.get("distance_m") or 0.0) / 1000.0, ",.2f"),
+        rows.append([_e(tid), _e(t.get("vehicle", "")), _e(t.get("track", "")), when(t.get("depart_s")),
+                     when(t.get("arrival_s")), _num((t.get("distance_m") or 0.0) / 1000.0, ",.2f"),
                      _num(t.get("max_speed_kmh"), ",.0f"), _num(t.get("energy_drawn_kwh")),
                      _num(t.get("energy_regenerated_kwh")), _num(t.get("energy_rheostat_kwh")),
                      _num(t.get("energy_aux_kwh"))])
-    return _html_table(["train", "vehicle", "track", "departure [s]", "arrival [s]", "distance [km]",
+    unit = "[HH:MM:SS]" if clock else "[s]"
+    return _html_table(["train", "vehicle", "track", f"departure {unit}", f"arrival {unit}", "distance [km]",
                         "top speed [km/h]", "drawn [kWh]", "regenerated [kWh]", "rheostat [kWh]",
                         "auxiliaries [kWh]"], rows, "trains")
 
@@ -255,7 +266,7 @@ def build_report(run_dir: Path) -> list[Path]:
     if solver.get("non_converged_steps") or solver.get("curtailed_steps"):
         parts.append(f"<p class=\"note\">Solver: {_num(solver.get('non_converged_steps', 0), 'd')} non-converged "
                      f"steps, {_num(solver.get('curtailed_steps', 0), 'd')} steps with curtailed traction.</p>")
-    parts += ["<h2>Energy balance</h2>", _balance_html(s), "<h2>Trains</h2>", _trains_html(s)]
+    parts += ["<h2>Energy balance</h2>", _balance_html(s), "<h2>Trains</h2>", _trains_html(s, clock)]
     if s.get("substations"):
         parts += ["<h2>Substations</h2>", _substations_html(s),
                   '<p class="note">Net = energy out - returned - change of energy stored in the devices at that '
