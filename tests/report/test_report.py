@@ -263,3 +263,12 @@ def test_many_trains_pantograph_spread_and_tracks(tmp_path):
     assert [t.get_text() for t in td.get_legend().get_texts()] == ["track 1 (15 trains)", "track 2 (15 trains)"]
     sp = F.speed_figure(trains)
     assert len(sp.axes) == 2 and sum(len(a.lines) for a in sp.axes) == 30
+
+
+def test_timetabled_trains_table_in_clock_time():
+    from railnet.report.html import _trains_html
+
+    s = {"trains": {"FR_0700": {"vehicle": "ETR 1000", "depart_s": 25200.0, "arrival_s": 29819.9994}}}
+    doc = _trains_html(s, clock=True)
+    assert "departure [HH:MM:SS]" in doc and "07:00:00" in doc and "08:17:00" in doc
+    assert "25,200" in _trains_html(s) and "departure [s]" in _trains_html(s)
