@@ -52,22 +52,26 @@ def test_more_interventions_save_less_on_every_route(tmp_path, vehicle):
 @pytest.mark.slow
 @pytest.mark.parametrize("vehicle", ["e464", "etr1000"])
 def test_signalling_recovers_less_and_third_battery_adds_less(tmp_path, vehicle):
-    """Figs 4.42-4.43. Of the braking the schedule planned (the first train's, whose energy the other train uses
-    when it runs on), less is recovered with signalling at every battery count; without signalling the third
-    battery adds less than the second."""
+    """Figs 4.42-4.43: less is recovered with signalling (the held train cannot take the braking train's energy,
+    and brakes itself); without signalling the third battery adds less than the second."""
     df = run_all(sg.batteries_cases(vehicle, tmp_path, [0, 1, 2, 3]))
-    planned = df.pivot_table(index="batteries", columns="signalling", values="planned_recovered_pct_of_braking")
-    assert (planned[True] < planned[False]).all()
     share = df.pivot_table(index="batteries", columns="signalling", values="recovered_pct_of_braking")
+    planned = df.pivot_table(index="batteries", columns="signalling", values="planned_recovered_pct_of_braking")
     free = share[False]
     assert free[2] - free[1] > 0.5 and free[3] - free[2] < free[2] - free[1]
     assert (share[True].diff().dropna() >= -1e-6).all()  # a battery never lowers the share
+    # without batteries the planned braking is recovered only by the running train: the red signal takes that away
+    assert planned.loc[0, True] < 0.5 * planned.loc[0, False]
     if vehicle == "e464":
         assert (share[True] < share[False]).all()
+        # below the limiter a battery absorbs the planned braking whether or not the other train draws
+        assert (abs(planned.loc[[1, 2, 3], True] - planned.loc[[1, 2, 3], False]) < 3.0).all()
     else:
-        # ETR 1000, all braking counted: with signalling the held train's own braking for the red signal (at km
-        # 84.2) is extra braking work, and the third battery (SSE07, km 88.6) is 4 km from it: with three
-        # batteries it recovers that braking too, so signalling's share is then the higher (docs/studies.md)
+        # the ETR 1000 reaches the limiter: its planned braking loses the running train's draw at every count
+        assert (planned[True] < planned[False] - 5.0).all()
+        # all braking counted: the held train's own braking for the red signal (km 84.2) is extra braking work,
+        # and the third battery (SSE07, km 88.6) is 4 km from it: with three batteries that braking is recovered
+        # too, so signalling's share is then the higher (docs/studies.md)
         assert (share.loc[[0, 1, 2], True] < share.loc[[0, 1, 2], False]).all()
         held = df[df["signalling"]].set_index("batteries")
         assert held.loc[3, "regen_to_line_kwh"] - held.loc[2, "regen_to_line_kwh"] > 30.0
