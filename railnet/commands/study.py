@@ -38,6 +38,8 @@ Cache = Annotated[bool, typer.Option(
 def _runner(out: Path, workers: int, scheduler: str | None, dask_local: bool, cache: bool) -> Runner:
     if scheduler is not None and dask_local:
         raise InputError(Problem("--scheduler", "", "give either --scheduler or --dask-local, not both"))
+    if workers < 1:
+        raise InputError(Problem("--workers", "", f"must be >= 1, got {workers}"))
     return Runner(workers=workers, scheduler=scheduler, dask_local=dask_local,
                   cache_dir=out / "cache" if cache else None)
 
@@ -71,8 +73,8 @@ def feasibility(
     without_storage: Annotated[bool, typer.Option(
         help="also run every case without the batteries at the span's substations")] = True,
     charge_offset_v: Annotated[float, typer.Option(
-        help="the batteries charge above the substation no-load voltage + this [V]; 0: the thesis's reversible "
-             "system, 100: the storage converter default of the traffic scenarios")] = 0.0,
+        help="the batteries' charge threshold above the substation no-load voltage [V]; 0: the thesis's "
+             "reversible system, 100: the storage converter default of the traffic scenarios")] = 0.0,
     workers: Workers = 1,
     scheduler: Scheduler = None,
     dask_local: DaskLocal = False,

@@ -145,6 +145,9 @@ def test_cli_two_by_two(tmp_path):
     (["--span", "15:30", "--requests", "0.5:0.1:0.1"], "--requests"),
     (["--span", "15:30", "--requests", ""], "empty range"),
     (["--span", "15:30", "--positions", "0.5,1.5"], "--positions"),
+    (["--span", "15:30", "--charge-offset-v", "-5"], "--charge-offset-v"),
+    (["--span", "15:30", "--scheduler", "tcp://127.0.0.1:1", "--dask-local"], "not both"),
+    (["--span", "15:30", "--workers", "0"], "--workers"),
 ])
 def test_bad_input_exit_2(tmp_path, args, where):
     res = CliRunner().invoke(app, ["study", "feasibility", write(tmp_path), "--out", str(tmp_path / "o"), *args])
