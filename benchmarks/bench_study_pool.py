@@ -1,15 +1,15 @@
-"""Benchmark: a feasibility sweep on 1 worker against N workers (local process pool).
+"""Benchmark: a feasibility sweep on 1 worker against N workers (railnet.sweep's local process pool).
 
-Runs the same cases (E464 + 5 Vivalto on Rimini-Bologna, span SSE06-SSE07, batteries at both substations) with
-``--workers 1`` and ``--workers N`` and prints wall times, the speed-up, and the machine's load average, which
-matters: on a shared machine the speed-up is bounded by the cores actually free. Run from the repository root:
-``python benchmarks/bench_study_pool.py [N]``.
+Runs the same 24 cases (E464 + 5 Vivalto on Rimini-Bologna, span SSE06-SSE07, batteries at both substations) with
+``--workers 1`` (in this process) and ``--workers N`` and prints wall times, the speed-up and the machine's load
+average before each, which matters: on a shared machine the speed-up is bounded by the cores actually free. The
+kernels' cache and the pool's fork server are warmed first (a user pays those once per machine / per command).
+Run from the repository root: ``python benchmarks/bench_study_pool.py [N]``.
 """
 
 from __future__ import annotations
 
 import os
-import resource
 import sys
 import tempfile
 import time
@@ -20,22 +20,25 @@ def main(workers: int = 2) -> None:
     from railnet.studies.common import Runner
     from railnet.studies.feasibility import feasibility_sweep, mission_scenario
 
+    span = (78.2, 94.3)
     with tempfile.TemporaryDirectory() as tmp:
-        scn = mission_scenario("e464_5vivalto", "rimini_bologna", (78.2, 94.3), Path(tmp) / "s.yaml",
+        scn = mission_scenario("e464_5vivalto", "rimini_bologna", span, Path(tmp) / "s.yaml",
                                target_kmh=160.0, blending="electric_request")
-        req, pos = [0.25, 0.5, 0.75, 1.0], [0.2, 0.5, 0.8]
-        feasibility_sweep(scn, req[:1], pos[:1], (78.2, 94.3), False, Runner(1, progress=False))  # warm the kernels
-        times = {}
+        req, pos = [0.25, 0.5, 0.75, 1.0], [0.2, 0.4, 0.5, 0.6, 0.8, 1.0]
+        feasibility_sweep(scn, req[:1], pos[:1], span, False, Runner(1, progress=False))  # compiled kernels
+        feasibility_sweep(scn, req[:1], pos[:workers], span, False, Runner(workers, progress=False))  # fork server
+        times, rows = {}, {}
         for w in (1, workers):
-            load = os.getloadavg()[0]
-            cpu0 = time.process_time() + resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
+            load = os.getloadavg()
             t0 = time.perf_counter()
-            df = feasibility_sweep(scn, req, pos, (78.2, 94.3), False, Runner(w, progress=False))
+            df = feasibility_sweep(scn, req, pos, span, False, Runner(w, progress=False))
             times[w] = time.perf_counter() - t0
-            cpu = time.process_time() + resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - cpu0
-            print(f"{len(df)} cases on {w} worker(s): {times[w]:.1f} s wall, {cpu:.1f} s CPU (load average "
-                  f"before: {load:.1f}, {os.cpu_count()} cores)")
-        print(f"speed-up {workers} workers / 1: {times[1] / times[workers]:.2f}x (bounded by the free cores)")
+            rows[w] = df.drop(columns=["warning"]).round(9)
+            print(f"{len(df)} cases on {w} worker(s): {times[w]:.1f} s wall (load average before: "
+                  f"{load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} over 1 / 5 / 15 min, {os.cpu_count()} cores)")
+        same = rows[1].equals(rows[workers])
+        print(f"speed-up {workers} workers / 1: {times[1] / times[workers]:.2f}x (bounded by the free cores); "
+              f"results identical: {same}")
 
 
 if __name__ == "__main__":

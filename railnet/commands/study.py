@@ -276,7 +276,7 @@ def signalling(
                 p = g.pivot_table(index="batteries", columns="signalling", values="planned_recovered_pct_of_braking")
                 t = t.join(p.rename(columns={False: "planned_without", True: "planned_with"}))
                 who = g["planned_train"].iloc[0]
-                figs.append(bars_png(t.rename(index=lambda n: f"{n} batteries"),
+                figs.append(bars_png(t.rename(index=lambda n: f"{n} battery" if n == 1 else f"{n} batteries"),
                                      [("without", "all braking, without signalling"),
                                       ("with", "all braking, with signalling"),
                                       ("planned_without", f"planned braking ({who}), without signalling"),
