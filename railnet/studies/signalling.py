@@ -61,7 +61,7 @@ def run_file(path: str, planned_train: str | None = None) -> dict[str, float]:
     """Simulate a scenario file; the whole-run energies [kWh] and intervention counts. With ``planned_train``
     also that train's own regeneration and braking work (``planned_*``: the braking the schedule planned)."""
     from railnet.engine.simulate import simulate
-    from railnet.model.loader import load_scenario
+    from railnet.scenario import load_scenario
 
     res = simulate(load_scenario(path))
     e = res.summary["energy_kwh"]
@@ -175,8 +175,9 @@ def _red_for_the_running_train(base: dict, notice_m: float, work: Path) -> tuple
     """The red-signal constraint for the train that goes on, and the id of the train that brakes first."""
     from railnet import paths
     from railnet.engine.simulate import simulate
-    from railnet.model.loader import load_scenario, load_topology
-    from railnet.model.signalling import build_layouts
+    from railnet.model.loader import load_topology
+    from railnet.scenario import load_scenario
+    from railnet.signalling.inputs import build_layouts
 
     pre = copy.deepcopy(base)
     pre["storage"] = []
@@ -256,7 +257,7 @@ def route_length_km(vehicle: str, route: str) -> float:
 def _time_at_km(doc: dict, km: float, work: Path) -> float:
     """First time [s] the train passes ``km`` at 70 % or more of its top speed in that run (not in a station)."""
     from railnet.engine.simulate import simulate
-    from railnet.model.loader import load_scenario
+    from railnet.scenario import load_scenario
 
     res = simulate(load_scenario(_write(doc, work / "_pre.yaml")))
     tr = res.trains
@@ -281,7 +282,7 @@ def _intervention_time(doc: dict, km: float, after_s: float, work: Path) -> floa
     anyway and restarts only for the last stretch). Without such a moment (routes that never cruise that long):
     the first passage of ``km`` at 70 % of the top speed."""
     from railnet.engine.simulate import simulate
-    from railnet.model.loader import load_scenario
+    from railnet.scenario import load_scenario
 
     res = simulate(load_scenario(_write(doc, work / "_pre.yaml")))
     tr = res.trains
