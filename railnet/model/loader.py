@@ -379,16 +379,3 @@ def read_scenario(path: str | Path) -> ScenarioInput:
     if problems:
         raise InputError(problems)
     return ScenarioInput(spec, topo, models, file)
-
-
-_MOVED = ("Scenario", "load_scenario", "check_budget", "validate_file")
-
-
-def __getattr__(name: str):  # noqa: ANN202 - module attribute hook (PEP 562)
-    """Names that moved to :mod:`railnet.scenario` (compiling vehicles is the runtime's, not the model's), still
-    reachable from here for code written against the old place; nothing is imported until one is asked for."""
-    if name in _MOVED:
-        import importlib
-
-        return getattr(importlib.import_module("railnet.scenario"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
