@@ -46,7 +46,19 @@ def compile_scenario(inp: ScenarioInput) -> Scenario:
 
 def load_scenario(path: str | Path) -> Scenario:
     """Read, validate and compile a scenario with its topology and vehicles (paths relative to the scenario)."""
+    if _is_station_scenario(path):  # traffic through a station area's track graph (railnet.stations)
+        from railnet.stations.run import load_station_scenario
+
+        return load_station_scenario(path)
     return compile_scenario(read_scenario(path))
+
+
+def _is_station_scenario(path: str | Path) -> bool:
+    try:
+        data = read_yaml(path)
+    except InputError:
+        return False  # read_scenario names the problem
+    return isinstance(data, dict) and "station_services" in data
 
 
 def check_budget(scn: Scenario) -> None:
@@ -67,7 +79,9 @@ def validate_file(path: str | Path) -> str:
     data = read_yaml(path)
     kind = infer_kind(data)
     if kind == "scenario":
-        check_budget(load_scenario(path))
+        scn = load_scenario(path)
+        if getattr(scn, "station", None) is None:  # a station scenario's bound is the engine's, checked at run
+            check_budget(scn)
     elif kind == "topology":
         load_topology(path)
     elif kind == "rollingstock":

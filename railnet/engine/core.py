@@ -1,7 +1,8 @@
 """The engine: N trains on one topology, each with its route, vehicle and departure time.
 
 :class:`Engine` owns the train state and wires the parts together: the clock (railnet.engine.clock: simpy
-ticks and the run's budget), the step (railnet.engine.step with the compiled kernels), the supply and its
+ticks and the run's budget), the step (railnet.engine.step with the compiled kernels; railnet.engine.stretch runs
+the ticks between simpy events in one compiled call where it applies), the supply and its
 booking (railnet.engine.supply, railnet.engine.booking) and the recording (railnet.engine.recorder for the
 trains table, railnet.engine.recording for events and the raw output). simpy schedules what happens at a
 moment (departures, dwell ends); status changes (arrival, dwell, stall) are handled here.
@@ -26,6 +27,7 @@ from railnet.engine.ledger import Ledger
 from railnet.engine.recorder import Recorder
 from railnet.engine.recording import EngineOutput, EventLog, StalledTrain, TrainEvent
 from railnet.engine.step import Stepper
+from railnet.engine.stretch import StretchRunner, compiled_loop_applies
 from railnet.engine.supply import NetworkSupply
 from railnet.model.line import Topology
 from railnet.physics.resistance import curve_resistance_per_mille
@@ -57,6 +59,7 @@ class EngineConfig:
     storage_source: str = "storage"
     signalling: object | None = None  # railnet.model.signalling.ScenarioSignalling (enabled) or None
     tables: object | None = None  # railnet.io.tables.TableStore the time series stream to; None: in memory
+    compiled_loop: bool = True  # ticks between simpy events in one compiled call where the step allows it
     outages: list = field(default_factory=list)  # (substation id, from [s], to [s] or inf): railnet.engine.outages
 
 
@@ -116,6 +119,7 @@ class Engine:
         self.book = (SupplyBook(self.supply, n, cfg.record, self.fleet.rheostat, self.recorder)
                      if self.supply is not None else None)
         self.stepper = Stepper(self)
+        self.stretch = StretchRunner(self) if cfg.compiled_loop and compiled_loop_applies(self) else None
         self.env = simpy.Environment()
         self.steps = 0
 
@@ -140,6 +144,13 @@ class Engine:
                 st.pending[i] = t_s
         return self.env.process(proc())
 
+    def _idle(self) -> bool:
+        """No train is on the network and no status change is due: a step would change nothing (the network is
+        not solved while no train is on it, as in :meth:`Stepper.step`)."""
+        st = self.state
+        k = st.status
+        return bool(np.all(((k == WAITING) | (k == DONE)) & np.isinf(st.pending)))
+
     def _busy(self) -> bool:
         """Something can still happen: a train waits, runs or dwells (statuses below DONE)."""
         return bool((self.state.status < DONE).any())
@@ -154,7 +165,7 @@ class Engine:
             start_outages(self.env, self.supply.net, self.cfg.outages, self.cfg.dt_s)
         counter = [0]
         clock = self.env.process(clock_process(self.env, self.cfg.dt_s, self.horizon_s, self._busy,
-                                               self.stepper.step, progress, counter))
+                                               self.stepper.step, progress, counter, self.stretch, self._idle))
         self.env.run(until=clock)  # later departures or dwell ends never reached do not move the clock
         self.steps = counter[0]
         st, book = self.state, self.book

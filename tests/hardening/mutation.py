@@ -311,6 +311,7 @@ def sweep(mutants: list[Mutant], directory: Path, timeout_s: float = 30.0, mem_b
     import railnet.model.loader  # noqa: F401
     import railnet.scenario  # noqa: F401
     import railnet.signalling.frame  # noqa: F401
+    import railnet.stations.run  # noqa: F401  (station scenarios)
 
     res: dict[str, list[str]] = {}
     pending = list(enumerate(mutants))
