@@ -91,7 +91,9 @@ class ScenarioInput:
         return self.spec.dt_s
 
 
-def _resolve(ref: str, base: Path, bundled: Path, file: str, where: str, what: str) -> Path:
+def resolve_input(ref: str, base: Path, bundled: Path, file: str, where: str, what: str) -> Path:
+    """The file ``ref`` names: a path relative to ``base`` or a bundled name in ``bundled``; an InputError at
+    ``file``/``where`` when it is neither."""
     try:
         return paths.resolve(ref, base, bundled)
     except FileNotFoundError:
@@ -284,7 +286,7 @@ def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -
     assert tt is not None
     services, origins = timetable_services(tt, file)
     if tt.csv is not None:
-        more = read_timetable_csv(_resolve(tt.csv, base, base, file, "timetable.csv", "timetable CSV"))
+        more = read_timetable_csv(resolve_input(tt.csv, base, base, file, "timetable.csv", "timetable CSV"))
         services, origins = services + more[0], origins + more[1]
     if tt.gtfs is not None:
         folder = base / tt.gtfs.path
@@ -344,12 +346,12 @@ def read_scenario(path: str | Path) -> ScenarioInput:
     file = str(path)
     spec = validate(ScenarioFile, _read_kind(path, "scenario"), file)
     base = Path(path).resolve().parent
-    topo_path = _resolve(spec.topology, base, paths.topologies_dir(), file, "topology", "topology")
+    topo_path = resolve_input(spec.topology, base, paths.topologies_dir(), file, "topology", "topology")
     topo = load_topology(topo_path, (file, "topology"))
     models: dict[str, Vehicle] = {}
     problems: list[Problem] = []
     for key, ref in spec.vehicles.items():
-        vpath = _resolve(ref.file, base, paths.rollingstock_dir(), file, f"vehicles.{key}.file", "vehicle")
+        vpath = resolve_input(ref.file, base, paths.rollingstock_dir(), file, f"vehicles.{key}.file", "vehicle")
         veh = load_vehicle(vpath, (file, f"vehicles.{key}.file"))
         if ref.blending is not None:
             veh = veh.model_copy(update={"blending": veh.blending.model_copy(update={"strategy": ref.blending})})

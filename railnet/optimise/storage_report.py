@@ -12,6 +12,7 @@ import pandas as pd
 
 from railnet.io.writers import atomic_write, write_json, write_table
 from railnet.optimise.storage import Outcome, PlacementProblem
+from railnet.report.html import cell_text
 
 CONFIG_COLUMNS = ["configuration", "devices", "investment_eur", "saving_kwh_per_run", "saving_pct",
                   "yearly_saving_mwh", "lifetime_saving_mwh", "replacement_cost_eur", "residual_value_eur", "npv_eur",
@@ -149,7 +150,7 @@ def _html(path: Path, p: PlacementProblem, conf: pd.DataFrame, marg: pd.DataFram
           fig: str) -> Path:
     def table(df: pd.DataFrame) -> str:
         head = "".join(f"<th>{escape(c)}</th>" for c in df.columns)
-        body = "".join("<tr>" + "".join(f"<td>{escape(_fmt(v))}</td>" for v in row) + "</tr>"
+        body = "".join("<tr>" + "".join(f"<td>{escape(cell_text(v))}</td>" for v in row) + "</tr>"
                        for row in df.itertuples(index=False))
         return f"<table><tr>{head}</tr>{body}</table>"
     e = p.econ
@@ -167,11 +168,3 @@ def _html(path: Path, p: PlacementProblem, conf: pd.DataFrame, marg: pd.DataFram
             + table(marg) + "<h2>Every simulated configuration</h2>" + table(conf) + "</body></html>")
     atomic_write(path, lambda q: q.write_text(html))
     return path
-
-
-def _fmt(x: Any) -> str:
-    if x is None or (isinstance(x, float) and math.isnan(x)):
-        return "-"
-    if isinstance(x, float):
-        return f"{x:,.2f}" if abs(x) < 100 else f"{x:,.0f}"
-    return str(x)

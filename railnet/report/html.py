@@ -8,6 +8,7 @@ import base64
 import hashlib
 import html
 import json
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -142,6 +143,16 @@ def _num(x: Any, fmt: str = ",.1f") -> str:
     if isinstance(x, int | float):
         return format(x, fmt)
     return _e(x)
+
+
+def cell_text(x: Any) -> str:
+    """A table cell's text: "-" for a missing value, two decimals below 100, whole numbers above, with thousands
+    separators."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    if isinstance(x, float):
+        return f"{x:,.2f}" if abs(x) < 100 else f"{x:,.0f}"
+    return str(x)
 
 
 def _html_table(headers: list[str], rows: list[list[str]], cls: str) -> str:

@@ -23,7 +23,7 @@ from railnet.errors import InputError, Problem
 from railnet.io.yamlio import read_yaml
 from railnet.model.base import validate
 from railnet.model.line import Topology
-from railnet.model.loader import load_topology, load_vehicle
+from railnet.model.loader import load_topology, load_vehicle, resolve_input
 from railnet.model.scenario import Run, ScenarioFile, StopSpec, TimetableProfile
 from railnet.physics.vehicle import VehicleParams
 from railnet.scenario import Scenario
@@ -53,14 +53,6 @@ class StationScenario(Scenario):
     station: StationParts | None = field(default=None)
 
 
-def _resolve(ref: str, base: Path, bundled: Path, file: str, where: str, what: str) -> Path:
-    try:
-        return paths.resolve(ref, base, bundled)
-    except FileNotFoundError:
-        raise InputError.single(file, where, f"{what} {ref!r} not found (neither a path relative to the "
-                                             f"scenario nor a bundled name in {bundled})") from None
-
-
 def is_station_scenario(data: Any) -> bool:
     return isinstance(data, dict) and "station_services" in data
 
@@ -70,7 +62,7 @@ def load_station_scenario(path: str | Path) -> StationScenario:
     file = str(path)
     spec = validate(StationScenarioFile, read_yaml(path), file)
     base = Path(path).resolve().parent
-    area = load_topology(_resolve(spec.topology, base, paths.topologies_dir(), file, "topology", "topology"),
+    area = load_topology(resolve_input(spec.topology, base, paths.topologies_dir(), file, "topology", "topology"),
                          (file, "topology"))
     g = area.station_graph
     if g is None:
@@ -78,7 +70,7 @@ def load_station_scenario(path: str | Path) -> StationScenario:
     vehicles: dict[str, VehicleParams] = {}
     probs: list[Problem] = []
     for key, ref in spec.vehicles.items():
-        veh = load_vehicle(_resolve(ref.file, base, paths.rollingstock_dir(), file, f"vehicles.{key}.file",
+        veh = load_vehicle(resolve_input(ref.file, base, paths.rollingstock_dir(), file, f"vehicles.{key}.file",
                                     "vehicle"), (file, f"vehicles.{key}.file"))
         try:
             vehicles[key] = VehicleParams.from_model(

@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from railnet.errors import InputError, Problem
+from railnet.report.html import cell_text
 from railnet.sweep import case_function, run_cases, scenario_files
 
 BASE = "none"  # the outage label of the run with every substation in service
@@ -192,7 +193,7 @@ def report_html(df: pd.DataFrame, path: Path, scenario: str, lines: list[str], f
             "u_mean_useful_v", "curtailed_kwh", "max_substation_peak_mw", "max_peak_substation", "max_delay_s",
             "trains_not_arrived", "last_stop_delay_max_s"]
     head = "".join(f"<th>{escape(c)}</th>" for c in cols)
-    body = "".join("<tr>" + "".join(f"<td>{escape(_fmt(r[c]))}</td>" for c in cols) + "</tr>"
+    body = "".join("<tr>" + "".join(f"<td>{escape(cell_text(r[c]))}</td>" for c in cols) + "</tr>"
                    for _, r in df.iterrows())
     html = (f"<!doctype html><html><head><meta charset='utf-8'><title>N-1 contingency</title><style>"
             "body{font-family:sans-serif;max-width:1200px;margin:1em auto}table{border-collapse:collapse;"
@@ -205,11 +206,3 @@ def report_html(df: pd.DataFrame, path: Path, scenario: str, lines: list[str], f
             "service.</p></body></html>")
     atomic_write(path, lambda p: p.write_text(html))
     return path
-
-
-def _fmt(x: Any) -> str:
-    if x is None or (isinstance(x, float) and math.isnan(x)):
-        return "-"
-    if isinstance(x, float):
-        return f"{x:,.2f}" if abs(x) < 100 else f"{x:,.0f}"
-    return str(x)
