@@ -522,6 +522,23 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
                 s_c[p] = vmax[p] + 0.5 * (-P[p]) / (vmax[p] * G0)
         conv, s, it = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
         total_it += it
+    if not conv and any_rg and mp > mt:  # regeneration into a converter that regulates the line at its threshold
+        if len(u0) == 0:
+            V_nl = _g_solve(nod, rhs0)
+            u0 = np.empty(m)
+            for p in range(m):
+                u0[p] = V_nl[pnode[p]]
+        vc_min = np.inf
+        for c in range(mp - mt):
+            vc_min = min(vc_min, conv_f[c, CONV_VC])
+        s_c = u0.copy()
+        for p in range(mt, mp):
+            s_c[p] = max(u0[p], conv_f[p - mt, CONV_VC] + 0.5 * conv_f[p - mt, CONV_Q0C])
+        for p in range(mt):
+            if P[p] < 0.0:
+                s_c[p] = min(max(u0[p], vc_min), vmax[p])
+        conv, s, it = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+        total_it += it
     if not conv and opt_f[OPT_LV_ON] != 0.0 and any_tr:  # the operating point on the current-limited branch
         s_c = np.minimum(u0, opt_f[OPT_LV_ZERO] + 0.5 * opt_f[OPT_LV_WIDTH])
         conv, s, it = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)

@@ -73,13 +73,11 @@ def test_never_discharges_and_sink_does_not_move():
     assert abs(step.soc[0] - 0.5) < 1e-12 and abs(bank.soc[0] - 0.5) < 1e-4
 
 
-@pytest.mark.xfail(strict=True, reason="known solver gap: between about 0.95 and 1.15 MW of regeneration the "
-                   "Newton attempts of power/nodal.py do not find the point where the converter regulates the "
-                   "busbar at its threshold; the snapshot is reported non-converged (counted in the summary)")
-@pytest.mark.parametrize("p_regen_w", [0.95e6, 1.0e6, 1.1e6])
-def test_regeneration_window_where_the_solve_does_not_converge(p_regen_w):
-    """Within the rating (2 MW), every regenerated power has the operating point of the first test; the solve
-    finds it below 0.9 MW and above 1.2 MW but not in between. This test fails (XPASS) once the solver is fixed."""
+@pytest.mark.parametrize("p_regen_w", [0.95e6, 1.0e6, 1.1e6, 1.15e6])
+def test_regeneration_into_the_regulating_converter_converges(p_regen_w):
+    """Within the rating (2 MW) every regenerated power has the operating point of the first test. Between about
+    0.95 and 1.15 MW no start of the solve found it until the start with the converters inside their charging
+    region and the regenerating trains at the charge threshold was added (power/nodal.py)."""
     bank = _bank(2e6)
     st, _, _ = _step(bank, p_regen_w)
     vt = 0.5 * (VC + math.sqrt(VC**2 + 4 * R * p_regen_w))
