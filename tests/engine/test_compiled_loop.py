@@ -82,11 +82,7 @@ def test_compiled_loop_not_used_where_the_step_needs_python(monkeypatch):
 
 def test_compiled_loop_with_a_substation_outage_same_as_python_step(monkeypatch, tmp_path):
     """An outage starts and ends as simpy events: a stretch ends before each, and the loop sees the new mask."""
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).parents[1] / "studies"))
-    from n1_line import scenario
+    from tiny_line import scenario
 
     path = scenario(tmp_path, [{"substation": "SB", "from_s": 60, "to_s": 180}])
     results = []

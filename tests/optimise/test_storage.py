@@ -8,7 +8,7 @@ import json
 import math
 
 import pytest
-import yaml
+from tiny_line import scenario
 from typer.testing import CliRunner
 
 import railnet
@@ -17,28 +17,6 @@ from railnet.model.storage import StorageDevice
 from railnet.optimise.storage import PlacementProblem, optimise
 from railnet.optimise.storage_model import Option, Site, device_doc, parse_sites, parse_sizes
 from railnet.optimise.storage_value import Economics
-
-LINE = {
-    "name": "tiny", "length_km": 30.0, "tracks": [{"id": "1"}, {"id": "2", "direction": "decreasing"}],
-    "electrical": {"contact_line_ohm_per_km": 0.05, "paralleling_posts": [{"km": 6.0}, {"km": 18.0}],
-                   "substations": [{"id": s, "km": km, "voltage_v": 3700, "resistance_ohm": 0.09}
-                                   for s, km in (("SA", 0.0), ("SB", 12.0), ("SC", 24.0))]},
-}
-
-
-def scenario(tmp) -> str:
-    """Two ETR 1000 (9.8 MW) braking in opposite directions on a 30 km line with three diode substations."""
-    (tmp / "line.yaml").write_text(yaml.safe_dump(LINE))
-    scn = {"name": "tiny", "topology": "line.yaml", "dt_s": 1.0,
-           "vehicles": {"t": {"file": "etr1000", "traction_power_kw": 9800}},
-           "runs": [{"id": "A", "vehicle": "t", "track": "1",
-                     "profile": {"kind": "mission", "start_km": 1.0, "target_speed_kmh": 200, "brake_at_km": 20.0,
-                                 "respect_speed_limits": False}},
-                    {"id": "B", "vehicle": "t", "track": "2", "depart_s": 30,
-                     "profile": {"kind": "mission", "start_km": 29.0, "direction": "decreasing",
-                                 "target_speed_kmh": 200, "brake_at_km": 10.0, "respect_speed_limits": False}}]}
-    (tmp / "scn.yaml").write_text(yaml.safe_dump(scn))
-    return str(tmp / "scn.yaml")
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import json
 
 import pandas as pd
 import pytest
-from n1_line import scenario
+from tiny_line import scenario
 from typer.testing import CliRunner
 
 from cli import app

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from n1_line import scenario
+from tiny_line import scenario
 
 import railnet
 from railnet.errors import InputError

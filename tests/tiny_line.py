@@ -1,4 +1,5 @@
-"""A tiny line for the outage and contingency tests: 30 km, three substations, two ETR 1000 crossing."""
+"""A tiny line for the outage, contingency, storage-optimiser and compiled-loop tests: 30 km, three substations,
+two ETR 1000 crossing."""
 
 from __future__ import annotations
 
