@@ -523,11 +523,6 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
         conv, s, it = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
         total_it += it
     if not conv and any_rg and mp > mt:  # regeneration into a converter that regulates the line at its threshold
-        if len(u0) == 0:
-            V_nl = _g_solve(nod, rhs0)
-            u0 = np.empty(m)
-            for p in range(m):
-                u0[p] = V_nl[pnode[p]]
         vc_min = np.inf
         for c in range(mp - mt):
             vc_min = min(vc_min, conv_f[c, CONV_VC])
