@@ -28,10 +28,12 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from pool_rate import warm_up, worker_rates  # noqa: E402
+
 from railnet.optimise.storage import PlacementProblem, optimise, storage_case  # noqa: E402
 from railnet.optimise.storage_model import Option, Site, device_doc, parse_sites, parse_sizes  # noqa: E402
 from railnet.optimise.storage_value import Economics  # noqa: E402
-from railnet.sweep import run_cases, scenario_files  # noqa: E402
+from railnet.sweep import scenario_files  # noqa: E402
 
 SCENARIO = ROOT / "timetables" / "thesis" / "etr1000_oneway_sim1.yaml"
 
@@ -46,21 +48,12 @@ def cases(n: int) -> list[dict[str, Any]]:
 
 def run_bench(n_cases: int = 6) -> dict[str, Any]:
     todo = cases(2 * n_cases)
-    storage_case(todo[0])  # warm-up in this process
-    run_cases(storage_case, todo[:2], workers=2, progress=False)  # starts the fork server
+    warm_up(storage_case, todo)
     out: dict[str, Any] = {"scenario": str(SCENARIO.relative_to(ROOT)), "cases_n": n_cases,
                            "cpus": len(os.sched_getaffinity(0)),
                            "load_average_1min_before": round(os.getloadavg()[0], 2)}
-    results = {}
-    for workers in (1, 2):
-        walls = []
-        for n in (n_cases, 2 * n_cases):
-            t0 = time.perf_counter()
-            results[workers] = run_cases(storage_case, todo[:n], workers=workers, progress=False)
-            walls.append(time.perf_counter() - t0)
-        out[f"wall_s_{workers}_workers_2n"] = round(walls[1], 2)
-        out[f"evals_per_s_{workers}_workers"] = round(n_cases / (walls[1] - walls[0]), 3)
-    out["speedup_2_over_1"] = round(out["evals_per_s_2_workers"] / out["evals_per_s_1_workers"], 2)
+    rates, results = worker_rates(storage_case, todo, n_cases)
+    out.update(rates)
     out["same_results"] = results[1] == results[2]
     from railnet import load_scenario
 

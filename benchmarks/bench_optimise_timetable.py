@@ -31,8 +31,10 @@ sys.path.insert(0, str(ROOT))
 # plans the second one then reads, and the comparison would be unfair (set RAILNET_PLAN_CACHE=1 to time with them)
 os.environ.setdefault("RAILNET_PLAN_CACHE", "0")
 
+from pool_rate import warm_up, worker_rates  # noqa: E402
+
 from railnet.optimise.timetable_eval import evaluate_case  # noqa: E402
-from railnet.sweep import run_cases, scenario_files  # noqa: E402
+from railnet.sweep import scenario_files  # noqa: E402
 
 SCENARIO = ROOT / "tests" / "data" / "optimise" / "tiny_timetable.yaml"
 
@@ -50,21 +52,11 @@ def cases(n: int) -> list[dict[str, Any]]:
 
 def bench_evaluations(n: int) -> dict[str, Any]:
     todo = cases(2 * n)
-    evaluate_case(todo[0])
-    run_cases(evaluate_case, todo[:2], workers=2, progress=False)
+    warm_up(evaluate_case, todo)
     out: dict[str, Any] = {"candidates_n": n, "cpus": len(os.sched_getaffinity(0)),
                            "load_average_1min_before": round(os.getloadavg()[0], 2)}
-    results = {}
-    for workers in (1, 2):
-        walls = []
-        for k in (n, 2 * n):
-            t0 = time.perf_counter()
-            results[workers] = run_cases(evaluate_case, todo[:k], workers=workers, progress=False)
-            walls.append(time.perf_counter() - t0)
-        out[f"wall_s_{workers}_workers_2n"] = round(walls[1], 2)
-        out[f"evals_per_s_{workers}_workers"] = round(n / (walls[1] - walls[0]), 3)
-    out["speedup_2_over_1"] = round(out["evals_per_s_2_workers"] / out["evals_per_s_1_workers"], 2)
-    out["speedup_2_over_1_wall"] = round(out["wall_s_1_workers_2n"] / out["wall_s_2_workers_2n"], 2)
+    rates, results = worker_rates(evaluate_case, todo, n)
+    out.update(rates)
     out["load_average_1min_after"] = round(os.getloadavg()[0], 2)
     out["same_results"] = [r["substations_net_kwh"] for r in results[1]] == [r["substations_net_kwh"]
                                                                               for r in results[2]]

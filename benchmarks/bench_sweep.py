@@ -17,14 +17,15 @@ import argparse
 import json
 import os
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from railnet.sweep import case_function, run_cases, scenario_files  # noqa: E402
+from pool_rate import warm_up, worker_rates  # noqa: E402
+
+from railnet.sweep import case_function, scenario_files  # noqa: E402
 
 SCENARIO = ROOT / "timetables" / "single" / "etr1000_direttissima.yaml"
 
@@ -53,21 +54,11 @@ def cases(n: int, until_s: float) -> list[dict[str, Any]]:
 
 def run_bench(n_cases: int = 8, until_s: float = 600.0) -> dict[str, Any]:
     todo = cases(2 * n_cases, until_s)
-    etr1000_run(todo[0])  # warm-up: numba kernels loaded (or compiled) in this process
-    run_cases(etr1000_run, todo[:2], workers=2, progress=False)  # starts the fork server (once per process)
+    warm_up(etr1000_run, todo)
     out: dict[str, Any] = {"cases_n": n_cases, "until_s": until_s, "cpus": len(os.sched_getaffinity(0)),
                            "load_average_1min_before": round(os.getloadavg()[0], 2)}
-    results = {}
-    for workers in (1, 2):
-        walls = []
-        for n in (n_cases, 2 * n_cases):
-            t0 = time.perf_counter()
-            results[workers] = run_cases(etr1000_run, todo[:n], workers=workers, progress=False)
-            walls.append(time.perf_counter() - t0)
-        out[f"wall_s_{workers}_workers_2n"] = round(walls[1], 2)
-        out[f"cases_per_s_{workers}_workers"] = round(n_cases / (walls[1] - walls[0]), 3)
-    out["speedup_2_over_1"] = round(out["cases_per_s_2_workers"] / out["cases_per_s_1_workers"], 2)
-    out["speedup_2_over_1_wall"] = round(out["wall_s_1_workers_2n"] / out["wall_s_2_workers_2n"], 2)
+    rates, results = worker_rates(etr1000_run, todo, n_cases, unit="cases")
+    out.update(rates)
     out["load_average_1min_after"] = round(os.getloadavg()[0], 2)
     out["same_results"] = results[1] == results[2]
     out["traction_kwh_range"] = [round(results[1][0]["traction_kwh"], 1), round(results[1][-1]["traction_kwh"], 1)]
