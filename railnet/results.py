@@ -12,6 +12,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 
@@ -207,45 +208,69 @@ def _csv_schema(path: Path, names: pa.Schema) -> pa.Schema:
     return pa.Schema.from_pandas(head, preserve_index=False).remove_metadata() if len(head) else names
 
 
+def _by_key(keys: pd.Series, *columns: pd.Series) -> Iterator[tuple[str, list[np.ndarray]]]:
+    """Rows of a chunk split by key (first appearance order), each part's columns as float arrays in row order."""
+    codes, uniques = pd.factorize(keys, sort=False)
+    order = np.argsort(codes.astype(np.int16 if len(uniques) < 2**15 else np.int64), kind="stable")  # radix
+    cs = codes[order]
+    cuts = np.flatnonzero(cs[1:] != cs[:-1]) + 1
+    starts, ends = np.concatenate(([0], cuts)), np.concatenate((cuts, [len(cs)]))
+    cols = [c.to_numpy(dtype=float)[order] for c in columns]
+    for a, b in zip(starts.tolist(), ends.tolist(), strict=True):
+        yield str(uniques[cs[a]]), [c[a:b] for c in cols]
+
+
+def _chunks(res: Results, name: str, columns: Sequence[str]) -> Iterator[pd.DataFrame]:
+    """A table's chunks with at least ``columns``: chunks held in memory as they are (selecting columns would
+    copy them), files reading only those columns."""
+    src = res.source(name)
+    return src.iter_chunks(None if isinstance(src, MemoryTable) else columns)
+
+
 def stream_supply_quality(res: Results, dt_s: float) -> dict[str, Any]:
     """``railnet.report.supply_quality.supply_quality`` of a run, reading its tables chunk by chunk.
 
     Each train's figures are computed once the train has left the network (its rows are contiguous in time),
     the zone mean is the traction-sample-weighted mean of the trains' means (the same samples), and each
-    substation's series is gathered alone: memory follows the trains on the line, not the simulated time.
+    substation's series is gathered alone: memory follows the trains on the line, not the simulated time. The
+    chunks are split by train / substation with one sort each (no per-group pandas frames), and the figures are
+    those of the whole-table functions, computed on the same arrays.
     """
-    import numpy as np
+    from railnet.report.supply_quality import substation_series_figures, supply_quality, train_series_figures
 
-    from railnet.report.supply_quality import substation_loading, supply_quality, train_figures
-
-    cols = ["train_id", "track", "t_s", "position_m", "power_pantograph_w", "pantograph_voltage_v",
-            "pantograph_current_a"]
+    cols = ["train_id", "t_s", "power_pantograph_w", "pantograph_voltage_v", "pantograph_current_a"]
     sub_cols = ["t_s", "id", "power_w", "current_a"]
     if not set(cols) <= set(res.source("trains").columns):
         return supply_quality(res.trains, res.substations, dt_s)
     figs: dict[str, dict[str, float | None]] = {}
-    pending: dict[str, list[pd.DataFrame]] = {}
+    pending: dict[str, list[list[np.ndarray]]] = {}  # per train on the line: (t, v, i, p) parts in time order
 
     def finish(tid: str) -> None:
-        figs.update(train_figures(pd.concat(pending.pop(tid), ignore_index=True), dt_s))
+        t, v, i, p = (np.concatenate(a) for a in zip(*pending.pop(tid), strict=True))
+        figs[tid] = train_series_figures(t, v, i, p, dt_s)
 
-    for chunk in res.iter_chunks("trains", cols):
+    for chunk in _chunks(res, "trains", cols):
+        if not len(chunk):
+            continue
         here = set()
-        for tid, g in chunk.groupby("train_id", sort=False):
-            pending.setdefault(str(tid), []).append(g)
-            here.add(str(tid))
+        for tid, part in _by_key(chunk["train_id"], chunk["t_s"], chunk["pantograph_voltage_v"],
+                                 chunk["pantograph_current_a"], chunk["power_pantograph_w"]):
+            pending.setdefault(tid, []).append(part)
+            here.add(tid)
         for tid in [t for t in pending if t not in here]:
             finish(tid)
     for tid in list(pending):
         finish(tid)
-    series: dict[str, list[np.ndarray]] = {}  # per substation: (3, n) blocks of t_s, power_w, current_a
-    for chunk in res.iter_chunks("substations", sub_cols):
-        for sid, g in chunk.groupby("id", sort=False):
-            series.setdefault(str(sid), []).append(g[["t_s", "power_w", "current_a"]].to_numpy(float).T)
+    series: dict[str, list[list[np.ndarray]]] = {}  # per substation: (t_s, power_w, current_a) parts
+    for chunk in _chunks(res, "substations", sub_cols):
+        if len(chunk):
+            for sid, part in _by_key(chunk["id"], chunk["t_s"], chunk["power_w"], chunk["current_a"]):
+                series.setdefault(sid, []).append(part)
     subs = {}
     for sid in list(series):
-        t, p, i = np.concatenate(series.pop(sid), axis=1)
-        subs.update(substation_loading(pd.DataFrame({"t_s": t, "id": sid, "power_w": p, "current_a": i}), dt_s))
+        t, p, i = (np.concatenate(a) for a in zip(*series.pop(sid), strict=True))
+        t0, t1 = float(np.nanmin(t)), float(np.nanmax(t))
+        subs[sid] = substation_series_figures(t, p, i, t0, int(round((t1 - t0) / dt_s)) + 1, dt_s)
     out = supply_quality(res.source("trains").empty(cols), pd.DataFrame(columns=sub_cols), dt_s)
     n = {t: int(round(f["traction_s"] / dt_s)) for t, f in figs.items()}  # type: ignore[operator]
     n_all = sum(n.values())

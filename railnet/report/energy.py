@@ -58,13 +58,18 @@ def substation_rows(substations: pd.DataFrame | Iterable[pd.DataFrame], dt_s: fl
         p = c["power_w"].to_numpy(dtype=float)
         i = c["current_a"].to_numpy(dtype=float)
         cond = c["conducting"].to_numpy(dtype=bool) if "conducting" in c else np.ones(len(c), dtype=bool)
-        f = pd.DataFrame({"id": c["id"].astype(str).to_numpy(), "out": np.maximum(p, 0.0) * dt_s,
-                          "ret": np.maximum(-p, 0.0) * dt_s, "p": p, "p2": p * p, "ai": np.abs(i), "i2": i * i,
-                          "cond": cond.astype(float), "n": 1.0})
-        g = f.groupby("id", sort=False).agg(out=("out", "sum"), ret=("ret", "sum"), pmax=("p", "max"),
-                                           p=("p", "sum"), p2=("p2", "sum"), imax=("ai", "max"), i2=("i2", "sum"),
-                                           cond=("cond", "sum"), n=("n", "sum"))
-        for sid, row in zip(g.index, g.to_numpy(), strict=True):
+        codes, uniques = pd.factorize(c["id"].astype(str), sort=False)
+        order = np.argsort(codes.astype(np.int16 if len(uniques) < 2**15 else np.int64), kind="stable")  # radix
+        cs = codes[order]
+        at = np.concatenate(([0], np.flatnonzero(cs[1:] != cs[:-1]) + 1))
+        p, i, cond = p[order], i[order], cond[order]
+        p0, i0 = np.where(np.isnan(p), 0.0, p), np.where(np.isnan(i), 0.0, i)  # sums skip missing samples
+        sums = np.add.reduceat(np.column_stack((np.maximum(p0, 0.0) * dt_s, np.maximum(-p0, 0.0) * dt_s, p0,
+                                                p0 * p0, i0 * i0, cond.astype(float))), at, axis=0)
+        n = np.diff(np.append(at, len(cs))).astype(float)
+        g = np.column_stack((sums[:, 0], sums[:, 1], np.fmax.reduceat(p, at), sums[:, 2], sums[:, 3],
+                             np.fmax.reduceat(np.abs(i), at), sums[:, 4], sums[:, 5], n))
+        for sid, row in zip((str(uniques[k]) for k in cs[at]), g, strict=True):
             a = acc.get(sid)
             if a is None:
                 acc[sid] = row.copy()

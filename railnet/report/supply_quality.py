@@ -98,26 +98,32 @@ def train_figures(trains: pd.DataFrame, dt_s: float, umin1_v: float = UMIN1_3KV_
     if trains.empty or "pantograph_voltage_v" not in trains or "pantograph_current_a" not in trains:
         return out
     for tid, g in trains.sort_values("t_s", kind="stable").groupby("train_id", sort=True):
-        v = g["pantograph_voltage_v"].to_numpy(dtype=float)
-        i = g["pantograph_current_a"].to_numpy(dtype=float)
-        t = g["t_s"].to_numpy(dtype=float)
-        fin = np.isfinite(v)
-        trac = _traction_mask(g)
-        above = fin & (np.where(fin, v, 0.0) > umax1_v)
-        below = fin & (np.where(fin, v, np.inf) < umin1_v)
-        ifin = i[np.isfinite(i)]
-        out[str(tid)] = {
-            "u_mean_useful_v": _f(v[trac].mean()) if trac.any() else None,
-            "traction_s": float(trac.sum() * dt_s),
-            "time_below_umin1_s": float(below.sum() * dt_s),
-            "time_above_umax1_s": float(above.sum() * dt_s),
-            "longest_above_umax1_s": float(_longest_run_s(t, above, dt_s)),
-            "min_pantograph_voltage_v": _f(v[fin].min()) if fin.any() else None,
-            "max_pantograph_voltage_v": _f(v[fin].max()) if fin.any() else None,
-            "max_pantograph_current_a": _f(max(ifin.max(), 0.0)) if ifin.size else None,
-            "max_regen_current_a": _f(max(-ifin.min(), 0.0)) if ifin.size else None,
-        }
+        out[str(tid)] = train_series_figures(g["t_s"].to_numpy(dtype=float), g["pantograph_voltage_v"].to_numpy(
+            dtype=float), g["pantograph_current_a"].to_numpy(dtype=float), g["power_pantograph_w"].to_numpy(
+            dtype=float), dt_s, umin1_v, umax1_v)
     return out
+
+
+def train_series_figures(t: np.ndarray, v: np.ndarray, i: np.ndarray, p: np.ndarray, dt_s: float,
+                         umin1_v: float = UMIN1_3KV_V, umax1_v: float = UMAX1_3KV_V) -> dict[str, float | None]:
+    """The figures of :func:`train_figures` for one train from its series in time order: times [s], pantograph
+    voltage [V], current [A] and power [W]."""
+    fin = np.isfinite(v)
+    trac = fin & (p > 0.0)
+    above = fin & (np.where(fin, v, 0.0) > umax1_v)
+    below = fin & (np.where(fin, v, np.inf) < umin1_v)
+    ifin = i[np.isfinite(i)]
+    return {
+        "u_mean_useful_v": _f(v[trac].mean()) if trac.any() else None,
+        "traction_s": float(trac.sum() * dt_s),
+        "time_below_umin1_s": float(below.sum() * dt_s),
+        "time_above_umax1_s": float(above.sum() * dt_s),
+        "longest_above_umax1_s": float(_longest_run_s(t, above, dt_s)),
+        "min_pantograph_voltage_v": _f(v[fin].min()) if fin.any() else None,
+        "max_pantograph_voltage_v": _f(v[fin].max()) if fin.any() else None,
+        "max_pantograph_current_a": _f(max(ifin.max(), 0.0)) if ifin.size else None,
+        "max_regen_current_a": _f(max(-ifin.min(), 0.0)) if ifin.size else None,
+    }
 
 
 def sliding_mean_rms(x: np.ndarray, n: int) -> tuple[float, float, int, int]:
@@ -126,10 +132,18 @@ def sliding_mean_rms(x: np.ndarray, n: int) -> tuple[float, float, int, int]:
     Returns (max mean, max RMS, start index of the max-mean window, start index of the max-RMS window);
     ``n`` is clipped to 1..len(x). ``x`` must be non-empty and finite.
     """
-    x = np.asarray(x, dtype=float)
-    n = max(1, min(int(n), x.size))
-    c1 = np.concatenate(([0.0], np.cumsum(x)))
-    c2 = np.concatenate(([0.0], np.cumsum(x * x)))
+    return _sliding(_prefix_sums(np.asarray(x, dtype=float)), n)
+
+
+def _prefix_sums(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Prefix sums of x and x^2, each starting with 0 (shared by the windows of one series)."""
+    return np.concatenate(([0.0], np.cumsum(x))), np.concatenate(([0.0], np.cumsum(x * x)))
+
+
+def _sliding(sums: tuple[np.ndarray, np.ndarray], n: int) -> tuple[float, float, int, int]:
+    """:func:`sliding_mean_rms` from the series' prefix sums."""
+    c1, c2 = sums
+    n = max(1, min(int(n), c1.size - 1))
     mean = (c1[n:] - c1[:-n]) / n
     ms = np.maximum((c2[n:] - c2[:-n]) / n, 0.0)
     im, ir = int(np.argmax(mean)), int(np.argmax(ms))
@@ -147,6 +161,38 @@ def _on_grid(t: np.ndarray, x: np.ndarray, t0: float, steps: int, dt_s: float) -
     return grid, int(steps - have.sum())
 
 
+def substation_series_figures(t: np.ndarray, power_w: np.ndarray, current_a: np.ndarray, t0: float, steps: int,
+                              dt_s: float, windows_s: Sequence[float] = WINDOWS_S) -> dict[str, Any]:
+    """The figures of :func:`substation_loading` for one substation from its samples at times ``t`` [s] (power
+    [W], current [A]), placed on the grid of ``steps`` steps of ``dt_s`` from ``t0``."""
+    p, missing = _on_grid(t, power_w, t0, steps, dt_s)
+    i, _ = _on_grid(t, current_a, t0, steps, dt_s)
+    fig: dict[str, Any] = {
+        "peak_power_w": _f(p.max()),
+        "peak_current_a": _f(i.max()),
+        "mean_power_w": _f(p.mean()),
+        "rms_power_w": _f(math.sqrt(float(np.mean(p * p)))),
+        "mean_current_a": _f(i.mean()),
+        "rms_current_a": _f(math.sqrt(float(np.mean(i * i)))),
+        "energy_kwh": _f(p.sum() * dt_s / 3.6e6),
+        "missing_steps": missing,
+        "windows": {},
+    }
+    sp, si = _prefix_sums(p), _prefix_sums(i)
+    for w in windows_s:
+        n_req = max(1, int(round(w / dt_s)))
+        n = min(n_req, steps)
+        pm, pr, ipm, _ = _sliding(sp, n)
+        im, ir, _, _ = _sliding(si, n)
+        fig["windows"][_window_name(float(w))] = {
+            "window_s": float(w), "used_s": float(n * dt_s), "truncated": bool(n_req > steps),
+            "max_mean_power_w": _f(pm), "max_rms_power_w": _f(pr),
+            "max_mean_current_a": _f(im), "max_rms_current_a": _f(ir),
+            "max_mean_power_t_s": _f(t0 + ipm * dt_s),
+        }
+    return fig
+
+
 def substation_loading(substations: pd.DataFrame, dt_s: float,
                        windows_s: Sequence[float] = WINDOWS_S) -> dict[str, dict[str, Any]]:
     """Per substation (by ``id``): ``peak_power_w``, ``peak_current_a``, run ``mean_power_w``, ``rms_power_w``,
@@ -161,32 +207,8 @@ def substation_loading(substations: pd.DataFrame, dt_s: float,
     t0, t1 = float(np.nanmin(t_all)), float(np.nanmax(t_all))
     steps = int(round((t1 - t0) / dt_s)) + 1
     for sid, g in substations.groupby("id", sort=False):
-        t = g["t_s"].to_numpy(dtype=float)
-        p, missing = _on_grid(t, g["power_w"].to_numpy(dtype=float), t0, steps, dt_s)
-        i, _ = _on_grid(t, g["current_a"].to_numpy(dtype=float), t0, steps, dt_s)
-        fig: dict[str, Any] = {
-            "peak_power_w": _f(p.max()),
-            "peak_current_a": _f(i.max()),
-            "mean_power_w": _f(p.mean()),
-            "rms_power_w": _f(math.sqrt(float(np.mean(p * p)))),
-            "mean_current_a": _f(i.mean()),
-            "rms_current_a": _f(math.sqrt(float(np.mean(i * i)))),
-            "energy_kwh": _f(p.sum() * dt_s / 3.6e6),
-            "missing_steps": missing,
-            "windows": {},
-        }
-        for w in windows_s:
-            n_req = max(1, int(round(w / dt_s)))
-            n = min(n_req, steps)
-            pm, pr, ipm, _ = sliding_mean_rms(p, n)
-            im, ir, _, _ = sliding_mean_rms(i, n)
-            fig["windows"][_window_name(float(w))] = {
-                "window_s": float(w), "used_s": float(n * dt_s), "truncated": bool(n_req > steps),
-                "max_mean_power_w": _f(pm), "max_rms_power_w": _f(pr),
-                "max_mean_current_a": _f(im), "max_rms_current_a": _f(ir),
-                "max_mean_power_t_s": _f(t0 + ipm * dt_s),
-            }
-        out[str(sid)] = fig
+        out[str(sid)] = substation_series_figures(g["t_s"].to_numpy(dtype=float), g["power_w"].to_numpy(dtype=float),
+                                                  g["current_a"].to_numpy(dtype=float), t0, steps, dt_s, windows_s)
     return out
 
 
