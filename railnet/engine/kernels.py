@@ -274,6 +274,8 @@ def _phase_force(P_all, trac_row, trac_tv, trac_tf, trac_tn, eb_row, eb_tv, eb_t
         # midpoint rule: forces at the phase's mean speed while moving, so that speed-dependent forces (power
         # hyperbola, resistance) act with their mean value and the wheel power never exceeds the curve's power
         vm = phase_mean_speed_mps(v, out[F_A], remaining)
+        if vm == v:  # a train holding its speed: the same inputs, so the forces just computed
+            return
         forces_one(P, trac_row[i], trac_tv[i], trac_tf[i], trac_tn[i], eb_row[i], eb_tv[i], eb_tf[i], eb_tn[i], vm,
                    grad, curv, cmd[0], cmd[1], cmd[2] > 0, hold, np.inf, out, emergency)
 
