@@ -11,6 +11,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import pandas as pd
+import pyarrow as pa
 
 from railnet.engine.kernels import record_rows
 from railnet.io.tables import TableSource, TableStore, arrow_schema
@@ -25,14 +27,20 @@ STORAGE_DTYPES = {"t_s": "float64", "id": "str", "soc": "float64", "voltage_v": 
                   "power_w": "float64"}
 
 
+def _labels(values: pa.Array, idx: np.ndarray) -> pd.Series:
+    """``values[idx]`` as a string column, taken in Arrow: building it from Python strings costs about 0.3 us a row,
+    more than the rest of a flush."""
+    return pd.Series(values.take(pa.array(idx)), dtype="str")
+
+
 class Recorder:
     """One row per train per step while it is on the network; substation and storage rows per network step."""
 
     def __init__(self, train_ids: list[str], tracks: list[str], network: bool = False,
                  store: TableStore | None = None, substation_ids: Sequence[str] = ()):
         self.columns = TRAIN_COLUMNS + (NETWORK_COLUMNS if network else ())
-        self.train_ids = np.array(train_ids, dtype=object)
-        self.tracks = np.array(tracks, dtype=object)
+        self.train_ids = pa.array([str(t) for t in train_ids], pa.string())
+        self.tracks = pa.array([str(t) for t in tracks], pa.string())
         self.n = len(train_ids)
         self.store = store if store is not None else TableStore()
         self.buf = np.zeros((max(self.store.chunk_rows, self.n), 1 + len(self.columns)))
@@ -41,7 +49,7 @@ class Recorder:
         self.trains = self.store.table("trains", dtypes, sort_by=("train_id", "t_s"))
         self.substations = self.store.table("substations", SUBSTATION_DTYPES)
         self.storage = self.store.table("storage", None)
-        self.sub_ids = np.array(substation_ids, dtype=object)
+        self.sub_ids = pa.array([str(s) for s in substation_ids], pa.string())
         k = len(self.sub_ids)
         steps = max(1, -(-self.store.chunk_rows // max(k, 1)))  # a full buffer is at least one chunk
         self.sub_t = np.zeros(steps)
@@ -67,11 +75,11 @@ class Recorder:
             return
         b = self.buf[: self.pos]
         idx = b[:, 0].astype(np.int64)
-        data = {"train_id": self.train_ids[idx], "track": self.tracks[idx]}
+        data = {"train_id": _labels(self.train_ids, idx), "track": _labels(self.tracks, idx)}
         for c, name in enumerate(self.columns):
             data[name] = b[:, 1 + c].copy()
         self.pos = 0
-        self.trains.append(data)
+        self.trains.write_frame(pd.DataFrame(data))
 
     def record_substations(self, t_s: float, voltage_v: np.ndarray, current_a: np.ndarray, power_w: np.ndarray,
                            conducting: np.ndarray) -> None:
@@ -89,10 +97,11 @@ class Recorder:
         n, k = self.sub_pos, len(self.sub_ids)
         if n == 0:
             return
-        b = self.sub_buf[:, :n].copy()  # the buffer is reused; the writer may keep the rows until its chunk is full
-        self.substations.append({"t_s": np.repeat(self.sub_t[:n], k), "id": np.tile(self.sub_ids, n),
-                                 "voltage_v": b[0].ravel(), "current_a": b[1].ravel(), "power_w": b[2].ravel(),
-                                 "conducting": b[3].ravel() != 0.0})
+        b = self.sub_buf[:, :n].copy()  # the buffer is reused
+        self.substations.write_frame(pd.DataFrame({
+            "t_s": np.repeat(self.sub_t[:n], k), "id": _labels(self.sub_ids, np.tile(np.arange(k), n)),
+            "voltage_v": b[0].ravel(), "current_a": b[1].ravel(), "power_w": b[2].ravel(),
+            "conducting": b[3].ravel() != 0.0}))
         self.sub_pos = 0
 
     def record_storage(self, rows: dict[str, list]) -> None:
