@@ -7,7 +7,7 @@ import numpy as np
 
 from railnet.engine.kernels import CURTAIL_TOL_W, Bound, book_supply
 from railnet.engine.recorder import Recorder
-from railnet.engine.supply import NetworkSupply, SupplyResult
+from railnet.engine.supply import NetworkSupply, SupplyResult, TrainLoads
 from railnet.units import J_PER_KWH
 
 
@@ -57,6 +57,19 @@ class SupplyBook:
                                              sup.sub_conducting)
             if bank is not None:
                 self.recorder.record_storage(bank.records(t0 + dt))
+
+    def idle(self, t0: float, dt: float, ticks: int, J: np.ndarray) -> None:
+        """``ticks`` steps from ``t0`` [s] with no train on the network, which the engine does not solve: the storage
+        devices self-discharge over them (:meth:`NetworkSupply.rest`); if a converter would exchange power with
+        the unloaded line, each step is solved and booked as a loaded one is (no train in it)."""
+        if self.supply.rest(dt, ticks):
+            return
+        n = len(self.last_curtailed_t)
+        off, zero = np.zeros(n, dtype=bool), np.zeros(n)
+        for k in range(ticks):
+            sup = self.supply.solve(TrainLoads(off, zero, zero, zero, np.ones(n)), dt)
+            self.supply.commit(dt)
+            self.book(sup, off, dt, t0 + k * dt, J)
 
     def storage_summary(self) -> dict:
         bank = self.supply.bank

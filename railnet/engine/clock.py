@@ -80,14 +80,14 @@ def end_tick(horizon_s: float, dt_s: float) -> int:
 def clock_process(env: simpy.Environment, dt_s: float, horizon_s: float, busy: Callable[[], bool],
                   step: Callable[[float], None], progress: Callable[[float], None] | None,
                   counter: list[int], stretch: Callable[[int, int], tuple[int, bool]] | None = None,
-                  idle: Callable[[], bool] | None = None):
+                  idle: Callable[[], bool] | None = None, rest: Callable[[int, int], None] | None = None):
     """simpy process: one ``step(t0)`` per tick while ``busy()`` and before the horizon; counts steps.
 
     With ``stretch``, the ticks up to the next simpy event go to ``stretch(tick, limit_tick)`` (the compiled
     multi-step loop, railnet.engine.stretch), which returns how many it ran and whether the tick after them
     needs ``step``; the clock then moves by that many ticks at once. While ``idle()`` (no train on the network
     and no status change due: a step would do nothing) the clock jumps to the next simpy event, counting the
-    ticks it passes as steps.
+    ticks it passes as steps; ``rest(tick, ticks)`` is told of them (storage devices self-discharge over them).
     """
     yield ClockTick(env, 0)
     python_next = False
@@ -98,6 +98,8 @@ def clock_process(env: simpy.Environment, dt_s: float, horizon_s: float, busy: C
                                                     else MAX_STEPS + env.now)
         if idle is not None and not python_next and idle():
             done = max(1, min(limit, end_tick(horizon_s, dt_s)) - env.now)
+            if rest is not None:
+                rest(env.now, done)
         elif stretch is not None and not python_next:
             done, python_next = stretch(env.now, limit)
         if done == 0:

@@ -151,6 +151,11 @@ class Engine:
         k = st.status
         return bool(np.all(((k == WAITING) | (k == DONE)) & np.isinf(st.pending)))
 
+    def _rest(self, tick: int, ticks: int) -> None:
+        """Ticks the clock jumps over (no train on the network): storage devices still self-discharge."""
+        if self.book is not None:
+            self.book.idle(tick * self.cfg.dt_s, self.cfg.dt_s, ticks, self.ledger.J)
+
     def _busy(self) -> bool:
         """Something can still happen: a train waits, runs or dwells (statuses below DONE)."""
         return bool((self.state.status < DONE).any())
@@ -165,7 +170,8 @@ class Engine:
             start_outages(self.env, self.supply.net, self.cfg.outages, self.cfg.dt_s)
         counter = [0]
         clock = self.env.process(clock_process(self.env, self.cfg.dt_s, self.horizon_s, self._busy,
-                                               self.stepper.step, progress, counter, self.stretch, self._idle))
+                                               self.stepper.step, progress, counter, self.stretch, self._idle,
+                                               self._rest))
         self.env.run(until=clock)  # later departures or dwell ends never reached do not move the clock
         self.steps = counter[0]
         st, book = self.state, self.book

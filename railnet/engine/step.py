@@ -56,6 +56,8 @@ class Stepper:
         st, w, fl, rt, ln = e.state, e.work, e.fleet_arrays, e.route_arrays, e.line_arrays
         n_on, _ = self.begin_step(st, w, t0, dt)
         if n_on == 0:
+            if e.book is not None:  # nothing on the network: storage devices only self-discharge
+                e.book.idle(t0, dt, 1, e.ledger.J)
             return
         sup: SupplyResult | None = None
         two_phases = False

@@ -76,6 +76,12 @@ class NetworkSupply:
         if self.bank is not None:
             self.last_storage = self.bank.advance(dt_s, self._state)
 
+    def rest(self, dt_s: float, ticks: int) -> bool:
+        """``ticks`` steps with no train on the network (not solved): the storage devices self-discharge over them
+        (:meth:`railnet.power.storage.StorageBank.rest`). False when a storage converter would exchange power with
+        the unloaded line: those steps then need the network solved."""
+        return self.bank is None or self.bank.rest(dt_s, ticks)
+
     def solve(self, loads: TrainLoads, dt_s: float) -> SupplyResult:
         """Solve the step's snapshot; trains off the network get zeros (NaN voltage). The storage devices
         advance only on :meth:`commit` (a step may be solved again)."""

@@ -505,6 +505,36 @@ class StorageBank:
                                 line_voltage_v=lv, connected=conn, mode=mode)
         return self.last
 
+    def rest(self, dt_s: float, ticks: int) -> bool:
+        """``ticks`` steps of ``dt_s`` [s] with no train on the network, which the engine does not solve: returns
+        False, changing nothing, when some converter would exchange power with the unloaded line (a threshold on
+        the wrong side of its no-load voltage; then those steps need the network). Otherwise the converters are
+        idle (their switches, thresholds and the unloaded line stay the same over the steps) and each device only
+        self-discharges: batteries through R_p step by step as :meth:`advance` does at zero power (the SOC moves
+        the OCV), supercapacitors exactly by the exponential over the whole time; booked as storage losses."""
+        if ticks <= 0 or self.n == 0:
+            return True
+        plan = self.prepare(dt_s)
+        self._plan = None
+        warm = self.net._V.copy()  # this probe must not move the warm start of the next loaded solve
+        st = self.net.solve(np.zeros(0, np.int64), np.zeros(0), np.zeros(0), converters=plan.ports)
+        self.net._V = warm
+        if len(st.conv_power_w) and np.any(np.abs(st.conv_power_w) > 0.0):
+            return False
+        stored = np.zeros(self.n)
+        zero_b, zero_c = np.zeros(len(self._bi)), np.zeros(len(self._ci))
+        if len(self._bi) and np.isfinite(self.batt.r_p).any():
+            for _ in range(int(ticks)):
+                stored[self._bi] += self.batt.advance_current(dt_s, zero_b)["stored_j"]
+        if len(self._ci) and np.isfinite(self.caps.r_l).any():
+            stored[self._ci] += self.caps.advance_current(dt_s * ticks, zero_c)["stored_j"]
+        led = self.ledger
+        led.add("storage_losses", float(-stored.sum()))
+        led.add("storage_stored_change", float(stored.sum()))
+        self.device_j[2] += stored
+        self._tp.add(self.soc)
+        return True
+
     def solve_step(self, dt_s: float, track_index: np.ndarray, position_m: np.ndarray, power_w: np.ndarray,
                    max_voltage_v: np.ndarray | None = None, speed_mps: np.ndarray | None = None,
                    direction: np.ndarray | None = None, train_ids: list[str] | None = None
