@@ -152,7 +152,8 @@ def _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj
 @njit(cache=True)
 def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pragma: no cover - compiled
     """Damped Newton on the nodal system from port parameters s0 (traction scaled by ``scale``):
-    (converged, s, iterations). Converged needs the residual below tol and det > 0 (the physical branch)."""
+    (converged, s, iterations, V, j) with the node voltages V and port injections j at the s returned (its last
+    residual). Converged needs the residual below tol and det > 0 (the physical branch)."""
     m = len(s0)
     tol = opt_f[OPT_TOL]
     max_iter = int(opt_f[OPT_MAX_ITER])
@@ -174,7 +175,9 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     g_sym, rank = nod[NOD_G], nod[NOD_RANK]
     piv = np.empty(N, np.int64)
     x = np.empty(N)
-    nF = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)[0] if m else 0.0
+    nF, V = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)
+    if not m:
+        nF = 0.0
     sign_ok = True
     it = 0
     while nF >= tol and it < max_iter:
@@ -199,19 +202,19 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
             ab, k = sym_to_band(J)
             ok, neg = band_lu(ab, k, k, piv)
             if not ok:
-                return False, s, it
+                return False, s, it, V, j
             band_solve(ab, k, k, piv, x)
             sign_ok = neg % 2 == 0  # det(this) x prod(du) = det G x det(port Jacobian), with du > 0, det G > 0
         for p in range(m):
             full[p] = (x[rank[pnode[p]]] - F[p]) / du[p]
             if not np.isfinite(full[p]):
-                return False, s, it
+                return False, s, it, V, j
         alpha = 1.0
         done = False
         for _ in range(10):
             for p in range(m):
                 s_new[p] = s[p] + alpha * full[p]
-            nF_new = _resid(s_new, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)[0]
+            nF_new, V = _resid(s_new, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)
             if nF_new < (1.0 - 1e-4 * alpha) * nF or nF_new < tol:
                 done = True
                 break
@@ -219,18 +222,18 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
         if not done:  # no decrease along the direction (a kink): take the full step
             for p in range(m):
                 s_new[p] = s[p] + full[p]
-            nF_new = _resid(s_new, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)[0]
+            nF_new, V = _resid(s_new, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)
         for p in range(m):
             s[p] = s_new[p]
         nF = nF_new
         if not np.isfinite(nF):
-            return False, s, it
+            return False, s, it, V, j
     conv = nF < tol and sign_ok
     if conv and opt_f[OPT_LV_ON] == 0.0:
         for p in range(mt):
             if kind[p] == KIND_DRAW and s[p] < opt_f[OPT_LV_ZERO]:
                 conv = False  # no limitation: a point below Umin2 is not an operating point
-    return conv, s, it
+    return conv, s, it, V, j
 
 
 @njit(cache=True)
@@ -502,7 +505,7 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
     # ---------------------------------------------------------------- Newton attempts
     total_it = 0
     u0 = np.empty(0)  # no-load port voltages, computed if the warm start fails
-    conv, s, it = _newton(1.0, s_init, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+    conv, s, it, V_n, j_n = _newton(1.0, s_init, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
     total_it += it
     if not conv:  # cold start from no load
         V_nl = _g_solve(nod, rhs0)
@@ -513,14 +516,14 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
         for p in range(mt):
             if P[p] < 0.0:
                 s_c[p] = min(u0[p], vmax[p])
-        conv, s, it = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+        conv, s, it, V_n, j_n = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
         total_it += it
     if not conv and any_rg:  # small regeneration into a blocked line: start with regenerating trains clamped
         s_c = u0.copy()
         for p in range(mt):
             if P[p] < 0.0:
                 s_c[p] = vmax[p] + 0.5 * (-P[p]) / (vmax[p] * G0)
-        conv, s, it = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+        conv, s, it, V_n, j_n = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
         total_it += it
     if not conv and any_rg and mp > mt:  # regeneration into a converter that regulates the line at its threshold
         vc_min = np.inf
@@ -532,15 +535,15 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
         for p in range(mt):
             if P[p] < 0.0:
                 s_c[p] = min(max(u0[p], vc_min), vmax[p])
-        conv, s, it = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+        conv, s, it, V_n, j_n = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
         total_it += it
     if not conv and opt_f[OPT_LV_ON] != 0.0 and any_tr:  # the operating point on the current-limited branch
         s_c = np.minimum(u0, opt_f[OPT_LV_ZERO] + 0.5 * opt_f[OPT_LV_WIDTH])
-        conv, s, it = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+        conv, s, it, V_n, j_n = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
         total_it += it
     scale = 1.0
     if not conv:  # curtail traction by bisection on a scale factor
-        ok0, s_lo, it = _newton(0.0, u0.copy(), P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+        ok0, s_lo, it, _, _ = _newton(0.0, u0.copy(), P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
         total_it += it
         lo = 0.0
         hi = 1.0
@@ -548,7 +551,7 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
             s_lo = u0.copy()
         for _ in range(int(opt_f[OPT_BISECTIONS])):
             mid = 0.5 * (lo + hi)
-            okm, sm, it = _newton(mid, s_lo.copy(), P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+            okm, sm, it, _, _ = _newton(mid, s_lo.copy(), P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
             total_it += it
             if okm:
                 lo = mid
@@ -563,12 +566,15 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
     for p in range(mt):
         if P[p] > 0.0:
             Ps[p] = P[p] * scale
-    F = np.empty(m)
-    u = np.empty(m)
-    jp = np.empty(m)
-    du = np.empty(m)
-    dj = np.empty(m)
-    _, V = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, jp, du, dj)
+    if scale == 1.0:  # s is the last attempt's: its last residual has the same inputs (Ps == P)
+        V, jp = V_n, j_n
+    else:
+        F = np.empty(m)
+        u = np.empty(m)
+        jp = np.empty(m)
+        du = np.empty(m)
+        dj = np.empty(m)
+        _, V = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, jp, du, dj)
     isub = np.empty(ns)
     limited = np.zeros(ns, np.bool_)
     conducting = np.zeros(ns, np.bool_)
