@@ -39,8 +39,8 @@ class Recorder:
     def __init__(self, train_ids: list[str], tracks: list[str], network: bool = False,
                  store: TableStore | None = None, substation_ids: Sequence[str] = ()):
         self.columns = TRAIN_COLUMNS + (NETWORK_COLUMNS if network else ())
-        self.train_ids = pa.array([str(t) for t in train_ids], pa.string())
-        self.tracks = pa.array([str(t) for t in tracks], pa.string())
+        self.train_ids = pa.array([str(t) for t in train_ids], pa.large_string())  # pandas' str storage
+        self.tracks = pa.array([str(t) for t in tracks], pa.large_string())
         self.n = len(train_ids)
         self.store = store if store is not None else TableStore()
         self.buf = np.zeros((max(self.store.chunk_rows, self.n), 1 + len(self.columns)))
@@ -49,7 +49,7 @@ class Recorder:
         self.trains = self.store.table("trains", dtypes, sort_by=("train_id", "t_s"))
         self.substations = self.store.table("substations", SUBSTATION_DTYPES)
         self.storage = self.store.table("storage", None)
-        self.sub_ids = pa.array([str(s) for s in substation_ids], pa.string())
+        self.sub_ids = pa.array([str(s) for s in substation_ids], pa.large_string())
         k = len(self.sub_ids)
         steps = max(1, -(-self.store.chunk_rows // max(k, 1)))  # a full buffer is at least one chunk
         self.sub_t = np.zeros(steps)
@@ -75,11 +75,11 @@ class Recorder:
             return
         b = self.buf[: self.pos]
         idx = b[:, 0].astype(np.int64)
-        data = {"train_id": _labels(self.train_ids, idx), "track": _labels(self.tracks, idx)}
-        for c, name in enumerate(self.columns):
-            data[name] = b[:, 1 + c].copy()
+        df = pd.DataFrame(b[:, 1:].copy(), columns=list(self.columns))  # one float block (the buffer is reused)
+        df.insert(0, "track", _labels(self.tracks, idx))
+        df.insert(0, "train_id", _labels(self.train_ids, idx))
         self.pos = 0
-        self.trains.write_frame(pd.DataFrame(data))
+        self.trains.write_frame(df)
 
     def record_substations(self, t_s: float, voltage_v: np.ndarray, current_a: np.ndarray, power_w: np.ndarray,
                            conducting: np.ndarray) -> None:
