@@ -75,7 +75,8 @@ class Recorder:
             return
         b = self.buf[: self.pos]
         idx = b[:, 0].astype(np.int64)
-        df = pd.DataFrame(b[:, 1:].copy(), columns=list(self.columns))  # one float block (the buffer is reused)
+        # one float block, copied (the buffer is reused) straight into pandas' column-major layout
+        df = pd.DataFrame(np.ascontiguousarray(b[:, 1:].T).T, columns=list(self.columns), copy=False)
         df.insert(0, "track", _labels(self.tracks, idx))
         df.insert(0, "train_id", _labels(self.train_ids, idx))
         self.pos = 0
