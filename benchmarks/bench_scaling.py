@@ -113,8 +113,8 @@ def run_bench(counts: tuple[int, ...] = COUNTS, engine: bool = False) -> dict[st
 def engine_step_ms(n_trains: int, until_s: float = 240.0, dt_s: float = 1.0) -> float:
     """Whole engine step [ms] on the Direttissima with the network on: ``n_trains`` ETR 1000 (at 2 MW, so that the
     substations are not overloaded) start at once spread over both tracks and run to 200 km/h. The marginal cost:
-    (best wall time to ``until_s`` - best wall time to half of it, of two runs each) / steps in between, so set-up
-    and output do not count."""
+    (best time to ``until_s`` - best time to half of it, of three runs each) / steps in between, so set-up and
+    output do not count. Process CPU time, not wall time: on a shared machine waiting for a core would count."""
     import tempfile
 
     import yaml
@@ -133,15 +133,15 @@ def engine_step_ms(n_trains: int, until_s: float = 240.0, dt_s: float = 1.0) -> 
                                  "direction": "increasing" if up else "decreasing", "brake_at_km": round(brake, 3)}})
     walls: dict[float, float] = {}
     with tempfile.TemporaryDirectory() as d:
-        for end_s in (until_s / 2, until_s / 2, until_s, until_s / 2, until_s):  # the first compiles / loads caches
+        for end_s in (until_s / 2, until_s / 2, until_s, until_s / 2, until_s, until_s / 2, until_s):  # 1st: caches
             scen = {"name": f"bench-{n_trains}", "topology": "direttissima", "dt_s": dt_s, "until_s": end_s,
                     "vehicles": {"t": {"file": "etr1000", "traction_power_kw": 2000}}, "runs": runs}
             path = Path(d) / "s.yaml"
             path.write_text(yaml.safe_dump(scen))
             sc = load_scenario(path)
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             railnet.simulate(sc)
-            walls[end_s] = min(walls.get(end_s, np.inf), time.perf_counter() - t0)
+            walls[end_s] = min(walls.get(end_s, np.inf), time.process_time() - t0)
     return (walls[until_s] - walls[until_s / 2]) / (until_s / 2 / dt_s) * 1e3
 
 
