@@ -40,6 +40,7 @@ from railnet.power.ledger import StorageLedger, TurningPoints
 from railnet.power.solver import ConverterPorts, NetworkState, PowerNetwork
 
 _INF = np.inf
+REST_STEP_S = 60.0  # longest step of a battery's self-discharge while no train is on the network [s]
 
 
 def _arr(values: list, default: float = _INF) -> np.ndarray:
@@ -510,8 +511,9 @@ class StorageBank:
         False, changing nothing, when some converter would exchange power with the unloaded line (a threshold on
         the wrong side of its no-load voltage; then those steps need the network). Otherwise the converters are
         idle (their switches, thresholds and the unloaded line stay the same over the steps) and each device only
-        self-discharges: batteries through R_p step by step as :meth:`advance` does at zero power (the SOC moves
-        the OCV), supercapacitors exactly by the exponential over the whole time; booked as storage losses."""
+        self-discharges: batteries through R_p by the step law at zero current (as :meth:`advance`), in steps of
+        up to ``REST_STEP_S`` (the OCV follows the SOC between them; the SOC drop differs from 1 s steps' by ~1e-6
+        of itself), supercapacitors exactly by the exponential over the whole time; booked as storage losses."""
         if ticks <= 0 or self.n == 0:
             return True
         plan = self.prepare(dt_s)
@@ -524,8 +526,12 @@ class StorageBank:
         stored = np.zeros(self.n)
         zero_b, zero_c = np.zeros(len(self._bi)), np.zeros(len(self._ci))
         if len(self._bi) and np.isfinite(self.batt.r_p).any():
-            for _ in range(int(ticks)):
-                stored[self._bi] += self.batt.advance_current(dt_s, zero_b)["stored_j"]
+            per = max(1, int(REST_STEP_S // dt_s))  # ticks per rest step
+            left = int(ticks)
+            while left > 0:
+                k = min(per, left)
+                stored[self._bi] += self.batt.advance_current(dt_s * k, zero_b)["stored_j"]
+                left -= k
         if len(self._ci) and np.isfinite(self.caps.r_l).any():
             stored[self._ci] += self.caps.advance_current(dt_s * ticks, zero_c)["stored_j"]
         led = self.ledger

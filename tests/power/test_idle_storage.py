@@ -44,9 +44,9 @@ def test_rest_self_discharges_as_the_closed_form_and_the_step_law():
     assert bank.rest(1.0, 3600)
     tau = 200.0 * 30.0
     assert bank.caps.v_c[0] == pytest.approx(v0 * np.exp(-3600.0 / tau), rel=1e-12)
-    for _ in range(3600):  # the law of a step at zero terminal current, step by step
+    for _ in range(3600):  # the law of a step at zero terminal current, 1 s steps (rest takes 60 s ones)
         stepped.batt.advance_current(1.0, np.zeros(1))
-    assert bank.batt.soc[0] == stepped.batt.soc[0] < 0.5
+    assert 0.5 - bank.batt.soc[0] == pytest.approx(0.5 - stepped.batt.soc[0], rel=1e-5)
     # about V_oc / R_p for an hour, through the coulombic efficiency (V_oc hardly moves)
     i_leak = bank.batt.ocv()[0] / bank.batt.r_p[0]
     assert 0.5 - bank.batt.soc[0] == pytest.approx(i_leak / 0.98 / (3600.0 * bank.batt.q_ah[0]) * 3600.0, rel=1e-3)
