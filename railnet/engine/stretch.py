@@ -23,9 +23,21 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from railnet.driving.driver import C_TS, C_TV, DONE, WAITING
-from railnet.engine.kernels import A_PP, A_RH, begin_step, book_supply, move, next_phase, plan, record_rows
+from railnet.driving.driver import C_ACMD, C_COAST, C_REQ, C_TS, C_TV, DONE, DWELL, RUNNING, STALLED, WAITING
+from railnet.engine.kernels import (
+    A_PP,
+    A_RH,
+    begin_step,
+    book_supply,
+    loads,
+    move,
+    next_phase,
+    plan,
+    record_rows,
+    refresh_forces,
+)
 from railnet.power.nodal import solve_core
+from railnet.signalling import compiled as sigc
 
 # why run_stretch returned
 END_LIMIT, END_PYTHON, END_FLUSH = 0, 1, 2
@@ -34,6 +46,10 @@ EV_BRAKE_REQUEST, EV_BRAKING_POINT = 0, 1
 N_EV = 7
 # booking totals, in SupplyBook.totals order; counters in SupplyBook.counts order
 N_TOT, N_CNT = 6, 3
+# why a tick went back to Python (StretchRunner.exits): a status change due, a train stopped or newly stalled,
+# then the signalling's reasons (railnet.signalling.compiled.X_*) at X_BASE + reason
+EXIT_DUE, EXIT_MOVED, X_BASE = 0, 1, 2
+N_EXIT = X_BASE + 5
 
 
 class NetArrays(NamedTuple):
@@ -80,6 +96,23 @@ class Book(NamedTuple):
     v_pant: np.ndarray
     last_curtailed_t: np.ndarray
     has_rheostat: np.ndarray
+
+
+class SigRec(NamedTuple):
+    """The signalling of a run for the compiled loop (railnet.signalling.compiled): blocks, supervision and
+    driver arrays, the per-train command of the step's signalling, event buffers (blocks, supervision) with
+    their fill positions, the state a rollback restores (``smut``) and its backup, exit counters."""
+
+    B: sigc.BlockArrays
+    S: sigc.SupArrays
+    D: sigc.DrvArrays
+    out: sigc.SigOut
+    bev: np.ndarray
+    sev: np.ndarray
+    spos: np.ndarray
+    smut: tuple
+    sbak: tuple
+    exits: np.ndarray
 
 
 class Bufs(NamedTuple):
@@ -182,12 +215,60 @@ def _log_flags(st, w, ev, pos):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, head0, na, V, bk, bufs,
-                k0, k1, dt, horizon_s, stall_s, network, record, rheostat):  # pragma: no cover - compiled
+def _signal(rt, st, w, sg, has_blocks, t0, dt):  # pragma: no cover - compiled
+    """:meth:`Stepper._signal` of the first phase: the signalling of every train into ``sg.out``; returns
+    ``X_NONE`` or why Python is needed."""
+    n = st.s.shape[0]
+    present = np.empty(n, np.bool_)
+    on_track = np.empty(n, np.bool_)
+    head = np.empty(n)
+    for i in range(n):
+        k = st.status[i]
+        present[i] = w.active[i] and k == RUNNING
+        on_track[i] = k == RUNNING or k == DWELL or k == STALLED
+        head[i] = rt.start_c[i] + rt.direction[i] * st.s[i]
+    a_mis = w.cmd[:, C_ACMD].copy()
+    return sigc.signal_step(t0, st.s, st.v, head, present, on_track, st.next_stop, a_mis, dt, has_blocks, sg.B,
+                            sg.S, sg.D, sg.out, sg.bev, sg.sev, sg.spos)
+
+
+@njit(cache=True)
+def _apply_signal(fl, st, w, c):  # pragma: no cover - compiled
+    """The signalling's command ``c`` over the mission commands of the trains it changes, their forces again
+    (as :meth:`Stepper._signal` does in both phases)."""
+    n = st.s.shape[0]
+    ch = np.empty(n, np.bool_)
+    emg = np.empty(n, np.bool_)
+    anyc = False
+    for i in range(n):
+        ch[i] = c.changed[i] and w.active[i] and st.status[i] == RUNNING
+        anyc = anyc or ch[i]
+    if not anyc:
+        return
+    cmd = w.cmd
+    for i in range(n):
+        emg[i] = c.emergency[i] and ch[i]
+        if not ch[i]:
+            continue
+        a, req = c.a_cmd[i], c.request[i]
+        x = cmd[i, C_ACMD]
+        cmd[i, C_ACMD] = x if (x < a or x != x) else a  # np.minimum
+        if req == req:
+            cmd[i, C_REQ] = req
+        if a < 0.0 or req == req or c.emergency[i]:
+            cmd[i, C_COAST] = 0.0
+    refresh_forces(fl, st, w, emg, ch)
+
+
+@njit(cache=True)
+def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, head0, na, V, bk, bufs, sg,
+                k0, k1, dt, horizon_s, stall_s, network, record, rheostat, sig_on, has_blocks
+                ):  # pragma: no cover - compiled
     """Run ticks ``k0`` .. ``k1 - 1`` (while before ``horizon_s``) as :meth:`Stepper.step` does.
 
     ``mut``/``bak``: the arrays the step writes (tuples by type) and their backups; ``na``/``V``: the network and
-    its warm start (``network`` False: the ideal supply); ``bk``: booking; ``bufs``: output blocks.
+    its warm start (``network`` False: the ideal supply); ``bk``: booking; ``bufs``: output blocks; ``sg``: the
+    signalling (used when ``sig_on``; ``has_blocks``: the line has a block system).
     Returns (ticks run, why it ended: ``END_*``, the network's warm start).
     """
     n = st.s.shape[0]
@@ -197,15 +278,21 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
     mean_w = np.zeros(n)
     head = np.zeros(n)
     src, grid, sloss, lloss, conv = 0.0, 0.0, 0.0, 0.0, True
+    spos = sg.spos
+    nb = sg.B.boards.shape[0]
     k = k0
     while k < k1:
         t0 = k * dt
         if not t0 < horizon_s - 1e-9:
             return k - k0, END_LIMIT, V
         if (record and pos[0] + n > rows.shape[0]) or (network and record and pos[1] == sub_t.shape[0]) \
-                or pos[2] + 4 * n > ev.shape[0]:
+                or pos[2] + 4 * n > ev.shape[0] \
+                or (sig_on and (spos[0] + nb + n > sg.bev.shape[0] or spos[1] + 5 * n > sg.sev.shape[0])):
             return k - k0, END_FLUSH, V
         _save(mut, bak)
+        if sig_on:
+            _save(sg.smut, sg.sbak)
+        sp0, sp1 = spos[0], spos[1]
         n_on, _ = begin_step(st, w, t0, dt)
         if n_on == 0:
             k += 1
@@ -223,27 +310,42 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
             two_phases = phase == 2
             if n_due:
                 back = True
+                sg.exits[EXIT_DUE] += 1
                 break
             solve = network and phase == 1
-            if plan(fl, rt, ln, st, w, solve, dt):
+            if plan(fl, rt, ln, st, w, solve and not sig_on, dt):
                 pos[2] = _log_flags(st, w, ev, pos[2])
+            if sig_on:
+                if phase == 1:
+                    x = _signal(rt, st, w, sg, has_blocks, t0, dt)
+                    if x:
+                        back = True
+                        sg.exits[X_BASE + x] += 1
+                        break
+                _apply_signal(fl, st, w, sg.out)
             if solve:
                 head0[:] = w.head
                 for i in range(n):
                     present[i] = w.active[i] and st.status[i] != WAITING and st.status[i] != DONE
+                if sig_on:
+                    loads(fl, st, w, present, dt)  # after the signalling's force changes
                 V, src, grid, sloss, lloss, conv = net_solve(na, V, present, w.head, w.demand, sup1, subo)
                 sup = sup1
                 has_sup = True
             bits = move(fl, rt, st, w, J, sup, has_sup, phase == 1, stall_s)
             if bits:
                 back = True
+                sg.exits[EXIT_MOVED] += 1
                 break
             for i in range(n):
                 w.remaining[i] = w.remaining[i] - w.dur[i]
                 w.elapsed[i] = w.elapsed[i] + w.dur[i]
         if back:
             _restore(mut, bak)
+            if sig_on:
+                _restore(sg.smut, sg.sbak)
             pos[2] = ev0
+            spos[0], spos[1] = sp0, sp1
             return k - k0, END_PYTHON, V0
         for i in range(n):
             on_net[i] = w.on_net[i] and st.status[i] != WAITING
@@ -312,8 +414,25 @@ def _mutable(st, w, J) -> tuple:
 def compiled_loop_applies(eng) -> bool:
     """Every part of this engine's step has a compiled form (see the module docstring)."""
     sup = eng.supply
-    return eng.signalling is None and (sup is None or (sup.bank is None and sup.tau_s <= 0.0
-                                                       and sup.net.rail is None))
+    return _no_hooks(eng.signalling) and (sup is None or (sup.bank is None and sup.tau_s <= 0.0
+                                                          and sup.net.rail is None))
+
+
+def _no_hooks(sc) -> bool:
+    """No signalling, or signalling without a station interlocking's hooks (those are Python)."""
+    return sc is None or (sc.authority is None and sc.entry_gate is None)
+
+
+def _empty_sup(n: int) -> sigc.SupArrays:
+    f1, f2, f3 = np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0, 0))
+    i1, i2, b1 = np.zeros(0, np.int64), np.zeros((0, 0), np.int64), np.zeros(0, np.bool_)
+    return sigc.SupArrays(f2, i1, f2, f2, f2, f2, f2, i2, f3, f2, i1, f3, f2, i1, f1, f2, f3, f2, i1, f1, i1, i1,
+                          f1, b1, b1, i1, i1, i1, i1, f2, f3, f2, i1, f1, 0, False, False, 0.0, False)
+
+
+def _empty_drv(n: int) -> sigc.DrvArrays:
+    f1, b1 = np.zeros(0), np.zeros(0, np.bool_)
+    return sigc.DrvArrays(f1, b1, f1, f1, f1, f1, b1, b1)
 
 
 class StretchRunner:
@@ -360,6 +479,19 @@ class StretchRunner:
         self.pos = np.zeros(3, np.int64)
         self.rheostat = np.ascontiguousarray(eng.fleet.rheostat, dtype=bool)
         self._run = Bound(run_stretch)
+        sc = eng.signalling
+        self.sc = sc
+        self.has_blocks = sc is not None and sc.blocks is not None
+        nb = len(sc.blocks._all["boards"]) if self.has_blocks else 0
+        self.bev = np.zeros((max(4096, 4 * (nb + n)), sigc.N_BEV))
+        self.sev = np.zeros((max(4096, 20 * n), sigc.N_SEV))
+        self.spos = np.zeros(2, np.int64)
+        self.exits = np.zeros(N_EXIT, np.int64)
+        self.sig_out = sigc.SigOut(np.zeros(n), np.zeros(n), np.zeros(n, np.bool_), np.zeros(n, np.bool_))
+        self._dir_i = np.asarray(eng.route_arrays.direction, dtype=np.int64)
+        self._sbak: tuple | None = None
+        self._empty: SigRec | None = None
+        self.calls = 0  # compiled calls (for the benchmarks' figures)
 
     # -- booking and buffers shared with the Python step ---------------------------------------------------------
     _TOT = ("substations", "grid_return", "substation_losses", "line_losses")
@@ -386,6 +518,42 @@ class StretchRunner:
             b.v_pant = (float(self.bk.v_pant[0]), float(self.bk.v_pant[1]))
         r.pos, r.sub_pos = int(self.pos[0]), int(self.pos[1])
         self._log_events()
+        if self.sc is not None:
+            if self.spos[0]:
+                sigc.log_block_events(self.sc.blocks, self.sc.ids, self.bev[: self.spos[0]])
+            if self.spos[1]:
+                sigc.log_supervision_events(self.sc.sup, self.sev[: self.spos[1]])
+            self.spos[:] = 0
+
+    def _primed(self) -> bool:
+        """The signalling has run once in Python (its per-train state is bound, the active speed restrictions
+        known), and no station interlocking hooks are set."""
+        sc = self.sc
+        if not _no_hooks(sc):
+            return False
+        bs = sc.blocks
+        return bs is None or (bs._aspects_all is not None and bs._tsr_key is not None and bs._ids_ref is sc.ids
+                              and len(bs._tsr_cache) == self.eng.n and sc._tsr_version == bs._tsr_version)
+
+    def _signalling(self) -> SigRec:
+        """The signalling's arrays as they are now (the Python step may have rebound some of them)."""
+        sc, n = self.sc, self.eng.n
+        if sc is None:
+            if self._empty is None:
+                B, S, D = sigc.empty_block_arrays(n), _empty_sup(n), _empty_drv(n)
+                f1, i1, b1 = sigc.state_arrays(B, S, D)
+                smut = (f1, i1, b1, (np.zeros((0, 0)),))
+                self._empty = SigRec(B, S, D, self.sig_out, self.bev, self.sev, self.spos, smut, smut, self.exits)
+            return self._empty
+        else:
+            B = (sigc.block_arrays(sc.blocks, n, sc.length_m, sc.eb_decel, self._dir_i) if self.has_blocks
+                 else sigc.empty_block_arrays(n))
+            S, D = sigc.sup_arrays(sc.sup), sigc.drv_arrays(sc.drv)
+        f1, i1, b1 = sigc.state_arrays(B, S, D)
+        smut = (f1, i1, b1, (np.zeros((0, 0)),))
+        if self._sbak is None:
+            self._sbak = tuple(tuple(a.copy() for a in g) for g in smut)
+        return SigRec(B, S, D, self.sig_out, self.bev, self.sev, self.spos, smut, self._sbak, self.exits)
 
     def _log_events(self) -> None:
         from railnet.units import MPS_TO_KMH
@@ -404,16 +572,21 @@ class StretchRunner:
     def __call__(self, tick: int, limit: int) -> tuple[int, bool]:
         """Run ticks from ``tick`` up to ``limit`` (exclusive); returns (ticks run, the next tick needs Python)."""
         e = self.eng
+        if self.sc is not None and not self._primed():
+            return 0, False
         done = 0
         V = e.supply.net._V if self.network else np.zeros(0)
         rec = e.recorder
         while True:
             self._load()
+            sg = self._signalling()
+            self.calls += 1
             k, why, V = self._run(e.fleet_arrays, e.route_arrays, e.line_arrays, e.state, e.work, e.ledger.J,
                                   self.mut, self.bak, self.no_supply, self.sup1, self.sup2, self.subo, self.head0,
                                   self.na, V, self.bk, Bufs(rec.buf, rec.sub_t, rec.sub_buf, self.events, self.pos),
-                                  int(tick + done), int(limit), float(e.cfg.dt_s), float(e.horizon_s),
-                                  float(e.cfg.stall_time_s), self.network, bool(e.cfg.record), self.rheostat)
+                                  sg, int(tick + done), int(limit), float(e.cfg.dt_s), float(e.horizon_s),
+                                  float(e.cfg.stall_time_s), self.network, bool(e.cfg.record), self.rheostat,
+                                  self.sc is not None, self.has_blocks)
             done += k
             self._store()
             if self.network:

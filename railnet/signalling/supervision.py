@@ -346,6 +346,12 @@ class Supervisor:
         self._stop_d, self._stop_v = np.full((n, 6, nv), np.inf), np.zeros((n, nv))
         self._stop_nv, self._stop_rel = np.ones(n, dtype=np.int64), np.zeros(n)
         self._stop_key = np.full(n, -1, dtype=np.int64)
+        # the EOA/SvL tables of the cache as arrays (key: table key of the train, EOA and SvL rounded to the mm),
+        # for the compiled multi-step loop (railnet.signalling.compiled); cleared with the cache
+        self._store_n = 0
+        self._store_key = np.zeros((16, 3))
+        self._store_d, self._store_v = np.full((16, 6, nv), np.inf), np.zeros((16, nv))
+        self._store_nv, self._store_rel = np.ones(16, dtype=np.int64), np.zeros(16)
         for i in range(n):
             self._rebuild_mrsp(i, pack=False)
         self._pack()
@@ -430,6 +436,7 @@ class Supervisor:
         if tab is None:
             if len(self._tables) > 4096:
                 self._tables.clear()
+                self._store_n = 0
             cfg = self.cfg
             rel = cfg.release_speed_mps if kind == "eoa_svl" else None
             tgt = Target(location_m=location_m + _SHIFT_M, speed_mps=speed_mps,
@@ -443,8 +450,27 @@ class Supervisor:
                 raise SupervisionError(f"train {self.ids[i]}: {exc}") from None
             if kind == "eoa_svl":
                 tab.release_mps = min(tab.release_mps, cfg.max_release_speed_mps) if rel is None else rel
+                self._store_add(key, location_m, svl_m, tab)
             self._tables[key] = tab
         return tab
+
+    def _store_add(self, key: tuple, location_m: float, svl_m: float | None, tab: CurveTable) -> None:
+        """Keep an EOA/SvL table in the store where numpy's rounding to the mm gives the cache's key (Python's
+        exact rounding): the compiled look-up rounds with numpy."""
+        if svl_m is None:
+            return
+        e, s = float(np.round(location_m, 3)), float(np.round(svl_m, 3))
+        if (e, s) != (key[2], key[4]):
+            return
+        k = self._store_n
+        if k == len(self._store_key):
+            grow = lambda a: np.concatenate([a, np.zeros_like(a)])  # noqa: E731
+            self._store_key, self._store_d, self._store_v = (grow(a) for a in
+                                                             (self._store_key, self._store_d, self._store_v))
+            self._store_nv, self._store_rel = grow(self._store_nv), grow(self._store_rel)
+        self._store_key[k] = (key[0], e, s)
+        self._slot(k, tab, self._store_d, self._store_v, self._store_nv, self._store_rel)
+        self._store_n = k + 1
 
     def _slot(self, i: int, tab: CurveTable, d: np.ndarray, vg: np.ndarray, nvs: np.ndarray, rel: np.ndarray
               ) -> None:
