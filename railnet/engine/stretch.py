@@ -101,7 +101,9 @@ class Book(NamedTuple):
 class SigRec(NamedTuple):
     """The signalling of a run for the compiled loop (railnet.signalling.compiled): blocks, supervision and
     driver arrays, the per-train command of the step's signalling, event buffers (blocks, supervision) with
-    their fill positions, the state a rollback restores (``smut``) and its backup, exit counters."""
+    their fill positions, the state a rollback restores (``smut``) and its backup, exit counters, the EOA tables
+    a tick found missing (``want``, see :func:`railnet.signalling.compiled.signal_step`) and the last exit's
+    reason (``why[0]``, an index into the counters)."""
 
     B: sigc.BlockArrays
     S: sigc.SupArrays
@@ -113,6 +115,8 @@ class SigRec(NamedTuple):
     smut: tuple
     sbak: tuple
     exits: np.ndarray
+    want: np.ndarray
+    why: np.ndarray
 
 
 class Bufs(NamedTuple):
@@ -229,7 +233,7 @@ def _signal(rt, st, w, sg, has_blocks, t0, dt):  # pragma: no cover - compiled
         head[i] = rt.start_c[i] + rt.direction[i] * st.s[i]
     a_mis = w.cmd[:, C_ACMD].copy()
     return sigc.signal_step(t0, st.s, st.v, head, present, on_track, st.next_stop, a_mis, dt, has_blocks, sg.B,
-                            sg.S, sg.D, sg.out, sg.bev, sg.sev, sg.spos)
+                            sg.S, sg.D, sg.out, sg.bev, sg.sev, sg.spos, sg.want)
 
 
 @njit(cache=True)
@@ -310,7 +314,7 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
             two_phases = phase == 2
             if n_due:
                 back = True
-                sg.exits[EXIT_DUE] += 1
+                sg.why[0] = EXIT_DUE
                 break
             solve = network and phase == 1
             if plan(fl, rt, ln, st, w, solve and not sig_on, dt):
@@ -320,7 +324,7 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
                     x = _signal(rt, st, w, sg, has_blocks, t0, dt)
                     if x:
                         back = True
-                        sg.exits[X_BASE + x] += 1
+                        sg.why[0] = X_BASE + x
                         break
                 _apply_signal(fl, st, w, sg.out)
             if solve:
@@ -335,7 +339,7 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
             bits = move(fl, rt, st, w, J, sup, has_sup, phase == 1, stall_s)
             if bits:
                 back = True
-                sg.exits[EXIT_MOVED] += 1
+                sg.why[0] = EXIT_MOVED
                 break
             for i in range(n):
                 w.remaining[i] = w.remaining[i] - w.dur[i]
@@ -346,6 +350,7 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
                 _restore(sg.smut, sg.sbak)
             pos[2] = ev0
             spos[0], spos[1] = sp0, sp1
+            sg.exits[sg.why[0]] += 1
             return k - k0, END_PYTHON, V0
         for i in range(n):
             on_net[i] = w.on_net[i] and st.status[i] != WAITING
@@ -487,6 +492,10 @@ class StretchRunner:
         self.sev = np.zeros((max(4096, 20 * n), sigc.N_SEV))
         self.spos = np.zeros(2, np.int64)
         self.exits = np.zeros(N_EXIT, np.int64)
+        self.want = np.zeros((n, 3))
+        self.why = np.zeros(1, np.int64)
+        self.rebuilt = 0  # ticks re-run in the loop after building the EOA tables they needed
+        self._rebuilt_at = -1
         self.sig_out = sigc.SigOut(np.zeros(n), np.zeros(n), np.zeros(n, np.bool_), np.zeros(n, np.bool_))
         self._dir_i = np.asarray(eng.route_arrays.direction, dtype=np.int64)
         self._sbak: tuple | None = None
@@ -520,10 +529,22 @@ class StretchRunner:
         self._log_events()
         if self.sc is not None:
             if self.spos[0]:
-                sigc.log_block_events(self.sc.blocks, self.sc.ids, self.bev[: self.spos[0]])
+                self.sc.blocks.add_records(self.bev[: self.spos[0]], self.sc.ids)
             if self.spos[1]:
                 sigc.log_supervision_events(self.sc.sup, self.sev[: self.spos[1]])
             self.spos[:] = 0
+
+    def _build_tables(self, tick: int) -> bool:
+        """Build the EOA tables the last tick found missing (as its Python step would); False where that step
+        must run instead: the same tick missed tables again, or the table cache would be cleared meanwhile."""
+        sp = self.sc.sup
+        n_want = int(np.count_nonzero(self.want[:, 0]))
+        if self._rebuilt_at == tick or len(sp._tables) + n_want > 4000:
+            return False
+        self._rebuilt_at = tick
+        sigc.build_tables(sp, self.want)
+        self.rebuilt += 1
+        return True
 
     def _primed(self) -> bool:
         """The signalling has run once in Python (its per-train state is bound, the active speed restrictions
@@ -543,7 +564,8 @@ class StretchRunner:
                 B, S, D = sigc.empty_block_arrays(n), _empty_sup(n), _empty_drv(n)
                 f1, i1, b1 = sigc.state_arrays(B, S, D)
                 smut = (f1, i1, b1, (np.zeros((0, 0)),))
-                self._empty = SigRec(B, S, D, self.sig_out, self.bev, self.sev, self.spos, smut, smut, self.exits)
+                self._empty = SigRec(B, S, D, self.sig_out, self.bev, self.sev, self.spos, smut, smut, self.exits,
+                                     self.want, self.why)
             return self._empty
         else:
             B = (sigc.block_arrays(sc.blocks, n, sc.length_m, sc.eb_decel, self._dir_i) if self.has_blocks
@@ -553,7 +575,8 @@ class StretchRunner:
         smut = (f1, i1, b1, (np.zeros((0, 0)),))
         if self._sbak is None:
             self._sbak = tuple(tuple(a.copy() for a in g) for g in smut)
-        return SigRec(B, S, D, self.sig_out, self.bev, self.sev, self.spos, smut, self._sbak, self.exits)
+        return SigRec(B, S, D, self.sig_out, self.bev, self.sev, self.spos, smut, self._sbak, self.exits, self.want,
+                      self.why)
 
     def _log_events(self) -> None:
         from railnet.units import MPS_TO_KMH
@@ -591,6 +614,9 @@ class StretchRunner:
             self._store()
             if self.network:
                 e.supply.net._V = V
+            if why == END_PYTHON and self.why[0] == X_BASE + sigc.X_TABLE \
+                    and self._build_tables(tick + done):
+                continue  # the tick again, in the loop, with the tables it needs
             if why != END_FLUSH:
                 return done, why == END_PYTHON
             if rec.pos + self.eng.n > len(rec.buf):

@@ -267,7 +267,9 @@ class BlockSystem:
                 raise BlockError("constraints: until_s must be > from_s")
         self._prep = {k: self._prepare(lay) for k, lay in self.layouts.items()}
         self._spad: dict[str, bool] = {}
-        self.events: list[BlockEvent] = []
+        self._events: list[BlockEvent] = []
+        # records of the compiled loop (and the events after them), turned into events when they are read
+        self._raw: list[tuple[np.ndarray, list[str]] | list[BlockEvent]] = []
         self._prep_list = list(self._prep.values())
         self._aspects_all: np.ndarray | None = None
         for key, P in self._prep.items():
@@ -284,6 +286,48 @@ class BlockSystem:
         self._track_list: list = []
         self._row: dict[str, int] = {}
         self._passed_a = np.zeros(0, dtype=np.int64)
+
+    @property
+    def events(self) -> list[BlockEvent]:
+        """Aspect changes, SPADs and emergency stops so far, in the order they happened."""
+        if self._raw:
+            self._materialize()
+        return self._events
+
+    def add_records(self, buf: np.ndarray, ids: Sequence[str]) -> None:
+        """Aspect-change and SPAD records of the compiled loop (railnet.signalling.compiled: rows t_s, kind,
+        a, b, c) for trains ``ids``; they become :class:`BlockEvent` s when :attr:`events` is read."""
+        self._raw.append((buf.copy(), list(ids)))
+
+    def _add(self, events: list[BlockEvent]) -> None:
+        """Events of :meth:`update`, after any pending records."""
+        if self._raw:
+            self._raw.append(events)
+        else:
+            self._events.extend(events)
+
+    def _materialize(self) -> None:
+        """The pending records as :class:`BlockEvent` s, as :meth:`update` writes them."""
+        names, where = [], []
+        for p in self._prep_list:
+            names += list(p["ids"])
+            where += [float(p["dir"] * u) for u in p["boards"]]
+        text = [[f"{a} -> {b}" for b in ASPECT_NAMES] for a in ASPECT_NAMES]
+        P, ev = self._prep_list, self._events
+        raw, self._raw = self._raw, []
+        for item in raw:
+            if isinstance(item, list):
+                ev.extend(item)
+                continue
+            buf, ids = item
+            for t, kind, a, b, c in buf.tolist():
+                if kind == 0.0:  # aspect: board index (all layouts), old, new
+                    k = int(a)
+                    ev.append(BlockEvent(t, "aspect", names[k], where[k], text[int(b)][int(c)]))
+                else:  # SPAD: train, layout, board index in the layout
+                    p, k = P[int(b)], int(c)
+                    ev.append(BlockEvent(t, "spad", str(ids[int(a)]), float(p["dir"] * p["boards"][k]),
+                                         f"passed signal {p['ids'][k]} at red"))
 
     # ---- layout preparation -----------------------------------------------------------------------------------------
     @staticmethod
@@ -423,18 +467,21 @@ class BlockSystem:
             self.mb.margin_m, self.mb.wall == "soft", self._track_code, pres, direction, head_m, length_m, v, dec,
             self._last_board_a, self._passed_a, self._spad_a, self._entry_lay, self._entry_own, self._entry_held)
         prev = self._aspects_all
+        new_ev: list[BlockEvent] = []
         if prev is not None:
             for k in np.flatnonzero((prev != aspects) & ~A["virtual"]):  # events only
                 li = int(np.searchsorted(A["b_off"], k, side="right")) - 1
                 P, kl = self._prep_list[li], k - A["b_off"][li]
-                self.events.append(BlockEvent(float(t_s), "aspect", P["ids"][kl], float(P["dir"] * P["boards"][kl]),
-                                              f"{ASPECT_NAMES[prev[k]]} -> {ASPECT_NAMES[aspects[k]]}"))
+                new_ev.append(BlockEvent(float(t_s), "aspect", P["ids"][kl], float(P["dir"] * P["boards"][kl]),
+                                         f"{ASPECT_NAMES[prev[k]]} -> {ASPECT_NAMES[aspects[k]]}"))
         self._aspects_all = aspects
         for i in np.flatnonzero(spad_new):  # events only
             P = self._prep_list[spad_new[i] - 1]
             k = int(self._last_board_a[i]) - 1
-            self.events.append(BlockEvent(float(t_s), "spad", str(ids[i]), float(P["dir"] * P["boards"][k]),
-                                          f"passed signal {P['ids'][k]} at red"))
+            new_ev.append(BlockEvent(float(t_s), "spad", str(ids[i]), float(P["dir"] * P["boards"][k]),
+                                     f"passed signal {P['ids'][k]} at red"))
+        if new_ev:
+            self._add(new_ev)
         # emergency stops
         for c, mask in self._emg_masks:
             if not _active(c, t_s):

@@ -4,7 +4,7 @@
 (blocks -> EOA / SvL and constraints, supervision against the packed curve tables, the driver, the brake
 commands) with the same compiled kernels, on the very state arrays of :class:`BlockSystem`, :class:`Supervisor`
 and :class:`DriverModel` (written in place), and logs aspect changes, SPADs and supervision events into event
-buffers that Python turns into the usual event records after the call (:func:`log_block_events`,
+buffers that Python turns into the usual event records after the call (:meth:`BlockSystem.add_records`,
 :func:`log_supervision_events`). Where Python is needed it changes nothing the caller cannot roll back and
 returns a reason (``X_*``):
 
@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from railnet.signalling.blocks import ASPECT_NAMES, CONVENTIONAL, BlockEvent, _block_step
+from railnet.signalling.blocks import CONVENTIONAL, _block_step
 from railnet.signalling.driver_model import _drive
 from railnet.signalling.supervision import (
     CSM,
@@ -254,14 +254,15 @@ def _lookup(S, tk, e, sv):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def signal_step(t_s, s, v, head, present, on_track, nxt, a_mis, dt, has_blocks, B, S, D, out, bev, sev, spos
-                ):  # pragma: no cover - compiled
+def signal_step(t_s, s, v, head, present, on_track, nxt, a_mis, dt, has_blocks, B, S, D, out, bev, sev, spos,
+                want):  # pragma: no cover - compiled
     """The signalling of every train for the step starting at ``t_s`` (see the module docstring) into ``out``.
 
     ``s``/``v``/``head``: running position [m], speed [m/s], front chainage [m]; ``present``: trains driven
     (supervised), ``on_track``: every train occupying track; ``nxt``: next stop index; ``a_mis``: the mission's
     acceleration command [m/s2]. Events go to ``bev``/``sev`` at ``spos``. Returns ``X_NONE`` or why Python is
-    needed."""
+    needed; with ``X_TABLE``, ``want`` holds (1, EOA, SvL) for every train whose EOA table the Python step would
+    ask the supervisor for (0 elsewhere), in the train order it would: :func:`build_tables`."""
     n = s.shape[0]
     eoa = np.full(n, np.inf)
     svl = np.full(n, np.inf)
@@ -325,21 +326,28 @@ def signal_step(t_s, s, v, head, present, on_track, nxt, a_mis, dt, has_blocks, 
         emg[i] = emergency[i] and present[i]
         svm[i] = _fmax(svl[i], eoa[i])
     need = _changed_eoa(s, eoa, svm, act, S.eoa_key)
+    missing = False
     for i in range(n):
+        want[i, 0] = 0.0
         if not need[i]:
             continue
         if _ambiguous(eoa[i]) or _ambiguous(svm[i]):
             return X_ROUNDING
         er, sr = np.round(eoa[i], 3), np.round(svm[i], 3)
         k = _lookup(S, S.tkey[i], er, sr)
+        want[i, 0], want[i, 1], want[i, 2] = 1.0, eoa[i], svm[i]  # the table, as the Python step asks for it
         if k < 0:
-            return X_TABLE
+            missing = True
+        if missing:
+            continue
         S.eoa_d[i] = S.store_d[k]
         S.eoa_v[i] = S.store_v[k]
         S.eoa_nv[i] = S.store_nv[k]
         S.eoa_rel[i] = S.store_rel[k]
         S.eoa_key[i, 0] = er
         S.eoa_key[i, 1] = sr
+    if missing:
+        return X_TABLE
     if S.supervise_stops:
         for i in range(n):
             if act[i] and nxt[i] < S.n_stops[i] and nxt[i] != S.stop_key[i]:
@@ -415,21 +423,11 @@ def _sev(sev, p, t, kind, i, x, v, a, b, c, d):  # pragma: no cover - compiled
     return p + 1
 
 
-def log_block_events(bs, ids, buf: np.ndarray) -> None:
-    """Append the aspect and SPAD records of ``buf`` to ``bs.events`` as :meth:`BlockSystem.update` writes them."""
-    A = bs._all
-    P = bs._prep_list
-    for t, kind, a, b, c in buf.tolist():
-        if kind == BEV_ASPECT:
-            k = int(a)
-            li = int(np.searchsorted(A["b_off"], k, side="right")) - 1
-            p, kl = P[li], k - int(A["b_off"][li])
-            bs.events.append(BlockEvent(float(t), "aspect", p["ids"][kl], float(p["dir"] * p["boards"][kl]),
-                                        f"{ASPECT_NAMES[int(b)]} -> {ASPECT_NAMES[int(c)]}"))
-        else:
-            p, k = P[int(b)], int(c)
-            bs.events.append(BlockEvent(float(t), "spad", str(ids[int(a)]), float(p["dir"] * p["boards"][k]),
-                                        f"passed signal {p['ids'][k]} at red"))
+def build_tables(sp, want: np.ndarray) -> None:
+    """Build the EOA tables :func:`signal_step` found missing, as the Python step's supervision would (same
+    trains, same order, same values), so that the table cache and its store hold what they would then hold."""
+    for i in np.flatnonzero(want[:, 0]):
+        sp.table(int(i), "eoa_svl", float(want[i, 1]), 0.0, float(want[i, 2]))
 
 
 def log_supervision_events(sp, buf: np.ndarray) -> None:

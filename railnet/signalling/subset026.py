@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -361,8 +362,12 @@ class GradientProfile:
     def under_train(self, train_length_m: float) -> tuple[np.ndarray, np.ndarray]:
         """Effective gradient for the train front at d: the lowest gradient under [d - L, d] (3.13.4.2).
 
-        Returns (breakpoints_m, gradient_permille) with ``len(grad) == len(breakpoints) + 1``.
+        Returns (breakpoints_m, gradient_permille) with ``len(grad) == len(breakpoints) + 1`` (read-only: they
+        are kept per profile and length, since every curve table of a train on a route needs the same).
         """
+        return _under_train(self, float(train_length_m))
+
+    def _under_train(self, train_length_m: float) -> tuple[np.ndarray, np.ndarray]:
         starts = np.asarray(self.from_m, dtype=float)
         grads = np.asarray(self.gradient_permille, dtype=float)
         bps = np.unique(np.concatenate([starts[1:], starts[1:] + max(train_length_m, 0.0)]))
@@ -375,6 +380,14 @@ class GradientProfile:
         i0 = max(int(np.searchsorted(starts, a, side="right")) - 1, 0)
         i1 = max(int(np.searchsorted(starts, b, side="right")) - 1, 0)
         return float(grads[i0 : i1 + 1].min())
+
+
+@lru_cache(maxsize=64)
+def _under_train(profile: GradientProfile, train_length_m: float) -> tuple[np.ndarray, np.ndarray]:
+    bps, vals = profile._under_train(train_length_m)
+    bps.flags.writeable = False
+    vals.flags.writeable = False
+    return bps, vals
 
 
 def gradient_acceleration(
@@ -687,7 +700,25 @@ class BrakingCurves:
 
     def warning_distance(self, speed_mps: float | np.ndarray) -> np.ndarray:
         v = np.asarray(speed_mps, dtype=float)
-        return self.sbi_distance(v) + v * self.fixed.t_warning_s
+        return self._warning(self.sbi_distance(v), v)
+
+    def _warning(self, sbi_m: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return sbi_m + v * self.fixed.t_warning_s
+
+    def _indication(self, sbi_m: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return sbi_m + v * (self.fixed.t_driver_s + self.t_indication_s)
+
+    def _preindication(self, indication_m: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return indication_m + v * self.fixed.t_preindication_s
+
+    def supervision_distances(self, speed_mps: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(EBI, SBI, Warning, SBI + driver time, Indication, Pre-indication) distances at ``speed_mps``, each as
+        its ``*_distance`` method gives it, with the EBI and SBI evaluated once."""
+        v = np.asarray(speed_mps, dtype=float)
+        sbi = self.sbi_distance(v)
+        ind = self._indication(sbi, v)
+        return (self.ebi_distance(v), sbi, self._warning(sbi, v), sbi + v * self.fixed.t_driver_s, ind,
+                self._preindication(ind, v))
 
     def permitted_distance(self, speed_mps: float | np.ndarray) -> np.ndarray:
         """Permitted speed limit; at or below the target speed it sits at the target (0 m), as in the ERA frames."""
@@ -696,12 +727,12 @@ class BrakingCurves:
 
     def indication_distance(self, speed_mps: float | np.ndarray) -> np.ndarray:
         v = np.asarray(speed_mps, dtype=float)
-        return self.sbi_distance(v) + v * (self.fixed.t_driver_s + self.t_indication_s)
+        return self._indication(self.sbi_distance(v), v)
 
     def preindication_distance(self, speed_mps: float | np.ndarray) -> np.ndarray:
         """Pre-indication location (3.13.9.3.?): the Indication point plus T_preindication at that speed."""
         v = np.asarray(speed_mps, dtype=float)
-        return self.indication_distance(v) + v * self.fixed.t_preindication_s
+        return self._preindication(self.indication_distance(v), v)
 
     def distance(self, curve: str, speed_mps: float | np.ndarray) -> np.ndarray:
         """Distance before target for a curve label of :data:`CURVE_LABELS` (A_Safe returns m/s2)."""

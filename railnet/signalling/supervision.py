@@ -177,9 +177,7 @@ class CurveTable:
             grads = GradientProfile(tuple(x + _SHIFT_M for x in st.gradients.from_m), st.gradients.gradient_permille)
             bc = BrakingCurves(st.train, st.national, grads, target, st.fixed, Conditions(),
                                v_cap_mps=float(v_grid[-1]) + 30.0)
-            rows = [bc.ebi_distance(v_grid), bc.sbi_distance(v_grid), bc.warning_distance(v_grid),
-                    bc.sbi_distance(v_grid) + v_grid * st.fixed.t_driver_s, bc.indication_distance(v_grid),
-                    bc.preindication_distance(v_grid)]
+            rows = list(bc.supervision_distances(v_grid))
             self.ebd_m = bc.ebd_distance(v_grid)
             self.release_mps = bc.release_speed_mps() if target.kind == "eoa_svl" else 0.0
         else:

@@ -16,6 +16,7 @@ import railnet
 import railnet.engine.core as core
 from railnet import paths
 from railnet.engine import stretch
+from railnet.signalling import compiled as sigc
 
 TIMING_KEYS = {"wall_s", "real_time_factor"}
 
@@ -95,3 +96,101 @@ def test_compiled_loop_with_a_substation_outage_same_as_python_step(monkeypatch,
     assert cl.trains.equals(py.trains)
     assert cl.substations.equals(py.substations)
     assert _summary(cl) == _summary(py)
+
+
+# -- signalling in the compiled loop (railnet.signalling.compiled) ------------------------------------------------
+
+
+def _both(monkeypatch, path, **kw):
+    """The same signalling scenario with every tick in the Python step and with the compiled loop; returns
+    (python, compiled, the loop's runner)."""
+    runners = []
+    init = stretch.StretchRunner.__init__
+
+    def keep(self, eng):
+        init(self, eng)
+        runners.append(self)
+
+    monkeypatch.setattr(core, "compiled_loop_applies", lambda eng: False)
+    py = railnet.simulate(railnet.load_scenario(path), **kw)
+    monkeypatch.undo()
+    monkeypatch.setattr(stretch.StretchRunner, "__init__", keep)
+    cl = railnet.simulate(railnet.load_scenario(path), **kw)
+    monkeypatch.undo()
+    assert len(runners) == 1
+    return py, cl, runners[0]
+
+
+def _assert_same(py, cl, runner, *events: str) -> None:
+    assert cl.trains.equals(py.trains)
+    assert (cl.substations is None) == (py.substations is None)
+    if py.substations is not None:
+        assert cl.substations.equals(py.substations)
+    assert cl.events.equals(py.events)
+    assert _summary(cl) == _summary(py)
+    for name in events:  # the case does exercise what it is about
+        assert (py.events["event"] == name).any(), name
+    # most ticks ran in the loop: the Python step took only status changes, stops and the signalling's exits
+    python_ticks = int(runner.exits.sum()) - runner.rebuilt
+    assert python_ticks < 0.2 * cl.summary["steps"]
+
+
+def _signalled_line(system: str, **track_extra) -> dict:
+    from conftest import LEVEL_LINE
+
+    line = {**LEVEL_LINE, "speed_limits": [[0.0, 160.0]]}
+    line["signalling"] = {"tracks": [{
+        "track": "1", "direction": "increasing", "sections": [{"from_km": 0.0, "to_km": 60.0, "system": system}],
+        "block_spacing": {"from_km": 0.5, "to_km": 59.5, "length_m": 1500.0}, **track_extra}]}
+    return line
+
+
+def test_compiled_signalling_same_as_python_step_on_the_direttissima(monkeypatch):
+    """Two ETR 1000 under the Direttissima's 3-aspect blocks and ETCS L2 on the DC network; a temporary speed
+    restriction starts at 1420 s (a stretch ends there: the MRSPs are rebuilt in Python)."""
+    path = paths.timetables_dir() / "signalling" / "direttissima_headway.yaml"
+    py, cl, r = _both(monkeypatch, path, until_s=1800.0)
+    _assert_same(py, cl, r, "signal_aspect", "zone", "status")
+    assert r.exits[stretch.X_BASE + sigc.X_TSR] >= 1
+    assert r.rebuilt >= 1  # EOA tables built in Python, the tick then run in the loop
+
+
+@pytest.mark.parametrize("system", ["etcs_l2", "etcs_l3", "conventional"])
+def test_compiled_signalling_same_as_python_step_behind_a_dwelling_leader(monkeypatch, files, system):
+    """The follower departs held, then follows the leader block by block (L2, conventional) or behind its tail
+    (moving block); the leader dwells at B."""
+    from conftest import timetable_run
+
+    runs = [timetable_run("lead", stops=[{"station": "B", "dwell_s": 240.0}], depart_s=0.0),
+            timetable_run("follow", depart_s=5.0)]
+    path = files.scenario(runs, line=_signalled_line(system), signalling={"enabled": True}, dt_s=1.0)
+    py, cl, r = _both(monkeypatch, path)
+    _assert_same(py, cl, r, "signal_aspect" if system != "etcs_l3" else "status", "departure_held")
+
+
+def test_compiled_signalling_same_as_python_step_at_a_red_signal(monkeypatch, files):
+    """A signal held at red for 900 s: a late driver gets an emergency brake intervention, stands, restarts."""
+    from conftest import SIMPLE_VEHICLE, timetable_run
+
+    sig = {"enabled": True, "driver": {"late": True, "reaction_s": 6.0}, "service_brake_command": False,
+           "constraints": [{"kind": "red_signal", "signal": "1/+/B008", "from_s": 0.0, "until_s": 900.0}]}
+    path = files.scenario([timetable_run()], line=_signalled_line("etcs_l2"),
+                          vehicle={**SIMPLE_VEHICLE, "max_speed_kmh": 160.0}, signalling=sig, dt_s=1.0)
+    py, cl, r = _both(monkeypatch, path)
+    _assert_same(py, cl, r, "emergency_brake", "release", "signal_aspect")
+
+
+def test_compiled_signalling_same_as_python_step_with_emergency_stops(monkeypatch, files):
+    """An unconditional emergency stop for one train and a conditional one (at a location) for the other, then
+    supervised station stops."""
+    from conftest import timetable_run
+
+    runs = [timetable_run("T1", stops=[{"station": "B", "dwell_s": 60.0}]), timetable_run("T2", depart_s=200.0)]
+    sig = {"enabled": True, "supervision": {"supervise_stops": True},
+           "constraints": [{"kind": "emergency_stop", "trains": ["T1"], "from_s": 150.0, "until_s": 300.0},
+                           {"kind": "emergency_stop", "track": "1", "km": 12.0, "trains": ["T2"], "from_s": 250.0,
+                            "until_s": 700.0}]}
+    path = files.scenario(runs, line=_signalled_line("etcs_l2"), signalling=sig, dt_s=1.0)
+    py, cl, r = _both(monkeypatch, path)
+    _assert_same(py, cl, r, "emergency_brake", "release")
+    assert r.exits[stretch.X_BASE + sigc.X_STOP] >= 1
