@@ -10,8 +10,10 @@ moment (departures, dwell ends); status changes (arrival, dwell, stall) are hand
 
 from __future__ import annotations
 
+import gc
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,6 +36,19 @@ from railnet.physics.resistance import curve_resistance_per_mille
 from railnet.physics.vehicle import Fleet, VehicleParams
 
 ARRIVAL_TOLERANCE_M = 1.0
+
+
+@contextmanager
+def paused_gc() -> Iterator[None]:
+    """No cyclic garbage collection while many acyclic objects are made at once (each collection would walk
+    every object of the process; none of these can form a cycle)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 __all__ = ["Engine", "EngineConfig", "EngineOutput", "TrainEvent"]
 
@@ -198,7 +213,8 @@ class Engine:
     def signalling_events(self) -> list[TrainEvent]:
         if self.signalling is None:
             return []
-        return [TrainEvent(*e) for e in self.signalling.events()]
+        with paused_gc():  # tens of thousands of small records at once (aspect changes of a timetable)
+            return [TrainEvent(*e) for e in self.signalling.events()]
 
     # -- status changes ---------------------------------------------------------------------------------------
     def event(self, t: float, i: int, name: str, detail: str = "") -> None:

@@ -601,6 +601,28 @@ def _speeds_into(d, vg, nv, distance, out):  # pragma: no cover - compiled
             out[r] = vg[j] + w * (vg[j + 1] - vg[j])
 
 
+@njit(cache=True, inline="always")
+def _interp1(x, xp, fp, n):  # pragma: no cover - compiled
+    """``np.interp(x, xp[:n], fp[:n])`` for a scalar ``x`` and strictly increasing ``xp`` (the same arithmetic as
+    numpy's and numba's, without their array allocations)."""
+    if x != x:
+        return x
+    j = np.searchsorted(xp[:n], x, side="right") - 1
+    if j < 0:
+        return fp[0]
+    if j >= n - 1:
+        return fp[n - 1]
+    if xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    r = slope * (x - xp[j]) + fp[j]
+    if r != r:
+        r = slope * (x - xp[j + 1]) + fp[j + 1]
+        if r != r and fp[j] == fp[j + 1]:
+            r = fp[j]
+    return r
+
+
 @njit(cache=True)
 def _target(kind, x, tv, d, vg, nv, rel, s, v, la, fx, lim, st, sp, floor):  # pragma: no cover - compiled
     """Fold one target into the limits ``lim`` and the zone state ``st`` = [zone, best_perm, ts, tv, tsm_kind,
@@ -630,8 +652,8 @@ def _target(kind, x, tv, d, vg, nv, rel, s, v, la, fx, lim, st, sp, floor):  # p
         sp_a = floor[_PERM]
     st[6] = min(st[6], max(sp_a, fmax) if kind == _K_EOA else max(sp_a, tv))
     if v > tv or kind == _K_EOA:
-        d_ind = np.interp(v, vg[:nv], d[_IND, :nv])
-        d_pre = np.interp(v, vg[:nv], d[_PRE, :nv])
+        d_ind = _interp1(v, vg, d[_IND], nv)
+        d_pre = _interp1(v, vg, d[_PRE], nv)
         z = int(st[0])
         if dist <= d_ind or (st[7] == kind and st[8] == x):
             zk = RSM if kind == _K_EOA and sp[_PERM] <= fmax + 1e-9 else TSM
