@@ -7,13 +7,18 @@ the tick limit Python gives it (the next simpy event or the horizon) or until a 
 - a status change is due in it (departure, dwell end), a train stops (arrival, end of a braking mission) or is
   newly stalled: the tick's state is restored to its start (every array the kernels write) and Python runs that
   tick with the ordinary step, so the result is the same as if every tick had been run in Python;
+- the signalling needs Python (railnet.signalling.compiled: the active speed restrictions change, a station stop's
+  curve table); a new EOA without a curve table yet rolls the tick back too, but Python only builds the tables it
+  asks for and the loop runs the tick again;
 - a buffer is full (trains rows, substation rows, events): Python flushes it and calls again.
 
-Events the step only logs (braking by request, a braking point) go to an event buffer that Python turns into the
-event log after the call, in the order the ordinary step would have logged them.
+Events the step only logs (braking by request, a braking point; with signalling aspect changes, SPADs and
+supervision events) go to event buffers that Python turns into the event logs after the call, in the order the
+ordinary step would have logged them.
 
-The loop is used where every part of a step has a compiled form: no signalling, no storage devices, no voltage
-limiter filter (tau = 0), no rail-potential model. Other runs use the ordinary step for every tick.
+The loop is used where every part of a step has a compiled form: no storage devices, no voltage limiter filter
+(tau = 0), no rail-potential model, no station interlocking hooks on the signalling. Other runs use the ordinary
+step for every tick.
 """
 
 from __future__ import annotations
