@@ -12,6 +12,8 @@ step-cost scaling (trains on the line vs cost per step). Prints one JSON line pe
 Wall times exclude loading and numba compilation (a short warm-up run first); ``engine_s`` is the engine's run alone
 (``Engine.run``: the clock and its steps, without results assembly), ``cpu_s`` and ``engine_cpu_s`` the process CPU
 time of the run and of the engine alone (less sensitive than wall times to other jobs on a shared machine).
+``python_ticks`` counts the ticks the Python step ran (the others ran in the compiled loop: ``compiled_calls``
+calls of it, ``table_reruns`` ticks run again in it after building the curve tables they needed).
 ``PYTHONPATH=DIR python benchmarks/bench_engine.py`` times the railnet package in DIR (an older commit, for a
 before/after ratio). No timing is asserted anywhere.
 """
@@ -68,6 +70,7 @@ def bench(headway_min: float, hours: float, dt_s: float, signalling: bool, recor
     from railnet.engine.core import Engine
 
     engine_s = [0.0, 0.0]
+    loop: dict = {}
     run = Engine.run
 
     def timed_run(self, *a, **k):
@@ -77,8 +80,21 @@ def bench(headway_min: float, hours: float, dt_s: float, signalling: bool, recor
         finally:
             engine_s[0] += time.perf_counter() - t
             engine_s[1] += time.process_time() - c
+            r = self.stretch
+            if r is not None:  # the compiled loop: its calls, ticks re-run in it after building curve tables
+                loop.update(compiled_calls=r.calls, table_reruns=r.rebuilt)
+
+    from railnet.engine.step import Stepper
+
+    py_step = Stepper.step
+    python_ticks = [0]
+
+    def counted_step(self, t0):
+        python_ticks[0] += 1
+        return py_step(self, t0)
 
     Engine.run = timed_run
+    Stepper.step = counted_step
     c0 = time.process_time()
     t0 = time.perf_counter()
     if prof:
@@ -89,6 +105,7 @@ def bench(headway_min: float, hours: float, dt_s: float, signalling: bool, recor
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     Engine.run = run
+    Stepper.step = py_step
     s = res.summary
     tr = res.trains
     on_line = tr.groupby("t_s").size() if len(tr) else None
@@ -100,7 +117,7 @@ def bench(headway_min: float, hours: float, dt_s: float, signalling: bool, recor
            "engine_step_ms": round(1e3 * engine_s[0] / max(s["steps"], 1), 4),
            "mean_trains_on_line": None if on_line is None else round(float(on_line.mean()), 1),
            "max_trains_on_line": None if on_line is None else int(on_line.max()),
-           "snapshots": s["solver"]["snapshots"]}
+           "snapshots": s["solver"]["snapshots"], "python_ticks": python_ticks[0], **loop}
     if prof:
         buf = io.StringIO()
         pstats.Stats(prof, stream=buf).sort_stats("cumulative").print_stats(40)

@@ -194,3 +194,15 @@ def test_compiled_signalling_same_as_python_step_with_emergency_stops(monkeypatc
     py, cl, r = _both(monkeypatch, path)
     _assert_same(py, cl, r, "emergency_brake", "release")
     assert r.exits[stretch.X_BASE + sigc.X_STOP] >= 1
+
+
+def test_compiled_signalling_same_as_python_step_without_a_block_system(monkeypatch, files):
+    """Signalling on a line without blocks: ETCS supervises the speed profile only (no EOA)."""
+    from conftest import LEVEL_LINE, timetable_run
+
+    line = {**LEVEL_LINE, "speed_limits": [[0.0, 160.0], [30.0, 100.0], [35.0, 160.0]]}
+    path = files.scenario([timetable_run(stops=[{"station": "B", "dwell_s": 60.0}])], line=line,
+                          signalling={"enabled": True}, dt_s=1.0)
+    py, cl, r = _both(monkeypatch, path)
+    assert not r.has_blocks
+    _assert_same(py, cl, r, "zone", "status")
