@@ -206,3 +206,22 @@ def test_compiled_signalling_same_as_python_step_without_a_block_system(monkeypa
     py, cl, r = _both(monkeypatch, path)
     assert not r.has_blocks
     _assert_same(py, cl, r, "zone", "status")
+
+
+def test_compiled_signalling_same_as_python_step_after_a_spad(monkeypatch, files):
+    """Conventional blocks: a signal turns red just before the train reaches it; the train passes it at red (a
+    SPAD, emergency brake) and restarts once it clears."""
+    from conftest import timetable_run
+
+    runs = [timetable_run()]
+    line = _signalled_line("conventional")
+    free = railnet.simulate(railnet.load_scenario(files.scenario(runs, line=line, signalling={"enabled": True},
+                                                                 dt_s=1.0)), until_s=900.0)
+    tr = free.trains
+    signal_m = 500.0 + 8 * 1500.0
+    t_near = float(tr[tr["position_m"] >= signal_m - 80.0]["t_s"].min())
+    sig = {"enabled": True, "constraints": [{"kind": "red_signal", "signal": "1/+/B008", "from_s": t_near,
+                                             "until_s": t_near + 300.0}]}
+    path = files.scenario(runs, line=line, signalling=sig, dt_s=1.0)
+    py, cl, r = _both(monkeypatch, path)
+    _assert_same(py, cl, r, "signal_spad", "emergency_brake")
