@@ -136,11 +136,15 @@ class Stepper:
         sc, st, w, rt = e.signalling, e.state, e.work, e.route_arrays
         assert sc is not None
         if phase == 1:
-            present = w.active & (st.status == RUNNING)
-            on_track = (st.status == RUNNING) | (st.status == 2) | (st.status == 4)
-            head = rt.start_c + rt.direction * st.s
-            sc.apply(t0, st.s, st.v, head, rt.direction, present, on_track, st.next_stop, w.cmd[:, C_ACMD].copy(),
-                     dt)
+            fast = e.stretch.signal_tick(t0, dt) if e.stretch is not None else None  # the loop's compiled form
+            if fast is not None:
+                sc.last = fast
+            else:
+                present = w.active & (st.status == RUNNING)
+                on_track = (st.status == RUNNING) | (st.status == 2) | (st.status == 4)
+                head = rt.start_c + rt.direction * st.s
+                sc.apply(t0, st.s, st.v, head, rt.direction, present, on_track, st.next_stop,
+                         w.cmd[:, C_ACMD].copy(), dt)
         c = sc.last
         if c is None:
             return

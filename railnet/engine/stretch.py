@@ -489,6 +489,7 @@ class StretchRunner:
         self.pos = np.zeros(3, np.int64)
         self.rheostat = np.ascontiguousarray(eng.fleet.rheostat, dtype=bool)
         self._run = Bound(run_stretch)
+        self._sig, self._save = Bound(_signal), Bound(_save)
         sc = eng.signalling
         self.sc = sc
         self.has_blocks = sc is not None and sc.blocks is not None
@@ -532,12 +533,41 @@ class StretchRunner:
             b.v_pant = (float(self.bk.v_pant[0]), float(self.bk.v_pant[1]))
         r.pos, r.sub_pos = int(self.pos[0]), int(self.pos[1])
         self._log_events()
+        self._log_signal_events()
+
+    def _log_signal_events(self) -> None:
         if self.sc is not None:
             if self.spos[0]:
                 self.sc.blocks.add_records(self.bev[: self.spos[0]], self.sc.ids)
             if self.spos[1]:
                 sigc.log_supervision_events(self.sc.sup, self.sev[: self.spos[1]])
             self.spos[:] = 0
+
+    def signal_tick(self, t0: float, dt: float):
+        """The first phase's signalling of a tick the Python step runs, in compiled code as in the loop; returns
+        its :class:`railnet.engine.signalling.SignalCommand`, or None where the Python signalling must run (the
+        state is then as before the call)."""
+        from railnet.engine.signalling import SignalCommand
+
+        if self.sc is None or not self._primed():
+            return None
+        e = self.eng
+        for attempt in range(2):
+            sg = self._signalling()
+            self._save(sg.smut, sg.sbak)
+            x = self._sig(e.route_arrays, e.state, e.work, sg, self.has_blocks, float(t0), float(dt))
+            if x == sigc.X_NONE:
+                self._log_signal_events()
+                o = self.sig_out
+                return SignalCommand(o.a_cmd.copy(), o.request.copy(), o.emergency.copy(), o.changed.copy())
+            self._save(sg.sbak, sg.smut)  # restore
+            self.spos[:] = 0
+            sp = self.sc.sup
+            if not (x == sigc.X_TABLE and attempt == 0
+                    and len(sp._tables) + int(np.count_nonzero(self.want[:, 0])) <= 4000):
+                return None
+            sigc.build_tables(sp, self.want)
+        return None
 
     def _build_tables(self, tick: int) -> bool:
         """Build the EOA tables the last tick found missing (as its Python step would); False where that step
