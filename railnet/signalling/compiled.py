@@ -28,7 +28,6 @@ from numba import njit
 from railnet.signalling.blocks import CONVENTIONAL, _block_step
 from railnet.signalling.driver_model import _drive
 from railnet.signalling.supervision import (
-    CSM,
     EMERGENCY_BRAKE,
     INDICATION,
     INTERVENTION,
@@ -37,7 +36,6 @@ from railnet.signalling.supervision import (
     OVERSPEED,
     SERVICE_BRAKE,
     STATUS_NAMES,
-    TSM,
     WARNING,
     ZONE_NAMES,
     _changed_eoa,
@@ -177,7 +175,7 @@ def _active(c, t_s: float) -> bool:
 
 def block_arrays(bs, n: int, length_m: np.ndarray, eb_decel: np.ndarray, direction: np.ndarray) -> BlockArrays:
     """The arrays of a :class:`BlockSystem` already bound to its ``n`` trains (its state arrays, not copies)."""
-    from railnet.signalling.blocks import EmergencyStop, SpeedRestriction
+    from railnet.signalling.blocks import SpeedRestriction
 
     A = bs._all
     reds = A["reds"]
@@ -185,7 +183,6 @@ def block_arrays(bs, n: int, length_m: np.ndarray, eb_decel: np.ndarray, directi
     srs = [c for c in bs.constraints if isinstance(c, SpeedRestriction)]
     sr_idx = [k for k, c in enumerate(bs.constraints) if isinstance(c, SpeedRestriction)]
     on = set(bs._tsr_key or ())
-    assert all(isinstance(c, EmergencyStop) for c, _ in es)
     return BlockArrays(
         A["b_off"], A["tc_off"], A["sec_off"], A["dir"], A["track"], A["u_end"], A["overlap"], A["sighting"],
         A["boards"], A["l3"], A["virtual"], A["tc"], A["tc_ends"], A["blk_of_tc"], A["sec_lo"], A["sec_hi"],
@@ -455,4 +452,5 @@ def log_supervision_events(sp, buf: np.ndarray) -> None:
                      f"{STATUS_NAMES[a] if a >= 0 else '-'} -> {STATUS_NAMES[b]}")
 
 
-__all__ = ["CSM", "TSM", "BlockArrays", "DrvArrays", "SigOut", "SupArrays", "signal_step"]
+__all__ = ["BlockArrays", "DrvArrays", "SigOut", "SupArrays", "block_arrays", "build_tables", "drv_arrays",
+           "empty_block_arrays", "log_supervision_events", "signal_step", "state_arrays", "sup_arrays"]
