@@ -177,9 +177,7 @@ class CurveTable:
             grads = GradientProfile(tuple(x + _SHIFT_M for x in st.gradients.from_m), st.gradients.gradient_permille)
             bc = BrakingCurves(st.train, st.national, grads, target, st.fixed, Conditions(),
                                v_cap_mps=float(v_grid[-1]) + 30.0)
-            rows = [bc.ebi_distance(v_grid), bc.sbi_distance(v_grid), bc.warning_distance(v_grid),
-                    bc.sbi_distance(v_grid) + v_grid * st.fixed.t_driver_s, bc.indication_distance(v_grid),
-                    bc.preindication_distance(v_grid)]
+            rows = list(bc.supervision_distances(v_grid))
             self.ebd_m = bc.ebd_distance(v_grid)
             self.release_mps = bc.release_speed_mps() if target.kind == "eoa_svl" else 0.0
         else:
@@ -346,6 +344,12 @@ class Supervisor:
         self._stop_d, self._stop_v = np.full((n, 6, nv), np.inf), np.zeros((n, nv))
         self._stop_nv, self._stop_rel = np.ones(n, dtype=np.int64), np.zeros(n)
         self._stop_key = np.full(n, -1, dtype=np.int64)
+        # the EOA/SvL tables of the cache as arrays (key: table key of the train, EOA and SvL rounded to the mm),
+        # for the compiled multi-step loop (railnet.signalling.compiled); cleared with the cache
+        self._store_n = 0
+        self._store_key = np.zeros((16, 3))
+        self._store_d, self._store_v = np.full((16, 6, nv), np.inf), np.zeros((16, nv))
+        self._store_nv, self._store_rel = np.ones(16, dtype=np.int64), np.zeros(16)
         for i in range(n):
             self._rebuild_mrsp(i, pack=False)
         self._pack()
@@ -430,6 +434,7 @@ class Supervisor:
         if tab is None:
             if len(self._tables) > 4096:
                 self._tables.clear()
+                self._store_n = 0
             cfg = self.cfg
             rel = cfg.release_speed_mps if kind == "eoa_svl" else None
             tgt = Target(location_m=location_m + _SHIFT_M, speed_mps=speed_mps,
@@ -443,8 +448,27 @@ class Supervisor:
                 raise SupervisionError(f"train {self.ids[i]}: {exc}") from None
             if kind == "eoa_svl":
                 tab.release_mps = min(tab.release_mps, cfg.max_release_speed_mps) if rel is None else rel
+                self._store_add(key, location_m, svl_m, tab)
             self._tables[key] = tab
         return tab
+
+    def _store_add(self, key: tuple, location_m: float, svl_m: float | None, tab: CurveTable) -> None:
+        """Keep an EOA/SvL table in the store where numpy's rounding to the mm gives the cache's key (Python's
+        exact rounding): the compiled look-up rounds with numpy."""
+        if svl_m is None:
+            return
+        e, s = float(np.round(location_m, 3)), float(np.round(svl_m, 3))
+        if (e, s) != (key[2], key[4]):
+            return
+        k = self._store_n
+        if k == len(self._store_key):
+            grow = lambda a: np.concatenate([a, np.zeros_like(a)])  # noqa: E731
+            self._store_key, self._store_d, self._store_v = (grow(a) for a in
+                                                             (self._store_key, self._store_d, self._store_v))
+            self._store_nv, self._store_rel = grow(self._store_nv), grow(self._store_rel)
+        self._store_key[k] = (key[0], e, s)
+        self._slot(k, tab, self._store_d, self._store_v, self._store_nv, self._store_rel)
+        self._store_n = k + 1
 
     def _slot(self, i: int, tab: CurveTable, d: np.ndarray, vg: np.ndarray, nvs: np.ndarray, rel: np.ndarray
               ) -> None:
@@ -577,6 +601,28 @@ def _speeds_into(d, vg, nv, distance, out):  # pragma: no cover - compiled
             out[r] = vg[j] + w * (vg[j + 1] - vg[j])
 
 
+@njit(cache=True, inline="always")
+def _interp1(x, xp, fp, n):  # pragma: no cover - compiled
+    """``np.interp(x, xp[:n], fp[:n])`` for a scalar ``x`` and strictly increasing ``xp`` (the same arithmetic as
+    numpy's and numba's, without their array allocations)."""
+    if x != x:
+        return x
+    j = np.searchsorted(xp[:n], x, side="right") - 1
+    if j < 0:
+        return fp[0]
+    if j >= n - 1:
+        return fp[n - 1]
+    if xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    r = slope * (x - xp[j]) + fp[j]
+    if r != r:
+        r = slope * (x - xp[j + 1]) + fp[j + 1]
+        if r != r and fp[j] == fp[j + 1]:
+            r = fp[j]
+    return r
+
+
 @njit(cache=True)
 def _target(kind, x, tv, d, vg, nv, rel, s, v, la, fx, lim, st, sp, floor):  # pragma: no cover - compiled
     """Fold one target into the limits ``lim`` and the zone state ``st`` = [zone, best_perm, ts, tv, tsm_kind,
@@ -606,8 +652,8 @@ def _target(kind, x, tv, d, vg, nv, rel, s, v, la, fx, lim, st, sp, floor):  # p
         sp_a = floor[_PERM]
     st[6] = min(st[6], max(sp_a, fmax) if kind == _K_EOA else max(sp_a, tv))
     if v > tv or kind == _K_EOA:
-        d_ind = np.interp(v, vg[:nv], d[_IND, :nv])
-        d_pre = np.interp(v, vg[:nv], d[_PRE, :nv])
+        d_ind = _interp1(v, vg, d[_IND], nv)
+        d_pre = _interp1(v, vg, d[_PRE], nv)
         z = int(st[0])
         if dist <= d_ind or (st[7] == kind and st[8] == x):
             zk = RSM if kind == _K_EOA and sp[_PERM] <= fmax + 1e-9 else TSM
