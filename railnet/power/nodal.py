@@ -175,6 +175,18 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     piv = np.empty(N, np.int64)
     x = np.empty(N)
     nF = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)[0] if m else 0.0
+    # every operating point has its port parameters below the highest source, clamp or converter voltage plus the
+    # clamps' spans; an iterate 4x beyond has left for a floating line's runaway: give this start up early
+    s_bound = 0.0
+    for p in range(m):
+        if p < mt:
+            top = vmax[p] - (Ps[p] / (vmax[p] * G0) if Ps[p] < 0.0 else 0.0)  # a clamp's span: g / (Vmax G0)
+        elif p < mp:
+            top = conv_f[p - mt, CONV_VC] + conv_f[p - mt, CONV_Q0C]
+        else:
+            top = sub_f[p - mp, SUB_EMF]
+        s_bound = max(s_bound, top)
+    s_bound *= 4.0
     sign_ok = True
     it = 0
     while nF >= tol and it < max_iter:
@@ -223,7 +235,7 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
         for p in range(m):
             s[p] = s_new[p]
         nF = nF_new
-        if not np.isfinite(nF):
+        if not np.isfinite(nF) or np.max(np.abs(s)) > s_bound:
             return False, s, it
     conv = nF < tol and sign_ok
     if conv and opt_f[OPT_LV_ON] == 0.0:

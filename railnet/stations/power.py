@@ -58,8 +58,7 @@ def section_bases(tg: TrackGraph) -> dict[str, float]:
     joined = [port_section(b.port) for b in tg.boundaries if b.track is not None]
     adj.add_edges_from((("line",), s) for s in joined)
     start = ("line",) if joined else None
-    order = [k for k in nx.utils.reverse_cuthill_mckee_ordering(adj, heuristic=(lambda _g: start) if start else None)
-             if isinstance(k, str)]
+    order = [k for k in cuthill_mckee(adj, start)[::-1] if isinstance(k, str)]
     lengths = {s.id: s.length_m for s in tg.sections}
     x = 0.0
     bases: dict[str, float] = {}
@@ -67,6 +66,33 @@ def section_bases(tg: TrackGraph) -> dict[str, float]:
         x -= lengths[sid] + GAP_M
         bases[sid] = round(x, 6)
     return bases
+
+
+def cuthill_mckee(adj: nx.Graph, start=None) -> list:
+    """Cuthill-McKee order of ``adj``'s nodes, deterministic: each component breadth-first from ``start`` (if in
+    it) or else from its first node of least degree, neighbours by increasing degree, ties in insertion order
+    (networkx's ordering breaks ties in set order, which follows the process's string hashing)."""
+    index = {n: k for k, n in enumerate(adj.nodes)}
+
+    def key(v) -> tuple[int, int]:
+        return adj.degree(v), index[v]
+
+    seen: set = set()
+    out: list = []
+    for root in ([start] if start is not None else []) + sorted(adj.nodes, key=key):
+        if root in seen:
+            continue
+        seen.add(root)
+        queue = [root]
+        k = 0
+        while k < len(queue):
+            u = queue[k]
+            k += 1
+            out.append(u)
+            nxt = sorted((v for v in adj[u] if v not in seen), key=key)
+            seen.update(nxt)
+            queue += nxt
+    return out
 
 
 def station_position(bases: dict[str, float], section: str, offset_m: float) -> tuple[str, float]:

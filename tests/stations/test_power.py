@@ -4,6 +4,8 @@ station joined to the Direttissima, insulated sections, and the electrical valid
 from __future__ import annotations
 
 import copy
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -125,3 +127,17 @@ def test_rcm_keeps_the_station_banded():
     rank = np.argsort(np.argsort(m.node_position_m, kind="stable"), kind="stable")
     bw = int(np.abs(rank[m.edge_a] - rank[m.edge_b]).max())
     assert bw <= 16, bw  # 14 in RCM order from the line (31 numbering the sections as listed)
+
+
+def test_node_layout_independent_of_string_hashing():
+    """The position keys (hence the network's node order and the run's rounding) are the same in processes with
+    different string hashing (networkx's Cuthill-McKee broke degree ties in set order)."""
+    import subprocess
+    import sys
+
+    code = ("from railnet.stations.power import section_bases; from tests.stations.station import station; "
+            "print(sorted(section_bases(station().tg).items()))")
+    root = Path(__file__).resolve().parents[2]
+    outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root,
+                           env={**os.environ, "PYTHONHASHSEED": seed}).stdout for seed in ("1", "2", "3")}
+    assert len(outs) == 1 and "P1" in outs.pop()
