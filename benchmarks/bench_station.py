@@ -2,7 +2,8 @@
 
 32 services (through, terminating, turning back) with the interlocking, ETCS supervision and the station's DC
 network (or the ideal supply). Prints one JSON line per case: wall time of the simulation (loading and numba
-compilation excluded by a warm-up run), and the real-time factor over the busy span (first entry to the last
+compilation excluded by a warm-up run) and its CPU time (the process's: less disturbed by other work on a shared
+machine), and the real-time factor over the busy span (first entry to the last
 train out) and over the whole simulated time (the engine's clock runs from 00:00, so the idle hours before the
 first entry add cheap steps):
 
@@ -37,18 +38,19 @@ def main() -> None:
     railnet.simulate(scn, until_s=first + 60.0)  # warm-up: numba caches, imports
     for k, (dt, sup) in enumerate((d, s) for d in (a.dt or [0.5]) for s in (a.supply or ["auto", "ideal"])):
         prof = cProfile.Profile() if (a.profile and k == 0) else None
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         if prof is not None:
             prof.enable()
         res = railnet.simulate(scn, dt_s=dt, supply=sup)
         if prof is not None:
             prof.disable()
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         s = res.summary
         busy = s["simulated_s"] - first
         print(json.dumps({"case": "firenze_station_hour", "dt_s": dt, "supply": s["supply"], "services": len(
-            scn.spec.runs), "steps": s["steps"], "wall_s": round(wall, 3), "busy_s": busy,
-            "rtf_busy": round(busy / wall), "rtf_all": round(s["simulated_s"] / wall),
+            scn.spec.runs), "steps": s["steps"], "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+            "busy_s": busy, "rtf_busy": round(busy / wall), "rtf_busy_cpu": round(busy / cpu),
+            "rtf_all": round(s["simulated_s"] / wall),
             "routes_locked": s["station"]["routes_locked"], "deadlock": s["station"]["deadlock"],
             "residual_kwh": s["energy_kwh"]["residual"]}))
         if prof is not None:

@@ -69,6 +69,7 @@ from railnet.power.laws import (
 )
 
 MERGE_M = 1e-6  # trains closer than this on one segment share a node [m] (< 1e-10 ohm between them)
+WARM_CLAMP_V = 5.0  # a regenerating train this close to its Vmax in the warm start starts clamped [V]
 G_REFINE_S = 1e5  # a conductance above this (a train millimetres from a node) makes G solves refine once [S]
 
 # the snapshot's nodal system, a tuple built by _assemble (items named by these indices)
@@ -511,6 +512,9 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
             any_tr = True
     for p in range(m):
         s_init[p] = min(s_init[p], cap)
+    for p in range(mt):  # at its Vmax in the last solve (within WARM_CLAMP_V): start it on its clamp branch
+        if P[p] < 0.0 and s_init[p] >= vmax[p] - WARM_CLAMP_V:
+            s_init[p] = vmax[p] + 0.5 * (-P[p]) / (vmax[p] * G0)
     # ---------------------------------------------------------------- Newton attempts
     total_it = 0
     u0 = np.empty(0)  # no-load port voltages, computed if the warm start fails

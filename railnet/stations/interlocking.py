@@ -234,6 +234,12 @@ class Interlocking:
         self._res_open: dict[str, list] = {}
         self._pos_open: dict[tuple[str, int], list] = {}
         self.events: list[tuple[float, int, str, str]] = []  # (t_s, train, event, detail)
+        # when update() has something to do for train i: head at the nearest release point, or head and time at
+        # the next request's point (plain floats, checked every step); try_set() only after a change
+        self._rel_s = [np.inf] * len(trains)
+        self._req_s = [np.inf] * len(trains)
+        self._req_t = [np.inf] * len(trains)
+        self._dirty = True
 
     # -- the train side ------------------------------------------------------------------------------------------
     def eoa_s(self, i: int) -> float:
@@ -253,6 +259,8 @@ class Interlocking:
 
     def update(self, t_s: float, i: int, head_s: float) -> None:
         """Train i's head at ``head_s`` [m] at ``t_s`` [s]: release what its tail cleared, request what is due."""
+        if head_s < self._rel_s[i] - 1e-9 and (head_s < self._req_s[i] - 1e-9 or t_s < self._req_t[i] - 1e-9):
+            return  # nothing cleared, nothing due
         cleared = [res for res, s_rel in self.held[i] if head_s >= s_rel - 1e-9]
         if cleared:
             self.held[i] = [(res, s_rel) for res, s_rel in self.held[i] if head_s < s_rel - 1e-9]
@@ -265,6 +273,17 @@ class Interlocking:
                 self._request(i, int(self.requested[i]), t_s)
             else:
                 break
+        self._wake(i)
+
+    def _wake(self, i: int) -> None:
+        held = self.held[i]
+        self._rel_s[i] = min(s_rel for _, s_rel in held) if held else np.inf
+        legs = self.trains[i].legs
+        r = int(self.requested[i])
+        if 0 < r < len(legs):
+            self._req_s[i], self._req_t[i] = legs[r].request_s_m, legs[r].request_t_s
+        else:
+            self._req_s[i] = self._req_t[i] = np.inf
 
     def finish(self, t_s: float, i: int) -> None:
         """Train i has left the area (or its successor took it over elsewhere): release all it holds."""
@@ -273,6 +292,8 @@ class Interlocking:
         for res in cleared:
             self._release(t_s, i, res)
         self.pending = [r for r in self.pending if r.train != i]
+        self._wake(i)
+        self._dirty = True
 
     # -- the interlocking side -----------------------------------------------------------------------------------
     def _request(self, i: int, leg: int, t_s: float) -> None:
@@ -280,6 +301,8 @@ class Interlocking:
         order = t_s if self.policy == FCFS else self.order_s[i]
         self.pending.append(Request(i, leg, t_s, order, self._seq))
         self.requested[i] = leg + 1
+        self._dirty = True
+        self._wake(i)
         if leg:
             self.events.append((t_s, i, "route_requested", self.trains[i].legs[leg].route.id))
 
@@ -292,6 +315,9 @@ class Interlocking:
 
     def try_set(self, t_s: float) -> list[tuple[int, int]]:
         """Lock every pending route that can be set, in the policy's order; returns the (train, leg) locked."""
+        if not self._dirty:  # nothing requested or released since the last pass: it would lock nothing
+            return []
+        self._dirty = False
         done = []
         waiting: list[RouteSpec] = []  # next routes still waiting, in order (timetable order: not overtaken)
         exempt = self._order_exempt() if self.policy == TIMETABLE and len(self.pending) > 1 else set()
@@ -345,6 +371,7 @@ class Interlocking:
                 self.position_log.append(rec_p)
         self.held[i] += lg.release
         self.granted[i] = leg + 1
+        self._wake(i)
         rec = LockRecord(i, lg.route.id, t_s)
         self.locks.append(rec)
         self._open[(i, leg)] = rec
@@ -354,6 +381,7 @@ class Interlocking:
     def _release(self, t_s: float, i: int, res: str) -> None:
         """Free ``res`` (already removed from ``held[i]``); a route whose resources are all free is released, and
         with it the flank positions it asked for."""
+        self._dirty = True
         if self.holder.get(res) == i:
             del self.holder[res]
             self._res_open.pop(res)[3] = t_s

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from railnet import paths
+from railnet.driving.driver import RUNNING
 from railnet.errors import InputError, Problem
 from railnet.io.yamlio import read_yaml
 from railnet.model.base import validate
@@ -194,29 +195,31 @@ class StationControl:
                   ) -> tuple[np.ndarray, np.ndarray]:
         il = self.il
         n0 = len(il.events)
-        for i in np.flatnonzero(on_track):
-            il.update(t_s, int(i), float(s_m[i]))
+        on = np.flatnonzero(on_track).tolist()
+        for i in on:
+            il.update(t_s, i, float(s_m[i]))
         self.seen |= on_track
-        for i in np.flatnonzero(self.seen & ~on_track & ~self.done):
-            t_arr = float(self.eng.arrival[i])
-            self._arrived(t_arr if np.isfinite(t_arr) else t_s, int(i))
+        gone = self.seen & ~on_track & ~self.done
+        if gone.any():
+            for i in np.flatnonzero(gone).tolist():
+                t_arr = float(self.eng.arrival[i])
+                self._arrived(t_arr if np.isfinite(t_arr) else t_s, i)
         il.try_set(t_s)
         for t, i, name, detail in il.events[n0:]:
             self._log(t, i, name, detail)
         eoa = self._eoa
-        for i in np.flatnonzero(on_track):
-            eoa[i] = il.eoa_s(int(i))
-        from railnet.driving.driver import RUNNING
-
+        for i in on:
+            eoa[i] = il.eoa_s(i)
         red = on_track & (self.eng.state.status == RUNNING) & (v_mps < 0.05) & (eoa - s_m < 60.0)
-        for i in np.flatnonzero(red & ~self.at_red):
-            self.red_since[i] = t_s
-            self._log(t_s, int(i), "held_at_signal", self.parts.trains[i].legs[il.granted[i]].route.start or "")
-        for i in np.flatnonzero(~red & self.at_red):
-            self.wait_s[i] += t_s - self.red_since[i]
-            self._log(t_s, int(i), "signal_cleared", f"waited {t_s - self.red_since[i]:.1f} s")
-        self.at_red = red
-        if self.deadlock is None and red.any() and t_s >= self._next_dl:
+        if (red != self.at_red).any():
+            for i in np.flatnonzero(red & ~self.at_red).tolist():
+                self.red_since[i] = t_s
+                self._log(t_s, i, "held_at_signal", self.parts.trains[i].legs[il.granted[i]].route.start or "")
+            for i in np.flatnonzero(~red & self.at_red).tolist():
+                self.wait_s[i] += t_s - self.red_since[i]
+                self._log(t_s, i, "signal_cleared", f"waited {t_s - self.red_since[i]:.1f} s")
+            self.at_red = red
+        if self.deadlock is None and t_s >= self._next_dl and red.any():
             self._next_dl = t_s + 10.0
             cyc = il.deadlock(standing=red)
             if cyc is not None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from bisect import bisect_right
+
 import numpy as np
 
 from railnet.engine.supply import NetworkSupply
@@ -19,20 +21,24 @@ class StationSupply(NetworkSupply):
         self.parts = parts
         self.bases = section_bases(parts.graph.tg)
         secs = list(parts.graph.sections)
-        self.sec_ti = dict(zip(secs, self.net.track_index([station_track(x) for x in secs]), strict=True))
-        self.base_of = np.array([self.bases[x] for x in secs])
-        self._steps = [(it, np.array([secs.index(st.section) for st in it.steps])) for it in parts.itineraries]
+        sec_ti = dict(zip(secs, self.net.track_index([station_track(x) for x in secs]).tolist(), strict=True))
+        # per train, per piece of its itinerary (plain floats: a few trains per solve, looked up by bisection):
+        # where the piece starts in s [m], its section's network track, (section base + offset there) [m], sign
+        self._pieces = [(it.piece_s0_m.tolist(), [sec_ti[st.section] for st in it.steps],
+                         [self.bases[st.section] + float(o) for st, o in zip(it.steps, it.piece_off0_m, strict=True)],
+                         it.piece_sign.tolist()) for it in parts.itineraries]
+        self._offsets = parts.virtual.offsets_m.tolist()
+        self._ti = np.zeros(self.n, dtype=np.int64)
 
     def solve(self, loads, dt_s: float):
         x = np.zeros(self.n)
-        ti = np.zeros(self.n, dtype=np.int64)
-        offs = self.parts.virtual.offsets_m
-        secs = list(self.sec_ti)
-        for i in np.flatnonzero(loads.on_net):
-            it, sec_ix = self._steps[i]
-            s = float(loads.chainage_m[i] - offs[i])
-            k = int(it.piece(s))
-            ti[i] = self.sec_ti[secs[sec_ix[k]]]
-            x[i] = self.base_of[sec_ix[k]] + it.piece_off0_m[k] + it.piece_sign[k] * (s - it.piece_s0_m[k])
+        ti = self._ti
+        chain = loads.chainage_m
+        for i in np.flatnonzero(loads.on_net).tolist():
+            s0, tix, x0, sign = self._pieces[i]
+            s = float(chain[i]) - self._offsets[i]
+            k = min(max(bisect_right(s0, s) - 1, 0), len(s0) - 1)  # CompiledItinerary.piece
+            ti[i] = tix[k]
+            x[i] = x0[k] + sign[k] * (s - s0[k])
         self.track_index = ti
         return super().solve(loads._replace(chainage_m=x), dt_s)

@@ -14,6 +14,8 @@ from power.helpers import diode_drop, have_ngspice, kcl_residuals, netlist, run_
 from railnet.errors import InputError
 from railnet.model.base import validate
 from railnet.model.line import Line, Topology
+from railnet.model.loader import load_topology
+from railnet.paths import topologies_dir
 from railnet.power import PowerNetwork, PowerOptions
 from railnet.stations.power import section_bases, station_position
 
@@ -141,3 +143,25 @@ def test_node_layout_independent_of_string_hashing():
     outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root,
                            env={**os.environ, "PYTHONHASHSEED": seed}).stdout for seed in ("1", "2", "3")}
     assert len(outs) == 1 and "P1" in outs.pop()
+
+
+def test_clamped_regeneration_on_a_blocked_line():
+    """A train braking in the throat while one stands at a platform (500 kW), every substation blocked: the line
+    floats at the braking train's Vmax. Solved snapshot after snapshot (warm starts), the standing train gets all
+    it asks (no curtailment from a failed solve), the braking train's surplus goes to its rheostat and the power
+    balances. (The warm start used to begin the clamped train below its Vmax, from where Newton runs away; the
+    solve then fell back to bisecting the traction demand and curtailed the standing train by 30 W.)"""
+    t = load_topology(topologies_dir() / "firenze_station.yaml")
+    net = PowerNetwork(t, PowerOptions())
+    bases = section_bases(t.line.track_graph)
+    (a, xa), (b, xb) = station_position(bases, "P4", 35.0), station_position(bases, "CEa", 15.0)
+    ti = net.track_index([a, b])
+    for k, regen_w in enumerate(np.linspace(1.7e6, 2.5e6, 6)):
+        p = np.array([5e5, -regen_w])
+        st = net.solve(ti, np.array([xa, xb + 0.5 * k]), p)
+        assert st.converged and st.scale == 1.0 and st.curtailed_w[0] < 1e-3
+        assert st.clamped[1] and st.voltage_v[1] == pytest.approx(3900.0, abs=1e-3)
+        assert not st.sub_conducting.any()
+        assert st.accepted_power_w[0] == pytest.approx(5e5, rel=1e-9)
+        assert -st.accepted_power_w[1] + st.rheostat_w[1] == pytest.approx(regen_w, rel=1e-9)
+        assert -st.accepted_power_w[1] == pytest.approx(5e5 + st.line_losses_w, rel=1e-9)
