@@ -199,12 +199,14 @@ class Request:
 
 @dataclass
 class LockRecord:
-    """A route lock: train, route id, locked at, fully released at (NaN while held) [s]."""
+    """A route lock: train, route id, locked at, set (its signal cleared) at, fully released at (NaN while
+    held) [s]."""
 
     train: int
     route: str
     locked_s: float
     released_s: float = np.nan
+    set_s: float = np.nan
 
 
 class Interlocking:
@@ -213,11 +215,14 @@ class Interlocking:
     ``granted[i]``: how many of train i's legs are locked (the entry leg is locked when the train enters);
     ``holder``: resource -> train; ``positions``: switch -> (position, set of trains needing it)."""
 
-    def __init__(self, trains: list[TrainRoutes], policy: str = FCFS, order_s: list[float] | None = None):
+    def __init__(self, trains: list[TrainRoutes], policy: str = FCFS, order_s: list[float] | None = None,
+                 setting_s: float = 0.0):
         if policy not in (FCFS, TIMETABLE):
             raise ValueError(f"policy: expected {FCFS!r} or {TIMETABLE!r}, got {policy!r}")
         self.trains = trains
         self.policy = policy
+        self.setting_s = float(setting_s)  # a locked route's signal clears this long after locking [s]
+        self.set_at: list[list[float]] = [[np.inf] * len(t.legs) for t in trains]  # per train and leg [s]
         self.order_s = list(order_s) if order_s is not None else [0.0] * len(trains)
         self.granted = np.zeros(len(trains), dtype=int)
         self.requested = np.zeros(len(trains), dtype=int)
@@ -242,11 +247,29 @@ class Interlocking:
         self._dirty = True
 
     # -- the train side ------------------------------------------------------------------------------------------
-    def eoa_s(self, i: int) -> float:
-        """End of authority of train i in its running coordinate [m] (inf: every route locked)."""
-        g = int(self.granted[i])
+    def eoa_s(self, i: int, t_s: float = np.inf) -> float:
+        """End of authority of train i at ``t_s`` in its running coordinate [m]: the start signal of its first
+        route not yet locked, or locked but still being set (inf: every route set)."""
+        k = self.eoa_leg(i, t_s)
         legs = self.trains[i].legs
-        return legs[g].s_signal_m if g < len(legs) else np.inf
+        return legs[k].s_signal_m if k < len(legs) else np.inf
+
+    def eoa_leg(self, i: int, t_s: float = np.inf) -> int:
+        """Index of train i's first leg not locked or not yet set at ``t_s`` (its start signal is at red)."""
+        g = int(self.granted[i])
+        k = min(g, 1)  # the entry leg has no signal to clear
+        at = self.set_at[i]
+        while k < g and at[k] <= t_s + 1e-9:
+            k += 1
+        return k
+
+    def clears_at_s(self, i: int, t_s: float) -> float:
+        """When the signal now ending train i's authority clears [s] (inf: its route is not locked yet)."""
+        g = int(self.granted[i])
+        for k in range(min(g, 1), g):
+            if self.set_at[i][k] > t_s + 1e-9:
+                return self.set_at[i][k]
+        return np.inf
 
     def can_enter(self, i: int, t_s: float) -> bool:
         """Whether train i's entry leg (the sections it starts on) is free at ``t_s`` [s]; lock it if so."""
@@ -372,7 +395,8 @@ class Interlocking:
         self.held[i] += lg.release
         self.granted[i] = leg + 1
         self._wake(i)
-        rec = LockRecord(i, lg.route.id, t_s)
+        self.set_at[i][leg] = t_s + (self.setting_s if leg else 0.0)
+        rec = LockRecord(i, lg.route.id, t_s, set_s=self.set_at[i][leg])
         self.locks.append(rec)
         self._open[(i, leg)] = rec
         if leg:

@@ -174,7 +174,7 @@ class StationControl:
         self.parts = parts
         n = len(parts.trains)
         order = [float(s.enter) for s in parts.file.station_services]
-        self.il = Interlocking(parts.trains, f.policy, order)
+        self.il = Interlocking(parts.trains, f.policy, order, f.route_setting_s)
         self.hold_s = float(f.terminal_hold_s)
         self.overlap_m = float(f.overlap_m)
         self.seen = np.zeros(n, dtype=bool)
@@ -209,12 +209,12 @@ class StationControl:
             self._log(t, i, name, detail)
         eoa = self._eoa
         for i in on:
-            eoa[i] = il.eoa_s(i)
+            eoa[i] = il.eoa_s(i, t_s)
         red = on_track & (self.eng.state.status == RUNNING) & (v_mps < 0.05) & (eoa - s_m < 60.0)
         if (red != self.at_red).any():
             for i in np.flatnonzero(red & ~self.at_red).tolist():
                 self.red_since[i] = t_s
-                self._log(t_s, i, "held_at_signal", self.parts.trains[i].legs[il.granted[i]].route.start or "")
+                self._log(t_s, i, "held_at_signal", self.parts.trains[i].legs[il.eoa_leg(i, t_s)].route.start or "")
             for i in np.flatnonzero(~red & self.at_red).tolist():
                 self.wait_s[i] += t_s - self.red_since[i]
                 self._log(t_s, i, "signal_cleared", f"waited {t_s - self.red_since[i]:.1f} s")
@@ -338,9 +338,9 @@ def route_occupancy(ctl: StationControl, ids: list[str]) -> pd.DataFrame:
         leg = next(lg for lg in ctl.il.trains[rec.train].legs if lg.route.id == rec.route)
         rows.append({"train_id": ids[rec.train], "route": rec.route, "start_signal": leg.route.start or "",
                      "end_signal": leg.route.end or "", "sections": " ".join(leg.route.sections),
-                     "locked_s": rec.locked_s, "released_s": rec.released_s})
+                     "locked_s": rec.locked_s, "set_s": rec.set_s, "released_s": rec.released_s})
     return pd.DataFrame(rows, columns=["train_id", "route", "start_signal", "end_signal", "sections", "locked_s",
-                                       "released_s"])
+                                       "set_s", "released_s"])
 
 
 def section_occupancy(ctl: StationControl, ids: list[str]) -> pd.DataFrame:

@@ -7,7 +7,8 @@
     station: Firenze                        # stop names in the outputs: "Firenze 3" for platform 3
     vehicles: {etr1000: etr1000.yaml}
     dt_s: 0.5
-    interlocking: {policy: fcfs, approach_m: 1500, departure_lead_s: 30, terminal_hold_s: 600}
+    interlocking: {policy: fcfs, approach_m: 1500, departure_lead_s: 30, terminal_hold_s: 600,
+                   route_setting_s: 5}
     station_services:
       - id: FR9501
         vehicle: etr1000
@@ -72,6 +73,7 @@ class InterlockingSpec(Strict):
     departure_lead_s: bounded(0.0, 3600.0, "s") = 30.0  # type: ignore[valid-type]
     terminal_hold_s: bounded(0.0, 86_400.0, "s") = 600.0  # type: ignore[valid-type]
     overlap_m: bounded(0.0, 500.0, "m") = 50.0  # type: ignore[valid-type]
+    route_setting_s: bounded(0.0, 600.0, "s") = 5.0  # type: ignore[valid-type]
 
 
 class StationScenarioFile(Strict):

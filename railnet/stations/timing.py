@@ -59,10 +59,11 @@ def _first_time(t: np.ndarray, s: np.ndarray, x: float) -> float:
 
 def run_timing(trains: list[TrainRoutes], lengths_m: list[float], speeds_mps: list[float], depart_s: list[float],
                policy: str = FCFS, order_s: list[float] | None = None, terminal_hold_s: float = 300.0,
-               until_s: float = 86_400.0) -> TimingResult:
-    """Run the trains through the interlocking until all have finished, a deadlock, or ``until_s``."""
+               until_s: float = 86_400.0, setting_s: float = 0.0) -> TimingResult:
+    """Run the trains through the interlocking until all have finished, a deadlock, or ``until_s``
+    (``setting_s``: route-setting time [s])."""
     env = simpy.Environment()
-    il = Interlocking(trains, policy, order_s)
+    il = Interlocking(trains, policy, order_s, setting_s)
     n = len(trains)
     ts: list[list[float]] = [[] for _ in range(n)]
     ss: list[list[float]] = [[] for _ in range(n)]
@@ -106,7 +107,7 @@ def run_timing(trains: list[TrainRoutes], lengths_m: list[float], speeds_mps: li
         k_stop = 0
         end = float(r.length_m)
         while s < end - 1e-9:
-            eoa = il.eoa_s(i)
+            eoa = il.eoa_s(i, env.now)
             marks = [end, eoa] + [x for _, x in il.held[i]] + ([stops[k_stop]] if k_stop < len(stops) else [])
             g = int(il.requested[i])
             if g < len(tr.legs):
@@ -114,10 +115,14 @@ def run_timing(trains: list[TrainRoutes], lengths_m: list[float], speeds_mps: li
             nxt = min(x for x in marks if x > s + 1e-9) if any(x > s + 1e-9 for x in marks) else s
             if eoa <= s + 1e-9:  # at a red signal
                 t0 = env.now
-                standing[i] = True
-                check_deadlock()
-                yield state["changed"]
-                standing[i] = False
+                t_clear = il.clears_at_s(i, env.now)
+                if np.isfinite(t_clear):  # locked, being set
+                    yield env.timeout(t_clear - env.now)
+                else:
+                    standing[i] = True
+                    check_deadlock()
+                    yield state["changed"]
+                    standing[i] = False
                 waits[i] += env.now - t0
                 ts[i].append(env.now)
                 ss[i].append(s)

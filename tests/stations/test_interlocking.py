@@ -99,3 +99,20 @@ def test_timetable_order_does_not_overtake(g):
     assert il.can_enter(0, 0.0)
     assert not il.can_enter(1, 0.0)  # B is held by train 0
     assert il.eoa_s(0) == pytest.approx(450.0)
+
+
+def test_route_setting_time(g):
+    """A locked route's signal clears ``setting_s`` after locking: the held train waits that much longer; a train
+    whose route is set before it gets there is not delayed."""
+    def run(setting_s):
+        trains = [inbound(g, "1", dwell=30.0, sched_dep=400.0), inbound(g, "1", dwell=30.0)]
+        return run_timing(trains, [L, L], [20.0, 20.0], [0.0, 60.0], setting_s=setting_s)
+
+    r0, r10 = run(0.0), run(10.0)
+    assert r10.waits_s[1] == pytest.approx(r0.waits_s[1] + 10.0)
+    assert r10.finished_s[1] == pytest.approx(r0.finished_s[1] + 10.0)
+    assert r10.finished_s[0] == pytest.approx(r0.finished_s[0])  # its routes were set long before it arrived
+    lk = [rec for rec in r10.il.locks if rec.train == 1 and rec.route == "SB-Y1"][0]
+    assert lk.set_s == pytest.approx(lk.locked_s + 10.0)
+    il = r10.il
+    assert il.eoa_s(1, lk.locked_s + 5.0) == pytest.approx(il.trains[1].legs[1].s_signal_m)  # still red
