@@ -146,6 +146,9 @@ class TrainRoutes:
     def __init__(self, g: StationGraph, it: CompiledItinerary, train_length_m: float, approach_m: float = 1500.0,
                  departure_lead_s: float = 30.0):
         self.it = it
+        # a train starting on the line enters at the boundary like at a signal: its entry leg is a route from the
+        # boundary, requested when it starts and locked when free, not an entry gate
+        self.from_line = it.prefix is not None
         sigs = []  # (s, signal, step index)
         for k, st in enumerate(it.steps):
             a, b = it.section_span(k)
@@ -173,10 +176,13 @@ class TrainRoutes:
             end = sigs[j][1] if j < len(sigs) else None
             last = it.route.stop_names[-1]  # a platform id, or "SECTION:exit" at the graph's edge
             end_label = end or (last if last.endswith(":exit") else f"platform {last}")
-            spec = RouteSpec(f"{start or 'entry'}-{end_label}", start, end, tuple(secs), tuple(sws),
+            rid = f"{start or ('line' if self.from_line else 'entry')}-{end_label}"
+            spec = RouteSpec(rid, start, end, tuple(secs), tuple(sws),
                              tuple(flank_positions(g, sws)))
             if j == 0:
-                self.legs.append(Leg(spec, -np.inf, -np.inf, 0.0, release))
+                P = it.prefix_m
+                self.legs.append(Leg(spec, P, 0.0, 0.0, release) if self.from_line  # requested when it starts
+                                 else Leg(spec, -np.inf, -np.inf, 0.0, release))
                 continue
             s_sig = sigs[j - 1][0]
             prev_sig = sigs[j - 2][0] if j >= 2 else 0.0
@@ -245,6 +251,8 @@ class Interlocking:
         self._req_s = [np.inf] * len(trains)
         self._req_t = [np.inf] * len(trains)
         self._dirty = True
+        for i in range(len(trains)):
+            self._wake(i)
 
     # -- the train side ------------------------------------------------------------------------------------------
     def eoa_s(self, i: int, t_s: float = np.inf) -> float:
@@ -257,7 +265,7 @@ class Interlocking:
     def eoa_leg(self, i: int, t_s: float = np.inf) -> int:
         """Index of train i's first leg not locked or not yet set at ``t_s`` (its start signal is at red)."""
         g = int(self.granted[i])
-        k = min(g, 1)  # the entry leg has no signal to clear
+        k = 0 if self.trains[i].from_line else min(g, 1)  # the entry leg has no signal to clear (but from the line)
         at = self.set_at[i]
         while k < g and at[k] <= t_s + 1e-9:
             k += 1
@@ -266,14 +274,14 @@ class Interlocking:
     def clears_at_s(self, i: int, t_s: float) -> float:
         """When the signal now ending train i's authority clears [s] (inf: its route is not locked yet)."""
         g = int(self.granted[i])
-        for k in range(min(g, 1), g):
+        for k in range(0 if self.trains[i].from_line else min(g, 1), g):
             if self.set_at[i][k] > t_s + 1e-9:
                 return self.set_at[i][k]
         return np.inf
 
     def can_enter(self, i: int, t_s: float) -> bool:
         """Whether train i's entry leg (the sections it starts on) is free at ``t_s`` [s]; lock it if so."""
-        if self.granted[i] > 0:
+        if self.granted[i] > 0 or self.trains[i].from_line:  # from the line: requested on the approach
             return True
         if self.requested[i] == 0:
             self._request(i, 0, t_s)
@@ -290,7 +298,7 @@ class Interlocking:
             for res in cleared:
                 self._release(t_s, i, res)
         legs = self.trains[i].legs
-        while self.requested[i] < len(legs) and self.requested[i] > 0:
+        while self.requested[i] < len(legs) and (self.requested[i] > 0 or self.trains[i].from_line):
             leg = legs[int(self.requested[i])]
             if head_s >= leg.request_s_m - 1e-9 and t_s >= leg.request_t_s - 1e-9:
                 self._request(i, int(self.requested[i]), t_s)
@@ -303,7 +311,7 @@ class Interlocking:
         self._rel_s[i] = min(s_rel for _, s_rel in held) if held else np.inf
         legs = self.trains[i].legs
         r = int(self.requested[i])
-        if 0 < r < len(legs):
+        if (0 < r or self.trains[i].from_line) and r < len(legs):
             self._req_s[i], self._req_t[i] = legs[r].request_s_m, legs[r].request_t_s
         else:
             self._req_s[i] = self._req_t[i] = np.inf
@@ -326,7 +334,7 @@ class Interlocking:
         self.requested[i] = leg + 1
         self._dirty = True
         self._wake(i)
-        if leg:
+        if leg or self.trains[i].from_line:
             self.events.append((t_s, i, "route_requested", self.trains[i].legs[leg].route.id))
 
     def settable(self, i: int, leg: int) -> bool:
@@ -395,11 +403,11 @@ class Interlocking:
         self.held[i] += lg.release
         self.granted[i] = leg + 1
         self._wake(i)
-        self.set_at[i][leg] = t_s + (self.setting_s if leg else 0.0)
+        self.set_at[i][leg] = t_s + (self.setting_s if leg or self.trains[i].from_line else 0.0)
         rec = LockRecord(i, lg.route.id, t_s, set_s=self.set_at[i][leg])
         self.locks.append(rec)
         self._open[(i, leg)] = rec
-        if leg:
+        if leg or self.trains[i].from_line:
             self.events.append((t_s, i, "route_locked", lg.route.id))
 
     def _release(self, t_s: float, i: int, res: str) -> None:

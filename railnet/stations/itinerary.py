@@ -30,6 +30,48 @@ class ItineraryStop:
     departure_s: float = np.nan
 
 
+@dataclass(frozen=True)
+class LinePrefix:
+    """A run on a linear track of the topology before the train enters the graph at a boundary: ``length_m``
+    from chainage ``start_m`` (s = 0) to the boundary (s = length_m), chainage = start_m + sign * s; the line's
+    static limits (lo, hi, v) [m, m/s], elevation (breakpoints [m], elevation [m]) and curves (from, to, radius
+    [m]) in s."""
+
+    track: str
+    start_m: float
+    sign: float
+    length_m: float
+    lim_lo_m: np.ndarray
+    lim_hi_m: np.ndarray
+    lim_v_mps: np.ndarray
+    elev_s_m: np.ndarray
+    elev_z_m: np.ndarray
+    curves: tuple[tuple[float, float, float], ...]
+
+
+def line_prefix(topo, track: str, start_km: float, boundary_km: float) -> LinePrefix:
+    """The run on ``track`` of topology ``topo`` from ``start_km`` to the boundary at ``boundary_km``."""
+    from railnet.driving.route import limits_in_running_direction
+
+    c0, cb = start_km * 1000.0, boundary_km * 1000.0
+    sign = 1.0 if cb >= c0 else -1.0
+    length = abs(cb - c0)
+    lo, hi, v = limits_in_running_direction(topo, track, int(sign), c0)
+    keep = (hi > 0.0) & (lo < length)
+    xs, zs = topo.elevation_profile
+    inner = np.sort(xs[(xs > min(c0, cb)) & (xs < max(c0, cb))])
+    pts = np.concatenate([[c0], inner if sign > 0 else inner[::-1], [cb]])
+    es = np.abs(pts - c0)
+    ez = np.interp(pts, xs, zs) - float(np.interp(c0, xs, zs))
+    curves = []
+    for c in topo.line.curves:
+        a, b = sorted((sign * (c.from_km * 1000.0 - c0), sign * (c.to_km * 1000.0 - c0)))
+        a, b = max(a, 0.0), min(b, length)
+        if b > a:
+            curves.append((a, b, float(c.radius_m)))
+    return LinePrefix(track, c0, sign, length, lo[keep], hi[keep], v[keep], es, ez, tuple(sorted(curves)))
+
+
 @dataclass
 class CompiledItinerary:
     """A path through the graph in the running coordinate ``s`` [m] with its Route."""
@@ -44,6 +86,11 @@ class CompiledItinerary:
     curve_s_m: np.ndarray       # radius profile in s: breakpoints [m] and radius [m] (inf: straight)
     curve_r_m: np.ndarray
     electrical_sections: list[str]  # per step
+    prefix: LinePrefix | None = None  # the run on the line before the graph (s < prefix.length_m)
+
+    @property
+    def prefix_m(self) -> float:
+        return 0.0 if self.prefix is None else self.prefix.length_m
 
     @property
     def length_m(self) -> float:
@@ -75,14 +122,15 @@ class CompiledItinerary:
 
 def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryStop], train_length_m: float,
                       vmax_mps: float, start_platform: str | None = None, end_platform: str | None = None,
-                      track_label: str | None = None) -> CompiledItinerary:
+                      track_label: str | None = None, prefix: LinePrefix | None = None) -> CompiledItinerary:
     """Compile ``steps`` into a Route.
 
     The train starts at ``start_platform``'s stopping point (on the first step's section) or else at the entry
     end of the first section; it ends at ``end_platform``'s stopping point (on the last step's section; a stop
     with zero dwell is added there) or else at the exit end of the last section. ``stops``: intermediate
     platform stops in running order. PathError (index of the offending stop, or -1 for the end platforms)
-    when a platform is not on the path in its running direction.
+    when a platform is not on the path in its running direction. With a ``prefix`` the train starts that far out
+    on the line (s = 0 there) and enters the graph at s = prefix.length_m.
     """
     n = len(steps)
     sign = np.array([1.0 if st.direction == UP else -1.0 for st in steps])
@@ -95,6 +143,8 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
     first_len = lengths[0] - off0[0] if sign[0] > 0 else off0[0]
     s0 = np.concatenate([[0.0], first_len + np.concatenate([[0.0], np.cumsum(lengths[1:])])[:-1]]) \
         if n > 1 else np.array([0.0])
+    P = 0.0 if prefix is None else prefix.length_m
+    s0 = s0 + P
     total = float(s0[-1] + (lengths[-1] - off0[-1] if sign[-1] > 0 else off0[-1]))
 
     def s_at(k: int, off: float) -> float:
@@ -130,8 +180,12 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
 
     # static limits: one segment per section, then the diverging switch zones
     lo_l, hi_l, v_l = [], [], []
+    if prefix is not None:
+        lo_l += list(prefix.lim_lo_m)
+        hi_l += list(np.minimum(prefix.lim_hi_m, P))
+        v_l += list(prefix.lim_v_mps)
     for k, st in enumerate(steps):
-        a = s0[k] if k else -np.inf
+        a = s0[k] if (k or prefix is not None) else -np.inf
         b = s0[k + 1] if k + 1 < n else np.inf
         lim = g.sections[st.section].speed_limit_kmh
         lo_l.append(a)
@@ -149,6 +203,11 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
 
     # gradient and curves as profiles in s (elevation continuous across sections)
     xs, zs, cs, rs = [0.0], [0.0], [0.0], [np.inf]
+    if prefix is not None:
+        xs, zs = [float(x) for x in prefix.elev_s_m], [float(z) for z in prefix.elev_z_m]
+        for a, b, r in prefix.curves:
+            cs += [a, b]
+            rs += [r, np.inf]
     for k, st in enumerate(steps):
         sec = g.sections[st.section]
         a, b = (s0[k], s0[k + 1] if k + 1 < n else total)
@@ -170,7 +229,8 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
     return CompiledItinerary(steps=steps, piece_s0_m=s0, piece_off0_m=off0, piece_sign=sign, route=route,
                              elev_s_m=np.array(xs), elev_z_m=np.array(zs), curve_s_m=np.array(cs)[order],
                              curve_r_m=np.array(rs)[order],
-                             electrical_sections=[g.sections[st.section].electrical_section for st in steps])
+                             electrical_sections=[g.sections[st.section].electrical_section for st in steps],
+                             prefix=prefix)
 
 
 def _platform_on(g: StationGraph, pid: str, step: Step, index: int):

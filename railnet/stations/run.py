@@ -30,7 +30,7 @@ from railnet.physics.vehicle import VehicleParams
 from railnet.scenario import Scenario
 from railnet.stations.graph import PathError, StationGraph, entry_port
 from railnet.stations.interlocking import Interlocking, TrainRoutes
-from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, compile_itinerary
+from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, LinePrefix, compile_itinerary, line_prefix
 from railnet.stations.scenario import StationScenarioFile
 from railnet.stations.virtual import VIRTUAL_TRACK, VirtualLine, virtual_line
 
@@ -96,9 +96,15 @@ def load_station_scenario(path: str | Path) -> StationScenario:
             continue
         stops = [ItineraryStop(st.platform, st.min_dwell_s, np.nan if st.arrival is None else st.arrival,
                                np.nan if st.departure is None else st.departure) for st in s.stops]
+        prefix = None
+        if s.enter_from_km is not None:
+            prefix, msg = _line_prefix(area, g, steps[0], float(s.enter_from_km))
+            if msg:
+                probs.append(Problem(file, f"{where}.enter_from_km", msg))
+                continue
         try:
             its.append(compile_itinerary(g, steps, stops, q.length_m, q.max_speed_mps, s.start_platform,
-                                         s.end_platform))
+                                         s.end_platform, prefix=prefix))
         except PathError as e:
             fld = f"stops[{e.index}].platform" if e.index >= 0 else (
                 "start_platform" if s.start_platform and "start" not in str(e) and s.end_platform is None
@@ -144,6 +150,22 @@ def load_station_scenario(path: str | Path) -> StationScenario:
                             vehicles=spec.vehicles, runs=runs, signalling={"enabled": True})
     parts = StationParts(spec, area, g, its, vl, trains, formed_by, lengths)
     return StationScenario(eng_spec, vl.topology, vehicles, file, {}, station=parts)
+
+
+def _line_prefix(area: Topology, g: StationGraph, first, km: float) -> tuple[LinePrefix | None, str]:
+    """The run from ``km`` on the line track joined at the boundary where the itinerary enters, or a message."""
+    port = entry_port(first.section, first.direction)
+    b = next((x for x in g.tg.boundaries if x.port == port), None)
+    if b is None or b.track is None or b.km is None:
+        return None, (f"the itinerary enters at {port.replace(':', ' ')}, which is not a boundary joined to a "
+                      "track of the line")
+    up = b.line_towards == "increasing"
+    if (km <= b.km) if up else (km >= b.km):
+        return None, (f"must be {'beyond' if up else 'before'} the boundary {b.id} at km {b.km:g} on the line "
+                      f"side ({'greater' if up else 'smaller'} km), got {km:g}")
+    if km > area.line.length_km:
+        return None, f"beyond the end of the line (km {area.line.length_km:g}), got {km:g}"
+    return line_prefix(area, b.track, km, b.km), ""
 
 
 def _rename(r, names: list[str], sched_arr: np.ndarray):

@@ -65,6 +65,9 @@ class StationService(Strict):
     end_platform: SafeId | None = None
     arrival: OptClockS = Field(default=None, description="scheduled arrival at end_platform")
     formed_by: SafeId | None = Field(default=None, description="the terminating service this one turns back")
+    enter_from_km: bounded(0.0, 10_000.0, "km") | None = Field(  # type: ignore[valid-type]
+        default=None, description="start at rest this far out on the line track joined at the itinerary's first "
+                                  "boundary and run onto the itinerary at line speed")
 
 
 class InterlockingSpec(Strict):
@@ -111,6 +114,9 @@ class StationScenarioFile(Strict):
                 raise ValueError(f"station_services[{i}].id: duplicate service id {s.id!r}")
             if s.formed_by is not None and (s.formed_by not in ids or s.formed_by == s.id):
                 raise ValueError(f"station_services[{i}].formed_by: must name another service, got {s.formed_by!r}")
+            if s.enter_from_km is not None and (s.start_platform is not None or s.formed_by is not None):
+                raise ValueError(f"station_services[{i}].enter_from_km: a service starting on the line cannot "
+                                 "also start on a platform (start_platform / formed_by)")
             if s.formed_by is not None and s.start_platform is None:
                 raise ValueError(f"station_services[{i}].start_platform: a service formed_by another starts on "
                                  "the platform where that one terminated")

@@ -28,6 +28,10 @@ class StationSupply(NetworkSupply):
                          [self.bases[st.section] + float(o) for st, o in zip(it.steps, it.piece_off0_m, strict=True)],
                          it.piece_sign.tolist()) for it in parts.itineraries]
         self._offsets = parts.virtual.offsets_m.tolist()
+        # a run on the line before the graph: (length [m], network track, chainage at s = 0 [m], sign) or None
+        self._prefix = [None if (p := it.prefix) is None else
+                        (p.length_m, int(self.net.track_index([p.track])[0]), p.start_m, p.sign)
+                        for it in parts.itineraries]
         self._ti = np.zeros(self.n, dtype=np.int64)
 
     def solve(self, loads, dt_s: float):
@@ -37,6 +41,11 @@ class StationSupply(NetworkSupply):
         for i in np.flatnonzero(loads.on_net).tolist():
             s0, tix, x0, sign = self._pieces[i]
             s = float(chain[i]) - self._offsets[i]
+            pre = self._prefix[i]
+            if pre is not None and s < pre[0]:  # still on the line
+                ti[i] = pre[1]
+                x[i] = pre[2] + pre[3] * s
+                continue
             k = min(max(bisect_right(s0, s) - 1, 0), len(s0) - 1)  # CompiledItinerary.piece
             ti[i] = tix[k]
             x[i] = x0[k] + sign[k] * (s - s0[k])

@@ -87,3 +87,26 @@ def test_engine_runs_the_itinerary(g):
     assert stop, out.stop_times[0]
     sec, off = vl.locate(0, float(a.position_m.to_numpy()[np.argmin(np.abs(a.t_s.to_numpy() - stop[0][1]))]))
     assert sec == "P2" and off == pytest.approx(30.0, abs=1.0)
+
+
+def test_line_prefix_profiles():
+    """A run from km 6 of the Direttissima's track 2 to the station boundary at km 0: the line's limits and
+    elevation in the running coordinate, then the graph from s = 6000 m."""
+    from railnet.model.loader import load_topology
+    from railnet.paths import topologies_dir
+    from railnet.stations.itinerary import line_prefix
+
+    t = load_topology(topologies_dir() / "firenze_station.yaml")
+    g = t.station_graph
+    pre = line_prefix(t, "2", 6.0, 0.0)
+    assert pre.length_m == 6000.0 and pre.sign == -1.0
+    xs, zs = t.elevation_profile
+    assert pre.elev_z_m[-1] == pytest.approx(np.interp(0.0, xs, zs) - np.interp(6000.0, xs, zs))
+    it = compile_itinerary(g, g.path_by_signals(["EE", "X3W"]), [], 200.0, 40.0, end_platform="3", prefix=pre)
+    assert it.piece_s0_m[0] == 6000.0 and it.route.length_m == pytest.approx(6000.0 + compile_itinerary(
+        g, g.path_by_signals(["EE", "X3W"]), [], 200.0, 40.0, end_platform="3").route.length_m)
+    x, v = t.speed_limit_profile("2")
+    for s_m in (500.0, 3000.0, 5500.0):  # the route's limit there is the line's at that km (train length aside)
+        k = np.searchsorted(it.route.mrsp_s_m, s_m, side="right") - 1
+        line_v = v[np.searchsorted(x, 6000.0 - s_m, side="right") - 1]
+        assert it.route.mrsp_v_mps[k] <= min(line_v, 40.0) + 1e-9

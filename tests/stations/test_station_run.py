@@ -100,6 +100,9 @@ def test_turnback_takes_over_the_platform(res):
     (lambda s: s[2].update(start_platform="2"), "station_services[2].start_platform", "ends at platform '3'"),
     (lambda s: s[0].update(vehicle="tgv"), "station_services[0].vehicle", "unknown vehicle"),
     (lambda s: s[0].update(enter=float("nan")), "station_services[0].enter", ""),
+    (lambda s: s[1].update(enter_from_km=3.0), "station_services[1].enter_from_km", "not a boundary joined"),
+    (lambda s: s[0].update(enter_from_km=900.0), "station_services[0].enter_from_km", "beyond the end of the line"),
+    (lambda s: s[2].update(enter_from_km=3.0), "station_services[2].enter_from_km", "cannot also start on a"),
 ])
 def test_errors_exit_2(tmp_path, edit, path, words):
     import copy
@@ -146,3 +149,25 @@ def test_run_writes_occupancy_and_figures(tmp_path, res):
 
     back = read_results(tmp_path / "out")
     assert len(back.route_occupancy) == len(res.route_occupancy)
+
+
+def test_enter_from_the_line_at_line_speed(tmp_path):
+    """A train starting 6 km out on the Direttissima runs onto the station's approach at the line's speed (not
+    from rest at the boundary), draws from the line's contact line on the way, and its first route (from the
+    boundary to the entry signal) is locked when it starts; the ledger closes."""
+    sv = [{"id": "R1", "vehicle": "e464", "enter": 0, "enter_from_km": 6.0, "itinerary": {"signals": ["EE", "X3W"]},
+           "end_platform": "3"}]
+    scn = load_scenario(scenario(tmp_path, sv, until_s=1200))
+    it = scn.station.itineraries[0]
+    assert it.prefix_m == pytest.approx(6000.0) and it.piece_s0_m[0] == pytest.approx(6000.0)
+    res = simulate(scn, supply="auto")
+    tr = res.trains
+    s = tr.position_m - scn.station.virtual.offsets_m[0]
+    at_boundary = tr[s >= 6000.0].iloc[0]
+    assert at_boundary.speed_mps * 3.6 > 40.0  # the line's 60 km/h at Firenze, not a start from rest
+    on_line = tr[(s > 100.0) & (s < 5900.0)]
+    assert on_line.pantograph_voltage_v.between(3000.0, 3900.01).all()  # on the line: solved, not 0 or NaN
+    assert res.summary["trains"]["R1"]["arrival_s"] > 0
+    occ = res.route_occupancy
+    assert occ.route.tolist()[0] == "line-EE" and occ.locked_s.iloc[0] == pytest.approx(0.0)
+    assert abs(res.summary["energy_kwh"]["residual"]) < 1e-6
