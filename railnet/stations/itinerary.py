@@ -87,6 +87,7 @@ class CompiledItinerary:
     curve_r_m: np.ndarray
     electrical_sections: list[str]  # per step
     prefix: LinePrefix | None = None  # the run on the line before the graph (s < prefix.length_m)
+    runout_m: float = 0.0  # the run beyond the graph's edge at the end (s > route.length_m - runout_m)
 
     @property
     def prefix_m(self) -> float:
@@ -111,7 +112,7 @@ class CompiledItinerary:
 
     def section_span(self, k: int) -> tuple[float, float]:
         """[s_enter, s_leave) of step k's section [m] in the running coordinate (the head's positions)."""
-        g_end = self.piece_s0_m[k + 1] if k + 1 < len(self.steps) else self.route.length_m
+        g_end = self.piece_s0_m[k + 1] if k + 1 < len(self.steps) else self.route.length_m - self.runout_m
         return float(self.piece_s0_m[k]), float(g_end)
 
     def s_of(self, section_index: int, offset_m: float) -> float:
@@ -122,7 +123,8 @@ class CompiledItinerary:
 
 def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryStop], train_length_m: float,
                       vmax_mps: float, start_platform: str | None = None, end_platform: str | None = None,
-                      track_label: str | None = None, prefix: LinePrefix | None = None) -> CompiledItinerary:
+                      track_label: str | None = None, prefix: LinePrefix | None = None, runout_m: float = 0.0
+                      ) -> CompiledItinerary:
     """Compile ``steps`` into a Route.
 
     The train starts at ``start_platform``'s stopping point (on the first step's section) or else at the entry
@@ -130,7 +132,8 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
     with zero dwell is added there) or else at the exit end of the last section. ``stops``: intermediate
     platform stops in running order. PathError (index of the offending stop, or -1 for the end platforms)
     when a platform is not on the path in its running direction. With a ``prefix`` the train starts that far out
-    on the line (s = 0 there) and enters the graph at s = prefix.length_m.
+    on the line (s = 0 there) and enters the graph at s = prefix.length_m. ``runout_m``: a train leaving at the
+    graph's edge runs on this far (level, at its last section's limit) and stops there, its tail clear of the edge.
     """
     n = len(steps)
     sign = np.array([1.0 if st.direction == UP else -1.0 for st in steps])
@@ -172,7 +175,8 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
         total = s_at(n - 1, p.stop_m(steps[-1].direction))
         if stop_s and total <= stop_s[-1]:
             raise PathError(-1, f"end platform {end_platform!r} is not beyond the last stop")
-    stop_s.append(total)
+    end_s = total + runout_m  # beyond the graph's edge: the tail clears it before the train stops
+    stop_s.append(end_s)
     dwell.append(0.0)
     names.append(end_platform or f"{steps[-1].section}:exit")
     arr.append(np.nan)
@@ -221,8 +225,11 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
             if cb > ca:
                 cs += [ca, cb]
                 rs += [c.radius_m, np.inf]
+    if runout_m > 0.0:
+        xs.append(end_s)
+        zs.append(zs[-1])
     order = np.argsort(np.array(cs), kind="stable")
-    route = Route(track=track_label or steps[0].section, direction=1, start_chainage_m=0.0, length_m=total,
+    route = Route(track=track_label or steps[0].section, direction=1, start_chainage_m=0.0, length_m=end_s,
                   mrsp_s_m=ms, mrsp_v_mps=mv, target_s_m=ts, target_v_mps=tv, stop_s_m=np.array(stop_s),
                   stop_dwell_s=np.array(dwell), stop_names=names, coast_s_m=np.full(len(stop_s), np.inf),
                   sched_arrival_s=np.array(arr), sched_departure_s=np.array(dep))
@@ -230,7 +237,7 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
                              elev_s_m=np.array(xs), elev_z_m=np.array(zs), curve_s_m=np.array(cs)[order],
                              curve_r_m=np.array(rs)[order],
                              electrical_sections=[g.sections[st.section].electrical_section for st in steps],
-                             prefix=prefix)
+                             prefix=prefix, runout_m=float(runout_m))
 
 
 def _platform_on(g: StationGraph, pid: str, step: Step, index: int):

@@ -102,9 +102,12 @@ def load_station_scenario(path: str | Path) -> StationScenario:
             if msg:
                 probs.append(Problem(file, f"{where}.enter_from_km", msg))
                 continue
+        # a train leaving at a boundary runs on one train length, so its tail clears the graph before it stops
+        out_port = f"{steps[-1].section}:{'end' if steps[-1].direction == 'up' else 'start'}"
+        runout = q.length_m if s.end_platform is None and any(b.port == out_port for b in g.tg.boundaries) else 0.0
         try:
             its.append(compile_itinerary(g, steps, stops, q.length_m, q.max_speed_mps, s.start_platform,
-                                         s.end_platform, prefix=prefix))
+                                         s.end_platform, prefix=prefix, runout_m=runout))
         except PathError as e:
             fld = f"stops[{e.index}].platform" if e.index >= 0 else (
                 "start_platform" if s.start_platform and "start" not in str(e) and s.end_platform is None

@@ -32,7 +32,23 @@ class StationSupply(NetworkSupply):
         self._prefix = [None if (p := it.prefix) is None else
                         (p.length_m, int(self.net.track_index([p.track])[0]), p.start_m, p.sign)
                         for it in parts.itineraries]
+        self._suffix = [self._runout(it, sec_ti) for it in parts.itineraries]
         self._ti = np.zeros(self.n, dtype=np.int64)
+
+    def _runout(self, it, sec_ti: dict[str, int]) -> tuple[float, int, float, float] | None:
+        """Beyond the graph's edge (s > s_edge): on the line's track joined there (network track, chainage at the
+        edge [m], sign), or, at a boundary with no line, held at the edge (sign 0)."""
+        if it.runout_m <= 0.0:
+            return None
+        st = it.steps[-1]
+        port = f"{st.section}:{'end' if st.direction == 'up' else 'start'}"
+        s_edge = it.route.length_m - it.runout_m
+        b = next(x for x in self.parts.graph.tg.boundaries if x.port == port)
+        if b.track is not None and b.km is not None:
+            return (s_edge, int(self.net.track_index([b.track])[0]), b.km * 1000.0,
+                    1.0 if b.line_towards == "increasing" else -1.0)
+        off = self.parts.graph.sections[st.section].length_m if st.direction == "up" else 0.0
+        return s_edge, sec_ti[st.section], self.bases[st.section] + off, 0.0
 
     def solve(self, loads, dt_s: float):
         x = np.zeros(self.n)
@@ -45,6 +61,11 @@ class StationSupply(NetworkSupply):
             if pre is not None and s < pre[0]:  # still on the line
                 ti[i] = pre[1]
                 x[i] = pre[2] + pre[3] * s
+                continue
+            post = self._suffix[i]
+            if post is not None and s > post[0]:  # running out beyond the edge
+                ti[i] = post[1]
+                x[i] = post[2] + post[3] * (s - post[0])
                 continue
             k = min(max(bisect_right(s0, s) - 1, 0), len(s0) - 1)  # CompiledItinerary.piece
             ti[i] = tix[k]

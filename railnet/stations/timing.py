@@ -150,7 +150,7 @@ def run_timing(trains: list[TrainRoutes], lengths_m: list[float], speeds_mps: li
                 ss[i].append(s)
                 k_stop += 1
         ends_at_edge = tr.legs[-1].route.end is None and r.stop_names[-1].endswith(":exit")
-        if ends_at_edge:
+        if ends_at_edge and tr.it.runout_m == 0.0:  # (with a run-out the route already takes the tail out)
             L = lengths_m[i]
             yield env.timeout(L / v)
             ts[i].append(env.now)

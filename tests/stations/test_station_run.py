@@ -171,3 +171,21 @@ def test_enter_from_the_line_at_line_speed(tmp_path):
     occ = res.route_occupancy
     assert occ.route.tolist()[0] == "line-EE" and occ.locked_s.iloc[0] == pytest.approx(0.0)
     assert abs(res.summary["energy_kwh"]["residual"]) < 1e-6
+
+
+def test_sections_released_when_the_tail_leaves_the_edge(res, tmp_path):
+    """T1 leaves at the east boundary: it runs on one train length beyond the graph's edge, so its last section
+    is released when its tail clears the edge (when it stops, a train length out), not when its head gets there."""
+    scn = load_scenario(scenario(tmp_path))
+    k = [r.id for r in scn.spec.runs].index("T1")
+    it = scn.station.itineraries[k]
+    L = scn.vehicles["e464"].length_m
+    assert it.runout_m == pytest.approx(L) and scn.station.itineraries[0].runout_m == 0.0  # R1 ends on a platform
+    occ = res.section_occupancy
+    rel = occ[(occ.train_id == "T1") & (occ.resource == "section:DE1")].released_s
+    assert len(rel) == 1
+    tr = res.trains[res.trains.train_id == "T1"]
+    s = tr.position_m - scn.station.virtual.offsets_m[k]
+    head_at_edge_s = tr[s >= it.route.length_m - L - 1e-6].t_s.min()
+    assert rel.iloc[0] == pytest.approx(res.summary["trains"]["T1"]["arrival_s"], abs=0.5)
+    assert rel.iloc[0] > head_at_edge_s + 5.0  # the tail needed L more metres
