@@ -13,7 +13,7 @@ station: Firenze
 dt_s: 0.5
 until_s: 30600
 vehicles: {etr1000: etr1000.yaml, e464: e464_5vivalto.yaml}
-interlocking: {policy: fcfs, approach_m: 1500, departure_lead_s: 30, terminal_hold_s: 600, route_setting_s: 5}
+interlocking: {policy: fcfs, approach_m: 1500, departure_lead_s: 30, terminal_hold_s: 600}
 station_services:
 - id: FR9501
   vehicle: etr1000
