@@ -22,12 +22,14 @@ def itinerary(kind: str, platform: int, length_m: float, vmax_mps: float, dwell_
     g = station()
     k = platform
     stop = [ItineraryStop(str(k), dwell_s, departure_s=sched_dep_s)]
-    if kind == "through_ew":
-        return compile_itinerary(g, g.path_by_signals(["EE", f"X{k}W", "BW"]), stop, length_m, vmax_mps)
+    if kind == "through_ew":  # leaving at a boundary: run out one train length (as station runs do)
+        return compile_itinerary(g, g.path_by_signals(["EE", f"X{k}W", "BW"]), stop, length_m, vmax_mps,
+                                 runout_m=length_m)
     if kind == "through_we":
-        return compile_itinerary(g, g.path_by_signals(["EW", f"X{k}E", "BE"]), stop, length_m, vmax_mps)
+        return compile_itinerary(g, g.path_by_signals(["EW", f"X{k}E", "BE"]), stop, length_m, vmax_mps,
+                                 runout_m=length_m)
     if kind == "terminating":
         return compile_itinerary(g, g.path_by_signals(["EE", f"X{k}W"]), [], length_m, vmax_mps,
                                  end_platform=str(k))
     return compile_itinerary(g, g.path_by_signals([f"X{k}E", "BE"]), [], length_m, vmax_mps,
-                             start_platform=str(k))
+                             start_platform=str(k), runout_m=length_m)

@@ -1,6 +1,7 @@
 """Properties of the interlocking over random traffic through the bundled station (timing model):
 never two trains in one section, no resource held twice, no switch claimed in two positions, and every train
-through (no deadlock with directional approaches)."""
+through (no deadlock with directional approaches); with and without a route-setting time, trains leaving at a
+boundary running out one train length."""
 
 from __future__ import annotations
 
@@ -35,7 +36,7 @@ def test_random_arrival_orders(seed):
               for k, p, L in zip(kinds, plats, lengths, strict=True)]
     policy = FCFS if seed % 2 == 0 else TIMETABLE
     res = run_timing(trains, list(lengths), list(speeds), list(dep), policy=policy, order_s=list(dep),
-                     terminal_hold_s=240.0)
+                     terminal_hold_s=240.0, setting_s=(0.0, 5.0, 12.0)[seed % 3])
     assert res.deadlock is None
     assert np.all(np.isfinite(res.finished_s))
     by_sec = defaultdict(list)
