@@ -58,7 +58,9 @@ def _is_station_scenario(path: str | Path) -> bool:
         data = read_yaml(path)
     except InputError:
         return False  # read_scenario names the problem
-    return isinstance(data, dict) and "station_services" in data
+    from railnet.stations.scenario import is_station_scenario
+
+    return is_station_scenario(data)
 
 
 def check_budget(scn: Scenario) -> None:

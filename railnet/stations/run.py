@@ -31,7 +31,7 @@ from railnet.scenario import Scenario
 from railnet.stations.graph import PathError, StationGraph, entry_port
 from railnet.stations.interlocking import Interlocking, TrainRoutes
 from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, LinePrefix, compile_itinerary, line_prefix
-from railnet.stations.scenario import StationScenarioFile
+from railnet.stations.scenario import StationScenarioFile, is_station_scenario, timetable_services  # noqa: F401
 from railnet.stations.virtual import VIRTUAL_TRACK, VirtualLine, virtual_line
 
 
@@ -54,10 +54,6 @@ class StationScenario(Scenario):
     station: StationParts | None = field(default=None)
 
 
-def is_station_scenario(data: Any) -> bool:
-    return isinstance(data, dict) and "station_services" in data
-
-
 def load_station_scenario(path: str | Path) -> StationScenario:
     """Read and validate a station scenario; errors name the file and the field (exit 2 from the CLI)."""
     file = str(path)
@@ -68,6 +64,12 @@ def load_station_scenario(path: str | Path) -> StationScenario:
     g = area.station_graph
     if g is None:
         raise InputError.single(file, "topology", f"{area.name} has no track_graph (a station area is needed)")
+    if spec.timetable is not None:
+        svcs, bad = timetable_services(spec.timetable, [b.id for b in g.tg.boundaries])
+        if bad:
+            raise InputError([Problem(file, f, m) for f, m in bad])
+        spec = validate(StationScenarioFile, {**spec.model_dump(exclude={"timetable"}),
+                                              "station_services": [x.model_dump() for x in svcs]}, file)
     vehicles: dict[str, VehicleParams] = {}
     probs: list[Problem] = []
     for key, ref in spec.vehicles.items():

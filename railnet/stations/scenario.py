@@ -32,7 +32,17 @@ from pydantic import Field, model_validator
 
 from railnet.model.base import SafeId, SafeName, SignalId, Strict, bounded
 from railnet.model.scenario import MAX_TIME_S, PowerSettings, VehicleRef
-from railnet.model.timetable import ClockS, OptClockS
+from railnet.model.timetable import ClockS, OptClockS, TimetableStop
+
+
+def is_station_scenario(data: object) -> bool:
+    """A scenario file's mapping describes station traffic: station_services, or timetable services with
+    itineraries."""
+    if not isinstance(data, dict):
+        return False
+    tt = data.get("timetable")
+    return "station_services" in data or (isinstance(tt, dict) and isinstance(tt.get("services"), list) and any(
+        isinstance(x, dict) and "itinerary" in x for x in tt["services"]))
 
 
 class ItinerarySpec(Strict):
@@ -70,6 +80,50 @@ class StationService(Strict):
                                   "boundary and run onto the itinerary at line speed")
 
 
+class StationTimetableService(Strict):
+    """A service in the timetable's own form: its stops in running order, the first and last at a boundary
+    (``stop:`` the boundary's id) or on a platform (``platform:``), those between on platforms; converted to a
+    :class:`StationService` (see :func:`timetable_services`)."""
+
+    id: SafeId
+    vehicle: SafeId
+    itinerary: ItinerarySpec
+    stops: list[TimetableStop] = Field(min_length=2)
+    formed_by: SafeId | None = None
+    enter_from_km: bounded(0.0, 10_000.0, "km") | None = None  # type: ignore[valid-type]
+
+
+class StationTimetable(Strict):
+    services: list[StationTimetableService] = Field(min_length=1, max_length=10_000)
+
+
+def timetable_services(tt: StationTimetable, boundaries: list[str]) -> tuple[list[StationService], list]:
+    """The timetable form as station services, and (field, message) for each stop that cannot be placed."""
+    out, bad = [], []
+    for i, sv in enumerate(tt.services):
+        where = f"timetable.services[{i}].stops"
+        first, last, mid = sv.stops[0], sv.stops[-1], sv.stops[1:-1]
+        for k, st in [(0, first), (len(sv.stops) - 1, last)]:
+            if st.platform is None and st.stop not in boundaries:
+                bad.append((f"{where}[{k}].stop", f"the first and last stop are a boundary of the track graph "
+                                                  f"({', '.join(boundaries)}) or name a platform, got {st.stop!r}"))
+        for k, st in enumerate(mid, start=1):
+            if st.platform is None:
+                bad.append((f"{where}[{k}].platform", "a stop inside the station area needs its platform"))
+        if first.departure is None:
+            bad.append((f"{where}[0].departure", "the first stop needs a departure (the entry time)"))
+        if bad:
+            continue
+        out.append(StationService(
+            id=sv.id, vehicle=sv.vehicle, enter=first.departure, itinerary=sv.itinerary,
+            stops=[PlatformStop(platform=st.platform, arrival=st.arrival, departure=st.departure,
+                                min_dwell_s=st.min_dwell_s) for st in mid],
+            start_platform=first.platform, end_platform=last.platform,
+            arrival=last.arrival if last.platform is not None else None, formed_by=sv.formed_by,
+            enter_from_km=sv.enter_from_km))
+    return out, bad
+
+
 class InterlockingSpec(Strict):
     policy: Literal["fcfs", "timetable"] = "fcfs"
     approach_m: bounded(0.0, 20_000.0, "m") = 1500.0  # type: ignore[valid-type]
@@ -93,7 +147,9 @@ class StationScenarioFile(Strict):
     power: PowerSettings = Field(default_factory=PowerSettings)
     vehicles: dict[SafeId, VehicleRef] = Field(min_length=1)
     interlocking: InterlockingSpec = Field(default_factory=InterlockingSpec)
-    station_services: list[StationService] = Field(min_length=1, max_length=10_000)
+    station_services: list[StationService] = Field(default_factory=list, max_length=10_000)
+    timetable: StationTimetable | None = Field(default=None, description="the services in the timetable's form "
+                                                                         "(instead of station_services)")
 
     @model_validator(mode="before")
     @classmethod
@@ -105,6 +161,9 @@ class StationScenarioFile(Strict):
 
     @model_validator(mode="after")
     def _refs(self) -> StationScenarioFile:
+        if (self.timetable is None) == (not self.station_services):
+            raise ValueError("station_services: give the services as station_services or as timetable.services, "
+                             "one of them")
         ids = [s.id for s in self.station_services]
         for i, s in enumerate(self.station_services):
             if s.vehicle not in self.vehicles:

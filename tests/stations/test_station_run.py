@@ -189,3 +189,62 @@ def test_sections_released_when_the_tail_leaves_the_edge(res, tmp_path):
     head_at_edge_s = tr[s >= it.route.length_m - L - 1e-6].t_s.min()
     assert rel.iloc[0] == pytest.approx(res.summary["trains"]["T1"]["arrival_s"], abs=0.5)
     assert rel.iloc[0] > head_at_edge_s + 5.0  # the tail needed L more metres
+
+
+TIMETABLE_FORM = [
+    {"id": "R1", "vehicle": "e464", "itinerary": {"signals": ["EE", "X3W"]},
+     "stops": [{"stop": "East2", "departure": 30}, {"stop": "Firenze", "platform": "3", "arrival": 240}]},
+    {"id": "T1", "vehicle": "e464", "itinerary": {"signals": ["EW", "X1E", "BE"]},
+     "stops": [{"stop": "West1", "departure": 0},
+               {"stop": "Firenze", "platform": "1", "arrival": 130, "departure": 140, "min_dwell_s": 5},
+               {"stop": "East1"}]},
+    {"id": "R2", "vehicle": "e464", "formed_by": "R1", "itinerary": {"signals": ["X3E", "BE"]},
+     "stops": [{"stop": "Firenze", "platform": "3", "departure": 700}, {"stop": "East1"}]},
+]
+
+
+def _timetable_file(tmp_path: Path, services) -> Path:
+    f = scenario(tmp_path, SERVICES)
+    d = yaml.safe_load(f.read_text())
+    del d["station_services"]
+    d["timetable"] = {"services": services}
+    g = tmp_path / "tt.yaml"
+    g.write_text(yaml.safe_dump(d, sort_keys=False))
+    return g
+
+
+def test_timetable_form_is_the_same_scenario(tmp_path):
+    """The services written in the timetable's form (stops with platforms, boundaries as first/last stops) load
+    to the same runs, itineraries and interlocking as in station_services."""
+    a = load_scenario(scenario(tmp_path, SERVICES))
+    b = load_scenario(_timetable_file(tmp_path, TIMETABLE_FORM))
+    assert [r.model_dump() for r in a.spec.runs] == [r.model_dump() for r in b.spec.runs]
+    for x, y in zip(a.station.trains, b.station.trains, strict=True):
+        assert [lg.route for lg in x.legs] == [lg.route for lg in y.legs]
+        assert x.it.route.length_m == y.it.route.length_m
+    assert a.station.formed_by == b.station.formed_by == [None, None, 0]
+
+
+@pytest.mark.parametrize("edit, path, words", [
+    (lambda s: s[1]["stops"][1].pop("platform"), "timetable.services[1].stops[1].platform", "needs its platform"),
+    (lambda s: s[0]["stops"][0].update(stop="Nowhere"), "timetable.services[0].stops[0].stop", "a boundary"),
+])
+def test_timetable_form_errors(tmp_path, edit, path, words):
+    import copy
+
+    sv = copy.deepcopy(TIMETABLE_FORM)
+    edit(sv)
+    f = _timetable_file(tmp_path, sv)
+    r = subprocess.run([sys.executable, "-m", "cli", "validate", str(f)], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and f"{f}: {path}: " in r.stdout + r.stderr and words in r.stdout + r.stderr, \
+        r.stdout + r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_both_forms_refused(tmp_path):
+    f = _timetable_file(tmp_path, TIMETABLE_FORM)
+    d = yaml.safe_load(f.read_text())
+    d["station_services"] = SERVICES
+    f.write_text(yaml.safe_dump(d, sort_keys=False))
+    r = subprocess.run([sys.executable, "-m", "cli", "validate", str(f)], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "one of them" in r.stdout + r.stderr and "Traceback" not in r.stderr
