@@ -146,6 +146,9 @@ class TrainRoutes:
     def __init__(self, g: StationGraph, it: CompiledItinerary, train_length_m: float, approach_m: float = 1500.0,
                  departure_lead_s: float = 30.0):
         self.it = it
+        # a train starting on the line enters at the boundary like at a signal: its entry leg is a route from the
+        # boundary, requested when it starts and locked when free, not an entry gate
+        self.from_line = it.prefix is not None
         sigs = []  # (s, signal, step index)
         for k, st in enumerate(it.steps):
             a, b = it.section_span(k)
@@ -173,10 +176,13 @@ class TrainRoutes:
             end = sigs[j][1] if j < len(sigs) else None
             last = it.route.stop_names[-1]  # a platform id, or "SECTION:exit" at the graph's edge
             end_label = end or (last if last.endswith(":exit") else f"platform {last}")
-            spec = RouteSpec(f"{start or 'entry'}-{end_label}", start, end, tuple(secs), tuple(sws),
+            rid = f"{start or ('line' if self.from_line else 'entry')}-{end_label}"
+            spec = RouteSpec(rid, start, end, tuple(secs), tuple(sws),
                              tuple(flank_positions(g, sws)))
             if j == 0:
-                self.legs.append(Leg(spec, -np.inf, -np.inf, 0.0, release))
+                P = it.prefix_m
+                self.legs.append(Leg(spec, P, 0.0, 0.0, release) if self.from_line  # requested when it starts
+                                 else Leg(spec, -np.inf, -np.inf, 0.0, release))
                 continue
             s_sig = sigs[j - 1][0]
             prev_sig = sigs[j - 2][0] if j >= 2 else 0.0
@@ -199,12 +205,14 @@ class Request:
 
 @dataclass
 class LockRecord:
-    """A route lock: train, route id, locked at, fully released at (NaN while held) [s]."""
+    """A route lock: train, route id, locked at, set (its signal cleared) at, fully released at (NaN while
+    held) [s]."""
 
     train: int
     route: str
     locked_s: float
     released_s: float = np.nan
+    set_s: float = np.nan
 
 
 class Interlocking:
@@ -213,11 +221,14 @@ class Interlocking:
     ``granted[i]``: how many of train i's legs are locked (the entry leg is locked when the train enters);
     ``holder``: resource -> train; ``positions``: switch -> (position, set of trains needing it)."""
 
-    def __init__(self, trains: list[TrainRoutes], policy: str = FCFS, order_s: list[float] | None = None):
+    def __init__(self, trains: list[TrainRoutes], policy: str = FCFS, order_s: list[float] | None = None,
+                 setting_s: float = 0.0):
         if policy not in (FCFS, TIMETABLE):
             raise ValueError(f"policy: expected {FCFS!r} or {TIMETABLE!r}, got {policy!r}")
         self.trains = trains
         self.policy = policy
+        self.setting_s = float(setting_s)  # a locked route's signal clears this long after locking [s]
+        self.set_at: list[list[float]] = [[np.inf] * len(t.legs) for t in trains]  # per train and leg [s]
         self.order_s = list(order_s) if order_s is not None else [0.0] * len(trains)
         self.granted = np.zeros(len(trains), dtype=int)
         self.requested = np.zeros(len(trains), dtype=int)
@@ -234,17 +245,43 @@ class Interlocking:
         self._res_open: dict[str, list] = {}
         self._pos_open: dict[tuple[str, int], list] = {}
         self.events: list[tuple[float, int, str, str]] = []  # (t_s, train, event, detail)
+        # when update() has something to do for train i: head at the nearest release point, or head and time at
+        # the next request's point (plain floats, checked every step); try_set() only after a change
+        self._rel_s = [np.inf] * len(trains)
+        self._req_s = [np.inf] * len(trains)
+        self._req_t = [np.inf] * len(trains)
+        self._dirty = True
+        for i in range(len(trains)):
+            self._wake(i)
 
     # -- the train side ------------------------------------------------------------------------------------------
-    def eoa_s(self, i: int) -> float:
-        """End of authority of train i in its running coordinate [m] (inf: every route locked)."""
-        g = int(self.granted[i])
+    def eoa_s(self, i: int, t_s: float = np.inf) -> float:
+        """End of authority of train i at ``t_s`` in its running coordinate [m]: the start signal of its first
+        route not yet locked, or locked but still being set (inf: every route set)."""
+        k = self.eoa_leg(i, t_s)
         legs = self.trains[i].legs
-        return legs[g].s_signal_m if g < len(legs) else np.inf
+        return legs[k].s_signal_m if k < len(legs) else np.inf
+
+    def eoa_leg(self, i: int, t_s: float = np.inf) -> int:
+        """Index of train i's first leg not locked or not yet set at ``t_s`` (its start signal is at red)."""
+        g = int(self.granted[i])
+        k = 0 if self.trains[i].from_line else min(g, 1)  # the entry leg has no signal to clear (but from the line)
+        at = self.set_at[i]
+        while k < g and at[k] <= t_s + 1e-9:
+            k += 1
+        return k
+
+    def clears_at_s(self, i: int, t_s: float) -> float:
+        """When the signal now ending train i's authority clears [s] (inf: its route is not locked yet)."""
+        g = int(self.granted[i])
+        for k in range(0 if self.trains[i].from_line else min(g, 1), g):
+            if self.set_at[i][k] > t_s + 1e-9:
+                return self.set_at[i][k]
+        return np.inf
 
     def can_enter(self, i: int, t_s: float) -> bool:
         """Whether train i's entry leg (the sections it starts on) is free at ``t_s`` [s]; lock it if so."""
-        if self.granted[i] > 0:
+        if self.granted[i] > 0 or self.trains[i].from_line:  # from the line: requested on the approach
             return True
         if self.requested[i] == 0:
             self._request(i, 0, t_s)
@@ -253,18 +290,31 @@ class Interlocking:
 
     def update(self, t_s: float, i: int, head_s: float) -> None:
         """Train i's head at ``head_s`` [m] at ``t_s`` [s]: release what its tail cleared, request what is due."""
+        if head_s < self._rel_s[i] - 1e-9 and (head_s < self._req_s[i] - 1e-9 or t_s < self._req_t[i] - 1e-9):
+            return  # nothing cleared, nothing due
         cleared = [res for res, s_rel in self.held[i] if head_s >= s_rel - 1e-9]
         if cleared:
             self.held[i] = [(res, s_rel) for res, s_rel in self.held[i] if head_s < s_rel - 1e-9]
             for res in cleared:
                 self._release(t_s, i, res)
         legs = self.trains[i].legs
-        while self.requested[i] < len(legs) and self.requested[i] > 0:
+        while self.requested[i] < len(legs) and (self.requested[i] > 0 or self.trains[i].from_line):
             leg = legs[int(self.requested[i])]
             if head_s >= leg.request_s_m - 1e-9 and t_s >= leg.request_t_s - 1e-9:
                 self._request(i, int(self.requested[i]), t_s)
             else:
                 break
+        self._wake(i)
+
+    def _wake(self, i: int) -> None:
+        held = self.held[i]
+        self._rel_s[i] = min(s_rel for _, s_rel in held) if held else np.inf
+        legs = self.trains[i].legs
+        r = int(self.requested[i])
+        if (0 < r or self.trains[i].from_line) and r < len(legs):
+            self._req_s[i], self._req_t[i] = legs[r].request_s_m, legs[r].request_t_s
+        else:
+            self._req_s[i] = self._req_t[i] = np.inf
 
     def finish(self, t_s: float, i: int) -> None:
         """Train i has left the area (or its successor took it over elsewhere): release all it holds."""
@@ -273,6 +323,8 @@ class Interlocking:
         for res in cleared:
             self._release(t_s, i, res)
         self.pending = [r for r in self.pending if r.train != i]
+        self._wake(i)
+        self._dirty = True
 
     # -- the interlocking side -----------------------------------------------------------------------------------
     def _request(self, i: int, leg: int, t_s: float) -> None:
@@ -280,7 +332,9 @@ class Interlocking:
         order = t_s if self.policy == FCFS else self.order_s[i]
         self.pending.append(Request(i, leg, t_s, order, self._seq))
         self.requested[i] = leg + 1
-        if leg:
+        self._dirty = True
+        self._wake(i)
+        if leg or self.trains[i].from_line:
             self.events.append((t_s, i, "route_requested", self.trains[i].legs[leg].route.id))
 
     def settable(self, i: int, leg: int) -> bool:
@@ -292,6 +346,9 @@ class Interlocking:
 
     def try_set(self, t_s: float) -> list[tuple[int, int]]:
         """Lock every pending route that can be set, in the policy's order; returns the (train, leg) locked."""
+        if not self._dirty:  # nothing requested or released since the last pass: it would lock nothing
+            return []
+        self._dirty = False
         done = []
         waiting: list[RouteSpec] = []  # next routes still waiting, in order (timetable order: not overtaken)
         exempt = self._order_exempt() if self.policy == TIMETABLE and len(self.pending) > 1 else set()
@@ -345,15 +402,18 @@ class Interlocking:
                 self.position_log.append(rec_p)
         self.held[i] += lg.release
         self.granted[i] = leg + 1
-        rec = LockRecord(i, lg.route.id, t_s)
+        self._wake(i)
+        self.set_at[i][leg] = t_s + (self.setting_s if leg or self.trains[i].from_line else 0.0)
+        rec = LockRecord(i, lg.route.id, t_s, set_s=self.set_at[i][leg])
         self.locks.append(rec)
         self._open[(i, leg)] = rec
-        if leg:
+        if leg or self.trains[i].from_line:
             self.events.append((t_s, i, "route_locked", lg.route.id))
 
     def _release(self, t_s: float, i: int, res: str) -> None:
         """Free ``res`` (already removed from ``held[i]``); a route whose resources are all free is released, and
         with it the flank positions it asked for."""
+        self._dirty = True
         if self.holder.get(res) == i:
             del self.holder[res]
             self._res_open.pop(res)[3] = t_s

@@ -100,6 +100,9 @@ def test_turnback_takes_over_the_platform(res):
     (lambda s: s[2].update(start_platform="2"), "station_services[2].start_platform", "ends at platform '3'"),
     (lambda s: s[0].update(vehicle="tgv"), "station_services[0].vehicle", "unknown vehicle"),
     (lambda s: s[0].update(enter=float("nan")), "station_services[0].enter", ""),
+    (lambda s: s[1].update(enter_from_km=3.0), "station_services[1].enter_from_km", "not a boundary joined"),
+    (lambda s: s[0].update(enter_from_km=900.0), "station_services[0].enter_from_km", "beyond the end of the line"),
+    (lambda s: s[2].update(enter_from_km=3.0), "station_services[2].enter_from_km", "cannot also start on a"),
 ])
 def test_errors_exit_2(tmp_path, edit, path, words):
     import copy
@@ -146,3 +149,102 @@ def test_run_writes_occupancy_and_figures(tmp_path, res):
 
     back = read_results(tmp_path / "out")
     assert len(back.route_occupancy) == len(res.route_occupancy)
+
+
+def test_enter_from_the_line_at_line_speed(tmp_path):
+    """A train starting 6 km out on the Direttissima runs onto the station's approach at the line's speed (not
+    from rest at the boundary), draws from the line's contact line on the way, and its first route (from the
+    boundary to the entry signal) is locked when it starts; the ledger closes."""
+    sv = [{"id": "R1", "vehicle": "e464", "enter": 0, "enter_from_km": 6.0, "itinerary": {"signals": ["EE", "X3W"]},
+           "end_platform": "3"}]
+    scn = load_scenario(scenario(tmp_path, sv, until_s=1200))
+    it = scn.station.itineraries[0]
+    assert it.prefix_m == pytest.approx(6000.0) and it.piece_s0_m[0] == pytest.approx(6000.0)
+    res = simulate(scn, supply="auto")
+    tr = res.trains
+    s = tr.position_m - scn.station.virtual.offsets_m[0]
+    at_boundary = tr[s >= 6000.0].iloc[0]
+    assert at_boundary.speed_mps * 3.6 > 40.0  # the line's 60 km/h at Firenze, not a start from rest
+    on_line = tr[(s > 100.0) & (s < 5900.0)]
+    assert on_line.pantograph_voltage_v.between(3000.0, 3900.01).all()  # on the line: solved, not 0 or NaN
+    assert res.summary["trains"]["R1"]["arrival_s"] > 0
+    occ = res.route_occupancy
+    assert occ.route.tolist()[0] == "line-EE" and occ.locked_s.iloc[0] == pytest.approx(0.0)
+    assert abs(res.summary["energy_kwh"]["residual"]) < 1e-6
+
+
+def test_sections_released_when_the_tail_leaves_the_edge(res, tmp_path):
+    """T1 leaves at the east boundary: it runs on one train length beyond the graph's edge, so its last section
+    is released when its tail clears the edge (when it stops, a train length out), not when its head gets there."""
+    scn = load_scenario(scenario(tmp_path))
+    k = [r.id for r in scn.spec.runs].index("T1")
+    it = scn.station.itineraries[k]
+    L = scn.vehicles["e464"].length_m
+    assert it.runout_m == pytest.approx(L) and scn.station.itineraries[0].runout_m == 0.0  # R1 ends on a platform
+    occ = res.section_occupancy
+    rel = occ[(occ.train_id == "T1") & (occ.resource == "section:DE1")].released_s
+    assert len(rel) == 1
+    tr = res.trains[res.trains.train_id == "T1"]
+    s = tr.position_m - scn.station.virtual.offsets_m[k]
+    head_at_edge_s = tr[s >= it.route.length_m - L - 1e-6].t_s.min()
+    assert rel.iloc[0] == pytest.approx(res.summary["trains"]["T1"]["arrival_s"], abs=0.5)
+    assert rel.iloc[0] > head_at_edge_s + 5.0  # the tail needed L more metres
+
+
+TIMETABLE_FORM = [
+    {"id": "R1", "vehicle": "e464", "itinerary": {"signals": ["EE", "X3W"]},
+     "stops": [{"stop": "East2", "departure": 30}, {"stop": "Firenze", "platform": "3", "arrival": 240}]},
+    {"id": "T1", "vehicle": "e464", "itinerary": {"signals": ["EW", "X1E", "BE"]},
+     "stops": [{"stop": "West1", "departure": 0},
+               {"stop": "Firenze", "platform": "1", "arrival": 130, "departure": 140, "min_dwell_s": 5},
+               {"stop": "East1"}]},
+    {"id": "R2", "vehicle": "e464", "formed_by": "R1", "itinerary": {"signals": ["X3E", "BE"]},
+     "stops": [{"stop": "Firenze", "platform": "3", "departure": 700}, {"stop": "East1"}]},
+]
+
+
+def _timetable_file(tmp_path: Path, services) -> Path:
+    f = scenario(tmp_path, SERVICES)
+    d = yaml.safe_load(f.read_text())
+    del d["station_services"]
+    d["timetable"] = {"services": services}
+    g = tmp_path / "tt.yaml"
+    g.write_text(yaml.safe_dump(d, sort_keys=False))
+    return g
+
+
+def test_timetable_form_is_the_same_scenario(tmp_path):
+    """The services written in the timetable's form (stops with platforms, boundaries as first/last stops) load
+    to the same runs, itineraries and interlocking as in station_services."""
+    a = load_scenario(scenario(tmp_path, SERVICES))
+    b = load_scenario(_timetable_file(tmp_path, TIMETABLE_FORM))
+    assert [r.model_dump() for r in a.spec.runs] == [r.model_dump() for r in b.spec.runs]
+    for x, y in zip(a.station.trains, b.station.trains, strict=True):
+        assert [lg.route for lg in x.legs] == [lg.route for lg in y.legs]
+        assert x.it.route.length_m == y.it.route.length_m
+    assert a.station.formed_by == b.station.formed_by == [None, None, 0]
+
+
+@pytest.mark.parametrize("edit, path, words", [
+    (lambda s: s[1]["stops"][1].pop("platform"), "timetable.services[1].stops[1].platform", "needs its platform"),
+    (lambda s: s[0]["stops"][0].update(stop="Nowhere"), "timetable.services[0].stops[0].stop", "a boundary"),
+])
+def test_timetable_form_errors(tmp_path, edit, path, words):
+    import copy
+
+    sv = copy.deepcopy(TIMETABLE_FORM)
+    edit(sv)
+    f = _timetable_file(tmp_path, sv)
+    r = subprocess.run([sys.executable, "-m", "cli", "validate", str(f)], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and f"{f}: {path}: " in r.stdout + r.stderr and words in r.stdout + r.stderr, \
+        r.stdout + r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_both_forms_refused(tmp_path):
+    f = _timetable_file(tmp_path, TIMETABLE_FORM)
+    d = yaml.safe_load(f.read_text())
+    d["station_services"] = SERVICES
+    f.write_text(yaml.safe_dump(d, sort_keys=False))
+    r = subprocess.run([sys.executable, "-m", "cli", "validate", str(f)], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "one of them" in r.stdout + r.stderr and "Traceback" not in r.stderr
