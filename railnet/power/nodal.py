@@ -69,6 +69,7 @@ from railnet.power.laws import (
 )
 
 MERGE_M = 1e-6  # trains closer than this on one segment share a node [m] (< 1e-10 ohm between them)
+WARM_CLAMP_V = 5.0  # a regenerating train this close to its Vmax in the warm start starts clamped [V]
 G_REFINE_S = 1e5  # a conductance above this (a train millimetres from a node) makes G solves refine once [S]
 
 # the snapshot's nodal system, a tuple built by _assemble (items named by these indices)
@@ -178,6 +179,18 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     nF, V = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)
     if not m:
         nF = 0.0
+    # every operating point has its port parameters below the highest source, clamp or converter voltage plus the
+    # clamps' spans; an iterate 4x beyond has left for a floating line's runaway: give this start up early
+    s_bound = 0.0
+    for p in range(m):
+        if p < mt:
+            top = vmax[p] - (Ps[p] / (vmax[p] * G0) if Ps[p] < 0.0 else 0.0)  # a clamp's span: g / (Vmax G0)
+        elif p < mp:
+            top = conv_f[p - mt, CONV_VC] + conv_f[p - mt, CONV_Q0C]
+        else:
+            top = sub_f[p - mp, SUB_EMF]
+        s_bound = max(s_bound, top)
+    s_bound *= 4.0
     sign_ok = True
     it = 0
     while nF >= tol and it < max_iter:
@@ -226,7 +239,7 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
         for p in range(m):
             s[p] = s_new[p]
         nF = nF_new
-        if not np.isfinite(nF):
+        if not np.isfinite(nF) or np.max(np.abs(s)) > s_bound:
             return False, s, it, V, j
     conv = nF < tol and sign_ok
     if conv and opt_f[OPT_LV_ON] == 0.0:
@@ -502,6 +515,9 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
             any_tr = True
     for p in range(m):
         s_init[p] = min(s_init[p], cap)
+    for p in range(mt):  # at its Vmax in the last solve (within WARM_CLAMP_V): start it on its clamp branch
+        if P[p] < 0.0 and s_init[p] >= vmax[p] - WARM_CLAMP_V:
+            s_init[p] = vmax[p] + 0.5 * (-P[p]) / (vmax[p] * G0)
     # ---------------------------------------------------------------- Newton attempts
     total_it = 0
     u0 = np.empty(0)  # no-load port voltages, computed if the warm start fails

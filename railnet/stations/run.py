@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from railnet import paths
+from railnet.driving.driver import RUNNING
 from railnet.errors import InputError, Problem
 from railnet.io.yamlio import read_yaml
 from railnet.model.base import validate
@@ -29,8 +30,8 @@ from railnet.physics.vehicle import VehicleParams
 from railnet.scenario import Scenario
 from railnet.stations.graph import PathError, StationGraph, entry_port
 from railnet.stations.interlocking import Interlocking, TrainRoutes
-from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, compile_itinerary
-from railnet.stations.scenario import StationScenarioFile
+from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, LinePrefix, compile_itinerary, line_prefix
+from railnet.stations.scenario import StationScenarioFile, is_station_scenario, timetable_services  # noqa: F401
 from railnet.stations.virtual import VIRTUAL_TRACK, VirtualLine, virtual_line
 
 
@@ -53,10 +54,6 @@ class StationScenario(Scenario):
     station: StationParts | None = field(default=None)
 
 
-def is_station_scenario(data: Any) -> bool:
-    return isinstance(data, dict) and "station_services" in data
-
-
 def load_station_scenario(path: str | Path) -> StationScenario:
     """Read and validate a station scenario; errors name the file and the field (exit 2 from the CLI)."""
     file = str(path)
@@ -67,6 +64,12 @@ def load_station_scenario(path: str | Path) -> StationScenario:
     g = area.station_graph
     if g is None:
         raise InputError.single(file, "topology", f"{area.name} has no track_graph (a station area is needed)")
+    if spec.timetable is not None:
+        svcs, bad = timetable_services(spec.timetable, [b.id for b in g.tg.boundaries])
+        if bad:
+            raise InputError([Problem(file, f, m) for f, m in bad])
+        spec = validate(StationScenarioFile, {**spec.model_dump(exclude={"timetable"}),
+                                              "station_services": [x.model_dump() for x in svcs]}, file)
     vehicles: dict[str, VehicleParams] = {}
     probs: list[Problem] = []
     for key, ref in spec.vehicles.items():
@@ -95,9 +98,18 @@ def load_station_scenario(path: str | Path) -> StationScenario:
             continue
         stops = [ItineraryStop(st.platform, st.min_dwell_s, np.nan if st.arrival is None else st.arrival,
                                np.nan if st.departure is None else st.departure) for st in s.stops]
+        prefix = None
+        if s.enter_from_km is not None:
+            prefix, msg = _line_prefix(area, g, steps[0], float(s.enter_from_km))
+            if msg:
+                probs.append(Problem(file, f"{where}.enter_from_km", msg))
+                continue
+        # a train leaving at a boundary runs on one train length, so its tail clears the graph before it stops
+        out_port = f"{steps[-1].section}:{'end' if steps[-1].direction == 'up' else 'start'}"
+        runout = q.length_m if s.end_platform is None and any(b.port == out_port for b in g.tg.boundaries) else 0.0
         try:
             its.append(compile_itinerary(g, steps, stops, q.length_m, q.max_speed_mps, s.start_platform,
-                                         s.end_platform))
+                                         s.end_platform, prefix=prefix, runout_m=runout))
         except PathError as e:
             fld = f"stops[{e.index}].platform" if e.index >= 0 else (
                 "start_platform" if s.start_platform and "start" not in str(e) and s.end_platform is None
@@ -145,6 +157,22 @@ def load_station_scenario(path: str | Path) -> StationScenario:
     return StationScenario(eng_spec, vl.topology, vehicles, file, {}, station=parts)
 
 
+def _line_prefix(area: Topology, g: StationGraph, first, km: float) -> tuple[LinePrefix | None, str]:
+    """The run from ``km`` on the line track joined at the boundary where the itinerary enters, or a message."""
+    port = entry_port(first.section, first.direction)
+    b = next((x for x in g.tg.boundaries if x.port == port), None)
+    if b is None or b.track is None or b.km is None:
+        return None, (f"the itinerary enters at {port.replace(':', ' ')}, which is not a boundary joined to a "
+                      "track of the line")
+    up = b.line_towards == "increasing"
+    if (km <= b.km) if up else (km >= b.km):
+        return None, (f"must be {'beyond' if up else 'before'} the boundary {b.id} at km {b.km:g} on the line "
+                      f"side ({'greater' if up else 'smaller'} km), got {km:g}")
+    if km > area.line.length_km:
+        return None, f"beyond the end of the line (km {area.line.length_km:g}), got {km:g}"
+    return line_prefix(area, b.track, km, b.km), ""
+
+
 def _rename(r, names: list[str], sched_arr: np.ndarray):
     return replace(r, stop_names=names, sched_arrival_s=sched_arr)
 
@@ -173,7 +201,7 @@ class StationControl:
         self.parts = parts
         n = len(parts.trains)
         order = [float(s.enter) for s in parts.file.station_services]
-        self.il = Interlocking(parts.trains, f.policy, order)
+        self.il = Interlocking(parts.trains, f.policy, order, f.route_setting_s)
         self.hold_s = float(f.terminal_hold_s)
         self.overlap_m = float(f.overlap_m)
         self.seen = np.zeros(n, dtype=bool)
@@ -194,29 +222,31 @@ class StationControl:
                   ) -> tuple[np.ndarray, np.ndarray]:
         il = self.il
         n0 = len(il.events)
-        for i in np.flatnonzero(on_track):
-            il.update(t_s, int(i), float(s_m[i]))
+        on = np.flatnonzero(on_track).tolist()
+        for i in on:
+            il.update(t_s, i, float(s_m[i]))
         self.seen |= on_track
-        for i in np.flatnonzero(self.seen & ~on_track & ~self.done):
-            t_arr = float(self.eng.arrival[i])
-            self._arrived(t_arr if np.isfinite(t_arr) else t_s, int(i))
+        gone = self.seen & ~on_track & ~self.done
+        if gone.any():
+            for i in np.flatnonzero(gone).tolist():
+                t_arr = float(self.eng.arrival[i])
+                self._arrived(t_arr if np.isfinite(t_arr) else t_s, i)
         il.try_set(t_s)
         for t, i, name, detail in il.events[n0:]:
             self._log(t, i, name, detail)
         eoa = self._eoa
-        for i in np.flatnonzero(on_track):
-            eoa[i] = il.eoa_s(int(i))
-        from railnet.driving.driver import RUNNING
-
+        for i in on:
+            eoa[i] = il.eoa_s(i, t_s)
         red = on_track & (self.eng.state.status == RUNNING) & (v_mps < 0.05) & (eoa - s_m < 60.0)
-        for i in np.flatnonzero(red & ~self.at_red):
-            self.red_since[i] = t_s
-            self._log(t_s, int(i), "held_at_signal", self.parts.trains[i].legs[il.granted[i]].route.start or "")
-        for i in np.flatnonzero(~red & self.at_red):
-            self.wait_s[i] += t_s - self.red_since[i]
-            self._log(t_s, int(i), "signal_cleared", f"waited {t_s - self.red_since[i]:.1f} s")
-        self.at_red = red
-        if self.deadlock is None and red.any() and t_s >= self._next_dl:
+        if (red != self.at_red).any():
+            for i in np.flatnonzero(red & ~self.at_red).tolist():
+                self.red_since[i] = t_s
+                self._log(t_s, i, "held_at_signal", self.parts.trains[i].legs[il.eoa_leg(i, t_s)].route.start or "")
+            for i in np.flatnonzero(~red & self.at_red).tolist():
+                self.wait_s[i] += t_s - self.red_since[i]
+                self._log(t_s, i, "signal_cleared", f"waited {t_s - self.red_since[i]:.1f} s")
+            self.at_red = red
+        if self.deadlock is None and t_s >= self._next_dl and red.any():
             self._next_dl = t_s + 10.0
             cyc = il.deadlock(standing=red)
             if cyc is not None:
@@ -335,9 +365,9 @@ def route_occupancy(ctl: StationControl, ids: list[str]) -> pd.DataFrame:
         leg = next(lg for lg in ctl.il.trains[rec.train].legs if lg.route.id == rec.route)
         rows.append({"train_id": ids[rec.train], "route": rec.route, "start_signal": leg.route.start or "",
                      "end_signal": leg.route.end or "", "sections": " ".join(leg.route.sections),
-                     "locked_s": rec.locked_s, "released_s": rec.released_s})
+                     "locked_s": rec.locked_s, "set_s": rec.set_s, "released_s": rec.released_s})
     return pd.DataFrame(rows, columns=["train_id", "route", "start_signal", "end_signal", "sections", "locked_s",
-                                       "released_s"])
+                                       "set_s", "released_s"])
 
 
 def section_occupancy(ctl: StationControl, ids: list[str]) -> pd.DataFrame:
