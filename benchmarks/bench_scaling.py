@@ -110,7 +110,7 @@ def run_bench(counts: tuple[int, ...] = COUNTS, engine: bool = False) -> dict[st
     return out
 
 
-def engine_step_ms(n_trains: int, until_s: float = 240.0, dt_s: float = 1.0) -> float:
+def engine_step_ms(n_trains: int, until_s: float = 600.0, dt_s: float = 1.0) -> float:
     """Whole engine step [ms] on the Direttissima with the network on: ``n_trains`` ETR 1000 (at 2 MW, so that the
     substations are not overloaded) start at once spread over both tracks and run to 200 km/h. The marginal cost:
     (best time to ``until_s`` - best time to half of it, of three runs each) / steps in between, so set-up and
