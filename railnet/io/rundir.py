@@ -43,6 +43,7 @@ from railnet.io.writers import write_json
 STAGING_PREFIX = ".railnet-staging-"
 COMMIT_FILE = ".commit"
 SUMMARY = "summary.json"
+REPORT_MANIFEST = ".railnet-report.json"  # the files `railnet report` wrote for the run in the directory
 
 
 # -- signals -----------------------------------------------------------------------------------------
@@ -216,15 +217,44 @@ def _read_summary(target: Path) -> dict[str, Any] | None:
 def _obsolete(target: Path, new_names: list[str]) -> list[str]:
     """Files of the previous railnet run in ``target`` (listed in its manifest and matching it) not in the new set."""
     old = _read_summary(target)
+    out = [n for n in _report_files(target) if n not in new_names]
     if not old or not isinstance(old.get("run_id"), str) or not isinstance(old.get("files"), dict):
-        return []
-    out = []
+        return out
     for name, entry in old["files"].items():
         if name in new_names or name == SUMMARY or Path(name).name != name:
             continue
         if _mismatch(target / name, entry, old["run_id"]) is None:
             out.append(name)
     return out
+
+
+def _report_files(target: Path) -> list[str]:
+    """The files of the report in ``target`` (listed in its manifest and matching it, manifest included)."""
+    try:
+        rep = json.loads((target / REPORT_MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    files = rep.get("files") if isinstance(rep, dict) else None
+    if not isinstance(files, dict):
+        return [REPORT_MANIFEST]
+    out = [n for n, e in files.items() if isinstance(n, str) and Path(n).name == n and n != SUMMARY
+           and (target / n).is_file() and _mismatch(target / n, e, "") is None]
+    return [*out, REPORT_MANIFEST]
+
+
+def record_report(run_dir: Path, run_id: Any, written: list[Path]) -> None:
+    """After a report of the run in ``run_dir``: remove the files of an earlier report that this one did not
+    write again (a train no longer in the run, storage figures of a run without storage), then list this
+    report's files in ``REPORT_MANIFEST`` so that the next run into the directory removes them with the run
+    they describe (a report never stays beside another run's tables)."""
+    names = {p.name for p in written}
+    for name in _report_files(run_dir):
+        if name not in names and name != REPORT_MANIFEST:
+            (run_dir / name).unlink(missing_ok=True)
+    here = Path(run_dir).resolve()
+    files = {p.name: {"bytes": p.stat().st_size, "sha256": _sha256(p)} for p in written
+             if Path(p).resolve().parent == here}
+    write_json(run_dir / REPORT_MANIFEST, {"run_id": run_id if isinstance(run_id, str) else None, "files": files})
 
 
 def _apply(staging: Path, target: Path, plan: dict[str, list[str]]) -> None:

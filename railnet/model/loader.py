@@ -294,10 +294,56 @@ def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -
             raise InputError.single(file, "timetable.gtfs.path", f"GTFS feed directory {tt.gtfs.path!r} not found")
         more = read_gtfs(tt.gtfs, folder, [s.name for s in topo.line.stations], file)
         services, origins = services + more[0], origins + more[1]
-    problems = check_services(services, origins, topo, list(spec.vehicles), {r.id for r in spec.runs})
+    problems = _service_id_problems(tt, services, origins, file)
+    problems += check_services(services, origins, topo, list(spec.vehicles), {r.id for r in spec.runs})
     if problems:
         raise InputError(problems)
     return spec.model_copy(update={"runs": list(spec.runs) + expand_services(services)})
+
+
+# a pattern's services are named {id}_{HHMM[SS]} (hours up to 999): room for the longest suffix
+_PATTERN_SUFFIX = "_9995959"
+
+
+def _service_id_problems(tt: Any, services: list[Any], origins: list[Any], file: str) -> list[Problem]:
+    """Service ids become run ids (file names, plot titles): each must be a safe id (``base.ID_RE``). Checked
+    here, before the services become runs, at the field that gave the id: a pattern's ``id`` (with room for the
+    ``_HHMM`` of its services) or ``return.id``, a YAML service's ``id``, a CSV row's ``service_id``, a GTFS trip."""
+    from railnet.model.base import safe_id
+
+    def bad(text: str) -> str | None:
+        try:
+            safe_id(text)
+        except ValueError as exc:
+            return str(exc)
+        return None
+
+    probs: list[Problem] = []
+    for k, p in enumerate(tt.patterns):
+        legs = [("id", p.id, p.id)]  # (field, id given, id its services are named after)
+        if p.return_ is not None:
+            legs.append(("return.id", p.return_.id, p.return_.id) if p.return_.id else ("id", p.id, f"{p.id}R"))
+        for key, given, stem in legs:
+            if bad(stem + _PATTERN_SUFFIX) is None:
+                continue
+            room = 64 - len(_PATTERN_SUFFIX) - (len(stem) - len(given))
+            why = bad(given) or (f"must be at most {room} characters (its services are named {stem}_HHMM), "
+                                 f"got {len(given)}")
+            probs.append(Problem(file, f"timetable.patterns[{k}].{key}", why))
+    if probs:
+        return probs  # the services' ids come from these
+    for s, o in zip(services, origins, strict=True):
+        why = bad(s.id)
+        if why is None:
+            continue
+        if o.path.startswith("timetable."):
+            where = f"{o.path}.id"
+        elif o.path:  # GTFS: "trip T1"
+            where = o.path
+        else:  # CSV: the service's first row
+            where = f"{o.stop_paths[0]}.service_id" if o.stop_paths else "service_id"
+        probs.append(Problem(o.file, where, why.replace("must be", "a service id must be", 1)))
+    return probs
 
 
 def _check_power(spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]:

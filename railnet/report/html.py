@@ -17,6 +17,7 @@ from typing import Any
 import pandas as pd
 
 from railnet.errors import InputError
+from railnet.io.rundir import record_report
 from railnet.io.writers import atomic_write
 from railnet.report import figures as F
 from railnet.report.balance import balance_rows, kwh_text
@@ -296,4 +297,6 @@ def build_report(run_dir: Path) -> list[Path]:
            + "\n".join(parts) + "\n</body></html>\n")
     report = _inside(out, "report.html")
     atomic_write(report, lambda p: p.write_text(doc, encoding="utf-8"))
-    return [p for _, p, _ in figs] + [report]
+    written = [p for _, p, _ in figs] + [report]
+    record_report(out, s.get("run_id"), written)  # the next run into the directory removes them
+    return written
