@@ -62,6 +62,7 @@ class Mutant:
     make: Callable[[], bytes] | bytes  # the mutated file, or how to make it (built on first use)
     neighbours: tuple[str, ...] = field(default_factory=tuple)  # also acceptable field paths
     value: str | None = None  # the new value as text (an error about a reference to it names it)
+    old: str | None = None    # the replaced text value (an error about a dangling reference to it names it)
 
     @property
     def content(self) -> bytes:
@@ -170,14 +171,18 @@ def file_mutations(path: Path) -> list[Mutant]:
         if loc:
             for kind, new in _value_mutations(v, loc[-1]):
                 shown = repr(str(new)) if isinstance(new, (str, int, float)) and not isinstance(new, bool) else None
-                out.append(Mutant(rel, kind, loc, _lazy(data, loc, new), _neighbours(loc, data), shown))
+                old = repr(v) if isinstance(v, str) and v else None
+                out.append(Mutant(rel, kind, loc, _lazy(data, loc, new), _neighbours(loc, data), shown, old))
             if not isinstance(loc[-1], int):
                 out.append(Mutant(rel, "missing", loc, _lazy(data, loc, _MISSING), _neighbours(loc, data)))
         if isinstance(v, dict) and not loc:
             out.append(Mutant(rel, "extra_key", ("unexpected_key",), _lazy(data, ("unexpected_key",), 1)))
     # broken files
+    # cut after the first flow bracket past 3/5 of the file: an unclosed [ or { is broken YAML whatever came
+    # before it (a cut between two complete entries may leave a valid, shorter file)
     cut = len(raw) * 3 // 5
-    out.append(Mutant(rel, "truncated", (), raw[:cut]))
+    opener = min((i for i in (raw.find(b"[", cut), raw.find(b"{", cut)) if i >= 0), default=-1)
+    out.append(Mutant(rel, "truncated", (), raw[:opener + 1] if opener >= 0 else raw[:cut]))
     out.append(Mutant(rel, "not_utf8", (), raw.replace(b"\n", b"\n# \xff\xfe caf\xe9\n", 1)))
     out.append(Mutant(rel, "deep_nesting", (), b"x: " + b"[" * 20_000 + b"\n"))
     first = next(k for k in data)
@@ -247,6 +252,15 @@ def classify(m: Mutant, exit_code: int | None, output: str, crashed: bool = Fals
             return "named"
         # a renamed id breaks the references to it: "unknown track '1', expected one of ['7.5', '2']"
         if m.kind in ("number", "hostile", "empty") and m.value and m.value in g.group("msg"):
+            return "named"
+        # ... or the references to the old one: "unknown section 'P1' in port 'P1:end'" (section P1 renamed)
+        if m.kind in ("number", "hostile", "empty", "null", "as_list") and m.old and m.old in g.group("msg"):
+            return "named"
+        # a removed or emptied entry named by what now lacks it: "unknown vehicle 'e464'" (vehicles.e464
+        # removed), "give at least one run, or a timetable" (timetable removed), "has no feed: no feeder"
+        # (feeders emptied)
+        if m.kind in ("missing", "empty") and isinstance(m.loc[-1], str) and re.search(
+                rf"\b{re.escape(m.loc[-1].rstrip('s') if len(m.loc[-1]) > 3 else m.loc[-1])}", g.group("msg")):
             return "named"
     if not m.loc and re.search(rf"{re.escape(m.name)}: ", output):
         return "named"

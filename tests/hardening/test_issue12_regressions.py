@@ -203,3 +203,125 @@ def test_duplicate_key_names_the_key(tmp_path):
     p = tmp_path / "t.yaml"
     p.write_text("name: a\nlength_km: 3\ntracks:\n  - {id: '1', direction: both, direction: increasing}\n")
     _expect(_validate(p), p, "tracks[0].direction", "duplicate key (also at line 4")
+
+
+# ---------------------------------------------------------------- timetable ids (found by the mutation sweep) ----
+
+def _timetabled(tmp: Path, timetable: dict[str, Any]) -> Path:
+    from conftest import LEVEL_LINE, SIMPLE_VEHICLE
+
+    (tmp / "line.yaml").write_text(yaml.safe_dump(LEVEL_LINE))
+    (tmp / "vehicle.yaml").write_text(yaml.safe_dump(SIMPLE_VEHICLE))
+    p = tmp / "tt.yaml"
+    p.write_text(yaml.safe_dump({"name": "tt", "topology": "line.yaml", "dt_s": 1.0, "power": {"supply": "ideal"},
+                                 "vehicles": {"v": {"file": "vehicle.yaml"}}, "timetable": timetable}))
+    return p
+
+
+_STOPS = [{"stop": "A", "departure": "0:00"}, {"stop": "C", "arrival": "0:20"}]
+_BACK = [{"stop": "C", "departure": "0:00"}, {"stop": "A", "arrival": "0:20"}]
+
+
+@pytest.mark.parametrize(("timetable", "path", "needle"), [
+    ({"patterns": [{"id": "../../x/$\\foo{$", "vehicle": "v", "route": "1", "every": "30 min", "from": "06:00",
+                    "until": "07:00", "stops": _STOPS}]}, "timetable.patterns[0].id", "1-64 characters"),
+    ({"patterns": [{"id": "P", "vehicle": "v", "route": "1", "every": "30 min", "from": "06:00", "until": "07:00",
+                    "stops": _STOPS, "return": {"id": "$\\foo{$", "route": "2", "stops": _BACK}}]},
+     "timetable.patterns[0].return.id", "1-64 characters"),
+    ({"patterns": [{"id": "P" * 60, "vehicle": "v", "route": "1", "every": "30 min", "from": "06:00",
+                    "until": "07:00", "stops": _STOPS}]}, "timetable.patterns[0].id", "at most 56 characters"),
+    ({"services": [{"id": "a/b", "vehicle": "v", "route": "1", "stops": _STOPS}]}, "timetable.services[0].id",
+     "a service id must be 1-64 characters"),
+])
+def test_timetable_ids_are_safe(tmp_path, timetable, path, needle):
+    """A pattern id with a path separator or mathtext was a pydantic traceback when its services became runs."""
+    p = _timetabled(tmp_path, timetable)
+    _both(tmp_path, p, path, needle)
+
+
+def test_csv_service_id_is_safe(tmp_path):
+    (tmp_path / "services.csv").write_text("service_id,vehicle,route,stop,arrival,departure,min_dwell_s\n"
+                                           "ok,v,1,A,,07:00,\nok,v,1,C,07:20,,30\n"
+                                           "../x,v,1,A,,08:00,\n../x,v,1,C,08:20,,30\n")
+    p = _timetabled(tmp_path, {"csv": "services.csv"})
+    _expect(_validate(p), tmp_path / "services.csv", "row 4.service_id", "a service id must be")
+
+
+# ---------------------------------------------------------------- runs that end ------------------------------------
+
+def test_substations_limited_to_one_kilowatt(tmp_path):
+    """Every substation limited to 1 kW: the train never departs; it is named as stalled, the curtailment is
+    reported, the run ends, and the ledger is finite and consistent (what the auxiliaries and traction asked for,
+    less what was curtailed, is what the pantograph drew)."""
+    import json
+
+    from conftest import LEVEL_LINE, SIMPLE_VEHICLE
+
+    from railnet.engine.clock import STALL_TIME_S
+
+    line = copy.deepcopy(LEVEL_LINE)
+    line["electrical"] = {"contact_line_ohm_per_km": 0.05, "substations": [
+        {"id": f"SS{k}", "km": km, "voltage_v": 3700.0, "resistance_ohm": 0.09, "max_power_w": 1000.0}
+        for k, km in enumerate((1.0, 30.0, 59.0))]}
+    (tmp_path / "line.yaml").write_text(yaml.safe_dump(line))
+    (tmp_path / "vehicle.yaml").write_text(yaml.safe_dump(SIMPLE_VEHICLE))
+    p = tmp_path / "s.yaml"
+    p.write_text(yaml.safe_dump({"name": "weak", "topology": "line.yaml", "dt_s": 1.0,
+                                 "vehicles": {"v": {"file": "vehicle.yaml"}},
+                                 "runs": [{"id": "T1", "vehicle": "v", "track": "1", "depart_s": 0.0,
+                                           "profile": {"kind": "timetable", "from": "A", "to": "C"}}]}))
+    res = runner.invoke(app, ["run", str(p), "--out", str(tmp_path / "out"), "--no-plot", "--format", "csv"])
+    assert res.exit_code == 0, res.output
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert [t["id"] for t in s["stalled_trains"]] == ["T1"] and "curtailed" in s["stalled_trains"][0]["reason"]
+    assert s["trains"]["T1"]["arrival_s"] is None and s["trains"]["T1"]["distance_m"] < 1.0
+    assert s["simulated_s"] <= STALL_TIME_S + 2.0 and s["end_reason"].startswith("every train arrived or stalled")
+    e = s["energy_kwh"]
+    assert all(math.isfinite(v) for v in e.values())
+    assert s["solver"]["curtailed_steps"] > 0 and e["curtailed"] > 0
+    assert e["substations"] == pytest.approx(3 * 1000.0 * s["simulated_s"] / 3.6e6, rel=0.02)  # 3 x 1 kW
+    assert e["aux"] - e["curtailed"] <= e["traction"] + 1e-6  # the auxiliaries got no more than was drawn
+    assert abs(e["residual"]) < 1e-6
+
+
+# ---------------------------------------------------------------- output directories ------------------------------
+
+def _tiny_run(tmp: Path, until: str) -> list[str]:
+    from conftest import LEVEL_LINE, SIMPLE_VEHICLE
+
+    (tmp / "line.yaml").write_text(yaml.safe_dump(LEVEL_LINE))
+    (tmp / "vehicle.yaml").write_text(yaml.safe_dump(SIMPLE_VEHICLE))
+    p = tmp / "two.yaml"
+    runs = [{"id": i, "vehicle": "v", "track": "1", "depart_s": d, "profile": {"kind": "timetable", "from": "A",
+                                                                              "to": "C"}}
+            for i, d in (("T1", 0.0), ("T2", 60.0))]
+    p.write_text(yaml.safe_dump({"name": "two", "topology": "line.yaml", "dt_s": 1.0, "power": {"supply": "ideal"},
+                                 "vehicles": {"v": {"file": "vehicle.yaml"}}, "runs": runs}))
+    return ["run", str(p), "--out", str(tmp / "out"), "--no-plot", "--until", until]
+
+
+def test_a_report_never_stays_beside_another_run(tmp_path):
+    """`railnet report` then a new run into the same directory: the old report.html and figures went with the
+    run they describe (they stayed, looking like the new run's report); a second report removes the figures of
+    the first that it does not draw again (the panel of a train no longer in the run)."""
+    from railnet.io.rundir import REPORT_MANIFEST, check_run_dir
+
+    out = tmp_path / "out"
+    assert runner.invoke(app, _tiny_run(tmp_path, "300")).exit_code == 0
+    (out / "notes.txt").write_text("mine")
+    assert runner.invoke(app, ["report", str(out)]).exit_code == 0
+    assert {"report.html", "report_train_T1.png", "report_train_T2.png", REPORT_MANIFEST} <= {
+        p.name for p in out.iterdir()}
+    assert runner.invoke(app, _tiny_run(tmp_path, "30")).exit_code == 0  # T2 not departed by then
+    left = {p.name for p in out.iterdir()}
+    assert not {n for n in left if n.startswith("report") or n == REPORT_MANIFEST}, left
+    assert left == set(check_run_dir(out).files) | {"notes.txt"}
+    assert runner.invoke(app, ["report", str(out)]).exit_code == 0
+    assert "report_train_T2.png" not in {p.name for p in out.iterdir()}
+    assert runner.invoke(app, _tiny_run(tmp_path, "300")).exit_code == 0
+    assert runner.invoke(app, ["report", str(out)]).exit_code == 0
+    assert runner.invoke(app, _tiny_run(tmp_path, "30")[:-2] + ["--until", "30"]).exit_code == 0
+    assert runner.invoke(app, ["report", str(out)]).exit_code == 0
+    names = {p.name for p in out.iterdir()}
+    assert "report_train_T2.png" not in names and "report_time_distance.png" not in names, names
+    assert (out / "notes.txt").read_text() == "mine"
