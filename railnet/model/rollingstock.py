@@ -9,7 +9,7 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from railnet.model.base import Strict, bounded
+from railnet.model.base import SafeId, Strict, bounded
 from railnet.model.storage import OnBoardStorage
 
 # physical ranges (generous: they reject nonsense such as 1e30 t, not unusual trains)
@@ -220,7 +220,7 @@ class Vehicle(Strict):
         default=None, description="comfort limit for driving")
     service_deceleration_mps2: bounded(0.0, 5.0, "m/s2", lo_open=True) = Field(  # type: ignore[valid-type]
         default=0.6, description="deceleration used by the driver")
-    supply_systems: list[str] = Field(default_factory=lambda: ["3kV_DC"], min_length=1)
+    supply_systems: list[SafeId] = Field(default_factory=lambda: ["3kV_DC"], min_length=1)
     storage: OnBoardStorage | None = Field(default=None, description="on-board energy storage")
     braked_mass_percent: float | None = Field(default=None, gt=0, le=300,
                                               description="brake percentage lambda (ETCS conversion model, RFI A1/A2)")
@@ -229,6 +229,23 @@ class Vehicle(Strict):
     def _mass(self) -> Vehicle:
         if (self.mass_t is None) == (self.mass_kg is None):
             raise ValueError("mass_t: give exactly one of mass_t or mass_kg")
+        return self
+
+    @model_validator(mode="after")
+    def _systems(self) -> Vehicle:
+        """Each supply system once; a power map by supply system names only systems the vehicle runs on."""
+        for i, sys_name in enumerate(self.supply_systems):
+            if sys_name in self.supply_systems[:i]:
+                raise ValueError(f"supply_systems[{i}]: {sys_name!r} is listed twice")
+        curves = [("traction", self.traction)]
+        if self.electric_brake is not None:
+            curves.append(("electric_brake.effort", self.electric_brake.effort))
+        for where, curve in curves:
+            if isinstance(curve.power_kw, dict):
+                for key in curve.power_kw:
+                    if key not in self.supply_systems:
+                        raise ValueError(f"{where}.power_kw.{key}: {key!r} is not one of the vehicle's "
+                                         f"supply_systems {self.supply_systems}")
         return self
 
     @property

@@ -108,6 +108,12 @@ def test_vehicle_cases(tmp_path):
         (lambda d: d.update(mass_t=1e30), "mass_t", "(0, 200000] t"),
         (lambda d: d.update(auxiliary_power_kw=1e7), "auxiliary_power_kw", "[0, 1e+06] kW"),
         (lambda d: d.update(length_m=1e6), "length_m", "(0, 10000] m"),
+        # found by the mutation sweep: a supply system named '' or with a path in it, listed twice, or a power
+        # figure for a system the vehicle does not run on
+        (lambda d: d["supply_systems"].__setitem__(0, ""), "supply_systems[0]", "1-64 characters"),
+        (lambda d: d["supply_systems"].append("3kV_DC"), "supply_systems[4]", "listed twice"),
+        (lambda d: d["traction"]["power_kw"].update({"3kV DC": 6900}), "traction.power_kw.3kV DC",
+         "not one of the vehicle's supply_systems"),
     ]:
         p = _write(tmp_path, VEH, _edit(VEH, edit))
         _expect(_validate(p), p, path, needle)
