@@ -17,6 +17,7 @@ import pandas as pd
 from railnet.errors import InputError, Problem
 from railnet.model.timetable import GtfsImport, Origin, Service, TimetableStop, nearest_names, parse_clock
 
+MAX_GTFS_FILE_BYTES = 200 * 1024 * 1024  # per feed file (stop_times.txt of a national feed is tens of MB)
 WEEKDAYS = ("monday", "tuesday", "wednesday", "thursday", "friday", "saturday", "sunday")
 NEEDED = {"stops.txt": ("stop_id", "stop_name"), "trips.txt": ("route_id", "service_id", "trip_id"),
           "stop_times.txt": ("trip_id", "arrival_time", "departure_time", "stop_id", "stop_sequence")}
@@ -29,6 +30,9 @@ def _read(folder: Path, name: str, required: bool = True) -> pd.DataFrame | None
             raise InputError.single(str(path), "", "file not found (a GTFS feed needs stops.txt, trips.txt, "
                                                    "stop_times.txt and calendar.txt or calendar_dates.txt)")
         return None
+    size = path.stat().st_size
+    if size > MAX_GTFS_FILE_BYTES:
+        raise InputError.single(str(path), "", f"file too large: {size:,} bytes, at most {MAX_GTFS_FILE_BYTES:,}")
     try:
         df = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True, encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:

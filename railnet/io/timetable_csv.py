@@ -12,6 +12,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from railnet.errors import InputError, Problem
+from railnet.io.yamlio import MAX_FILE_BYTES
 from railnet.model.base import problems_from_validation
 from railnet.model.timetable import Origin, Service
 
@@ -23,6 +24,9 @@ def read_timetable_csv(path: str | Path) -> tuple[list[Service], list[Origin]]:
     """Services of a timetable CSV with the origin (file, ``row N``) of each stop; InputError on bad rows."""
     file = str(path)
     try:
+        size = Path(path).stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise InputError.single(file, "", f"file too large: {size:,} bytes, at most {MAX_FILE_BYTES:,}")
         with open(path, newline="", encoding="utf-8-sig") as fh:
             rows = list(csv.DictReader(fh, skipinitialspace=True))
             header = [c.strip() for c in (rows[0].keys() if rows else [])]

@@ -284,6 +284,7 @@ def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -
 
     tt = spec.timetable
     assert tt is not None
+    _check_run_count(spec, file)  # before the patterns are expanded
     services, origins = timetable_services(tt, file)
     if tt.csv is not None:
         more = read_timetable_csv(resolve_input(tt.csv, base, base, file, "timetable.csv", "timetable CSV"))
@@ -294,11 +295,32 @@ def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -
             raise InputError.single(file, "timetable.gtfs.path", f"GTFS feed directory {tt.gtfs.path!r} not found")
         more = read_gtfs(tt.gtfs, folder, [s.name for s in topo.line.stations], file)
         services, origins = services + more[0], origins + more[1]
+    if len(spec.runs) + len(services) > MAX_RUNS:
+        where = "timetable.gtfs" if tt.gtfs is not None else ("timetable.csv" if tt.csv is not None else "timetable")
+        raise InputError.single(file, where, f"gives {len(spec.runs) + len(services):,} runs, more than the bound "
+                                             f"of {MAX_RUNS:,} runs per scenario")
     problems = _service_id_problems(tt, services, origins, file)
     problems += check_services(services, origins, topo, list(spec.vehicles), {r.id for r in spec.runs})
     if problems:
         raise InputError(problems)
     return spec.model_copy(update={"runs": list(spec.runs) + expand_services(services)})
+
+
+MAX_RUNS = 20_000  # runs per scenario (runs + timetable services): a resource bound checked before expansion
+
+
+def _check_run_count(spec: ScenarioFile, file: str) -> None:
+    """The runs a scenario's ``runs`` and timetable patterns give, counted before any pattern is expanded."""
+    from railnet.model.timetable import pattern_count
+
+    total = len(spec.runs) + (len(spec.timetable.services) if spec.timetable is not None else 0)
+    for k, p in enumerate(spec.timetable.patterns if spec.timetable is not None else []):
+        n = pattern_count(p) * (2 if p.return_ is not None else 1)
+        total += n
+        if total > MAX_RUNS:
+            raise InputError.single(file, f"timetable.patterns[{k}].every",
+                                    f"the timetable gives more than {MAX_RUNS:,} runs (this pattern alone "
+                                    f"{n:,}), the bound of runs per scenario; got every {p.every:g} s")
 
 
 # a pattern's services are named {id}_{HHMM[SS]} (hours up to 999): room for the longest suffix

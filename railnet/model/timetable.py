@@ -270,10 +270,14 @@ def _times(st: TimetableStop) -> tuple[float | None, float | None]:
     return a, d
 
 
+def pattern_count(p: Pattern) -> int:
+    """Number of a pattern's repetitions (one direction)."""
+    return int(math.floor((p.until - p.start) / p.every - 1e-9)) + 1
+
+
 def pattern_departures(p: Pattern) -> list[float]:
     """Departure times [s] of a pattern's repetitions: from + offset + k every, before until + offset."""
-    n = int(math.floor((p.until - p.start) / p.every - 1e-9)) + 1
-    return [p.start + p.offset + k * p.every for k in range(n)]
+    return [p.start + p.offset + k * p.every for k in range(pattern_count(p))]
 
 
 def expand_pattern(p: Pattern, file: str, where: str) -> tuple[list[Service], list[Origin]]:
