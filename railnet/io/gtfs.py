@@ -12,6 +12,7 @@ from __future__ import annotations
 import datetime as dt
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from railnet.errors import InputError, Problem
@@ -55,6 +56,10 @@ def active_service_ids(calendar: pd.DataFrame | None, dates: pd.DataFrame | None
         missing = [c for c in ("service_id", "start_date", "end_date", day) if c not in calendar.columns]
         if missing:
             raise InputError.single(file.replace("stop_times", "calendar"), "header", f"missing column(s) {missing}")
+        cal_file = file.replace("stop_times", "calendar")
+        for n, (sid, flag) in enumerate(zip(calendar["service_id"], calendar[day], strict=True), start=2):
+            if flag.strip() not in ("0", "1"):
+                raise InputError.single(cal_file, f"row {n}.{day}", f"must be 0 or 1 (service {sid!r}), got {flag!r}")
         on = (calendar["start_date"] <= date) & (date <= calendar["end_date"]) & (calendar[day] == "1")
         active |= set(calendar.loc[on, "service_id"])
     if dates is not None and len(dates):
@@ -74,6 +79,12 @@ def read_gtfs(cfg: GtfsImport, folder: Path, station_names: list[str], scenario_
     st_file, tr_file, stp_file = (str(folder / n) for n in ("stop_times.txt", "trips.txt", "stops.txt"))
     active = active_service_ids(_read(folder, "calendar.txt", False), _read(folder, "calendar_dates.txt", False),
                                 cfg.date, st_file)
+    for n, tid in enumerate(trips["trip_id"], start=2):  # row 1 is the header
+        if not tid.strip():
+            raise InputError.single(str(folder / "trips.txt"), f"row {n}.trip_id", "required field is empty")
+    dup = trips["trip_id"][trips["trip_id"].duplicated()]
+    if len(dup):
+        raise InputError.single(str(folder / "trips.txt"), f"trip {dup.iloc[0]}", "trip_id given twice")
     trips = trips[trips["service_id"].isin(active)]
     if trips.empty:
         raise InputError.single(scenario_file, "timetable.gtfs.date", f"no trip of the feed runs on {cfg.date}")
@@ -107,8 +118,12 @@ def read_gtfs(cfg: GtfsImport, folder: Path, station_names: list[str], scenario_
             problems.append(Problem(tr_file, f"trip {tid}.route_id",
                                     f"no vehicle for route_id {trip['route_id']!r} in timetable.gtfs.vehicles"))
         rows = used[used["trip_id"] == tid].sort_values("seq")
-        if rows["seq"].isna().any():
-            problems.append(Problem(st_file, f"trip {tid}.stop_sequence", "must be an integer"))
+        seq = rows["seq"].to_numpy(dtype=float)
+        if not np.isfinite(seq).all() or (seq != np.round(seq)).any() or (seq < 0).any():
+            problems.append(Problem(st_file, f"trip {tid}.stop_sequence", "must be a non-negative integer"))
+            continue
+        if len(set(seq)) != len(seq):
+            problems.append(Problem(st_file, f"trip {tid}.stop_sequence", "each stop_sequence once per trip"))
             continue
         if len(rows) < 2:
             problems.append(Problem(st_file, f"trip {tid}", "a trip needs at least 2 stop times"))

@@ -291,8 +291,11 @@ def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -
         services, origins = services + more[0], origins + more[1]
     if tt.gtfs is not None:
         folder = base / tt.gtfs.path
-        if not folder.is_dir():
+        if not tt.gtfs.path.strip() or not folder.is_dir():
             raise InputError.single(file, "timetable.gtfs.path", f"GTFS feed directory {tt.gtfs.path!r} not found")
+        gtfs_problems = _gtfs_config_problems(tt.gtfs, spec, topo, file)
+        if gtfs_problems:
+            raise InputError(gtfs_problems)
         more = read_gtfs(tt.gtfs, folder, [s.name for s in topo.line.stations], file)
         services, origins = services + more[0], origins + more[1]
     if len(spec.runs) + len(services) > MAX_RUNS:
@@ -304,6 +307,27 @@ def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -
     if problems:
         raise InputError(problems)
     return spec.model_copy(update={"runs": list(spec.runs) + expand_services(services)})
+
+
+def _gtfs_config_problems(cfg: Any, spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]:
+    """The scenario's ``timetable.gtfs`` mapping checked against its vehicles and the topology before the feed is
+    read, so that a wrong vehicle, track or station is named at the scenario's field (not at every trip)."""
+    probs: list[Problem] = []
+    vehicles = sorted(spec.vehicles)
+    named = ([("timetable.gtfs.vehicle", cfg.vehicle)] if cfg.vehicle is not None else []) + [
+        (f"timetable.gtfs.vehicles.{k}", v) for k, v in cfg.vehicles.items()]
+    for where, v in named:
+        if v not in spec.vehicles:
+            probs.append(Problem(file, where, f"unknown vehicle {v!r}, expected one of {vehicles}"))
+    for k, t in cfg.tracks.items():
+        if t not in topo.track_ids:
+            probs.append(Problem(file, f"timetable.gtfs.tracks.{k}", f"unknown track {t!r}: expected a track of "
+                                                                      f"{topo.name}, one of {topo.track_ids}"))
+    stations = {s.name for s in topo.line.stations}
+    for k, name in cfg.stops.items():
+        if name not in stations:
+            probs.append(Problem(file, f"timetable.gtfs.stops.{k}", f"no station {name!r} on {topo.name}"))
+    return probs
 
 
 MAX_RUNS = 20_000  # runs per scenario (runs + timetable services): a resource bound checked before expansion

@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 _CLOCK = re.compile(r"^\s*(\d{1,3}):([0-5]\d)(?::([0-5]\d(?:\.\d+)?))?\s*$")
 _DURATION = re.compile(r"^\s*(\d+(?:\.\d+)?)\s*(s|sec|min|h)\s*$")
 DEFAULT_MIN_DWELL_S = 30.0
+MAX_CLOCK_S = 7 * 86400.0  # clock times and durations: the time bound of a run (railnet.engine.clock)
 
 
 def parse_clock(value: Any) -> float:
@@ -47,6 +48,9 @@ def parse_clock(value: Any) -> float:
         raise ValueError(f"expected a clock time HH:MM[:SS] or seconds, got {value!r}")
     if not math.isfinite(x) or x < 0:
         raise ValueError(f"a time must be finite and >= 0 s, got {value!r}")
+    if x > MAX_CLOCK_S:
+        raise ValueError(f"a time must be within 0 .. {MAX_CLOCK_S:.0f} s (168:00, the 7-day bound of a run), "
+                         f"got {value!r}")
     return x
 
 
@@ -108,7 +112,7 @@ class TimetableStop(Strict):
     stop: str
     arrival: OptClockS = None
     departure: OptClockS = None
-    min_dwell_s: float = Field(default=DEFAULT_MIN_DWELL_S, ge=0)
+    min_dwell_s: float = Field(default=DEFAULT_MIN_DWELL_S, ge=0, le=MAX_CLOCK_S)
     platform: str | None = None
 
     @field_validator("platform", "stop", mode="before")
@@ -194,7 +198,7 @@ class GtfsImport(Strict):
     vehicle: str | None = None
     vehicles: dict[str, str] = Field(default_factory=dict)
     stops: dict[str, str] = Field(default_factory=dict)
-    min_dwell_s: float = Field(default=DEFAULT_MIN_DWELL_S, ge=0)
+    min_dwell_s: float = Field(default=DEFAULT_MIN_DWELL_S, ge=0, le=MAX_CLOCK_S)
     style: DrivingStyle | None = None
 
     @field_validator("date", mode="before")

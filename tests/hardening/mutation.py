@@ -15,6 +15,7 @@ stopped by the harness's limits.
 
 from __future__ import annotations
 
+import ast
 import copy
 import math
 import os
@@ -32,6 +33,11 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[2]
 BUNDLED_DIRS = ("topologies", "timetables", "railnet/rollingstock")
+# inputs no bundled file has (outages:, a timetable CSV, a GTFS feed), as scenarios on the bundled Direttissima:
+# ENTRY -> the files it reads beside it (mutated too; validate runs on the entry with its companions in place)
+EXTRA = "tests/hardening/data"
+EXTRA_SETS = {"outages_csv.yaml": ("services.csv",),
+              "gtfs.yaml": ("feed/stops.txt", "feed/trips.txt", "feed/stop_times.txt", "feed/calendar.txt")}
 Loc = tuple[str | int, ...]
 _MISSING = object()
 FREE_TEXT = {"notes", "description", "note", "source"}  # prose: only wrong types are tried
@@ -43,6 +49,11 @@ def bundled_files() -> list[Path]:
     for d in BUNDLED_DIRS:
         out += sorted((REPO / d).rglob("*.yaml"))
     return out
+
+
+def extra_entries() -> list[Path]:
+    """The scenarios of :data:`EXTRA_SETS` (valid as they are, like the bundled files)."""
+    return [REPO / EXTRA / e for e in EXTRA_SETS]
 
 
 def format_loc(loc: Loc) -> str:
@@ -63,6 +74,7 @@ class Mutant:
     neighbours: tuple[str, ...] = field(default_factory=tuple)  # also acceptable field paths
     value: str | None = None  # the new value as text (an error about a reference to it names it)
     old: str | None = None    # the replaced text value (an error about a dangling reference to it names it)
+    entry: str | None = None  # an EXTRA_SETS file: the scenario to validate (the mutant is one of its files)
 
     @property
     def content(self) -> bytes:
@@ -77,6 +89,11 @@ class Mutant:
     @property
     def name(self) -> str:
         return Path(self.source).name
+
+    @property
+    def table(self) -> bool:
+        """A CSV/GTFS file (a companion of an EXTRA_SETS scenario), not YAML."""
+        return not self.source.endswith(".yaml")
 
 
 def _dump(data: Any) -> bytes:
@@ -193,11 +210,54 @@ def file_mutations(path: Path) -> list[Mutant]:
     return out
 
 
+def table_mutations(path: Path, entry: str) -> list[Mutant]:
+    """Mutants of a CSV (timetable CSV, GTFS) file: each cell of its first, middle and last row replaced (empty,
+    NaN, inf, negative, huge, text, hostile), a column removed or added, and the file broken."""
+    import csv
+    import io
+
+    rel = str(path.relative_to(REPO))
+    raw = path.read_bytes()
+    rows = list(csv.reader(io.StringIO(raw.decode("utf-8"))))
+    header, body = rows[0], rows[1:]
+
+    def dump(table: list[list[str]]) -> bytes:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerows(table)
+        return buf.getvalue().encode("utf-8")
+
+    out: list[Mutant] = []
+    n = len(body)
+    for r in sorted({0, n // 2, n - 1}):
+        for c, col in enumerate(header):
+            for kind, new in (("empty", ""), ("nan", "nan"), ("inf", "inf"), ("negative", "-1"), ("huge", "1e30"),
+                              ("as_str", "abc"), ("hostile", "../../x/$\\foo{$")):
+                table = [list(x) for x in rows]
+                table[r + 1][c] = new
+                out.append(Mutant(rel, kind, (f"row {r + 2}", col), dump(table), value=repr(new) if new else None,
+                                  old=repr(body[r][c]) if body[r][c] else None, entry=entry))
+    for c, col in enumerate(header):
+        out.append(Mutant(rel, "missing", (col,), dump([x[:c] + x[c + 1:] for x in rows]), entry=entry))
+    out.append(Mutant(rel, "extra_key", ("unexpected_column",), dump([rows[0] + ["unexpected_column"]]
+                                                                     + [x + ["1"] for x in body]), entry=entry))
+    out.append(Mutant(rel, "header_only", (), dump(rows[:1]), entry=entry))
+    out.append(Mutant(rel, "truncated", (), raw[: len(raw) * 3 // 5], entry=entry))
+    out.append(Mutant(rel, "not_utf8", (), raw.replace(b"\n", b"\ncaf\xe9,\xff\xfe\n", 1), entry=entry))
+    out.append(Mutant(rel, "empty_file", (), b"", entry=entry))
+    return out
+
+
 def all_mutants() -> list[Mutant]:
     """The full sweep, in a fixed order."""
     out: list[Mutant] = []
     for p in bundled_files():
         out += file_mutations(p)
+    for entry, companions in EXTRA_SETS.items():
+        for m in file_mutations(REPO / EXTRA / entry):
+            m.entry = entry
+            out.append(m)
+        for c in companions:
+            out += table_mutations(REPO / EXTRA / c, entry)
     return out
 
 
@@ -214,14 +274,21 @@ def sample(mutants: list[Mutant], n: int, seed: int = 12) -> list[Mutant]:
 # running a mutant
 # --------------------------------------------------------------------------------------------------------------
 
-_LINE = re.compile(r"^(?P<file>[^\n]*?\.yaml): (?P<path>[^:\n]*): (?P<msg>.*)$", re.M)
+_LINE = re.compile(r"^(?P<file>[^\n]*?\.(?:yaml|csv|txt)): (?P<path>[^:\n]*): (?P<msg>.*)$", re.M)
 
 
 def write(m: Mutant, directory: Path) -> Path:
-    """Write the mutant under its original name (so that its references resolve to the bundled files)."""
-    p = directory / m.name
-    p.write_bytes(m.content)
-    return p
+    """Write the mutant under its original name (so that its references resolve to the bundled files); for an
+    EXTRA_SETS file, with the rest of its set around it. Returns the file to validate."""
+    if m.entry is None:
+        p = directory / m.name
+        p.write_bytes(m.content)
+        return p
+    import shutil
+
+    shutil.copytree(REPO / EXTRA, directory, dirs_exist_ok=True)
+    (directory / Path(m.source).relative_to(EXTRA)).write_bytes(m.content)
+    return directory / m.entry
 
 
 def _related(path: str, want: str) -> bool:
@@ -234,8 +301,26 @@ def classify(m: Mutant, exit_code: int | None, output: str, crashed: bool = Fals
         return "traceback"
     if exit_code == 0:
         return "valid"
+    if m.table:  # a CSV/GTFS file: a line naming it, or the timetable of the scenario that reads it
+        for g in _LINE.finditer(output):
+            if g.group("file").endswith(m.name) or (g.group("file").endswith(str(m.entry))
+                                                    and g.group("path").startswith("timetable")):
+                return "named"
+            # an error in the feed's other file about the changed cell ("unknown stop 'abc'")
+            shown = [ast.literal_eval(x) for x in (m.value, m.old) if x]  # a trip/stop id is shown unquoted
+            if any(x in g.group("msg") or x in g.group("path") for x in shown):
+                return "named"
+            # the feed's other file about what the changed file no longer gives ("stop_id FSMN: not in stops.txt")
+            if any(g.group("file").endswith(c) for c in EXTRA_SETS[str(m.entry)]) and m.name in g.group("msg"):
+                return "named"
+        if not m.loc and re.search(rf"{re.escape(m.name)}: ", output):
+            return "named"
+        return "unnamed"
     want = format_loc(m.loc)
     for g in _LINE.finditer(output):
+        if m.entry is not None and any(g.group("file").endswith(c) for c in EXTRA_SETS[m.entry]) and (
+                want in g.group("msg") or format_loc(m.loc[:-1]) in g.group("msg")):
+            return "named"  # a companion file's error naming the scenario field ("in timetable.gtfs.tracks")
         if not g.group("file").endswith(m.name):
             continue
         path = g.group("path")

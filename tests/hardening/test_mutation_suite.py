@@ -36,12 +36,20 @@ def mutants() -> list[Mutant]:
     return all_mutants()
 
 
+# columns of the timetable CSV and GTFS files that hold numbers or times (NaN there must be refused; elsewhere
+# "nan" is just a text, e.g. an unused stop_lat or a service_id that no calendar runs)
+NUMERIC_COLUMNS = {"arrival", "departure", "min_dwell_s", "arrival_time", "departure_time", "stop_sequence"}
+
+
 def _bad(outcomes: dict[str, list[str]], mutants: list[Mutant]) -> list[str]:
-    kinds = {m.case_id: m.kind for m in mutants}
+    by_id = {m.case_id: m for m in mutants}
     bad = [f"{k}: {c}" for k, cs in outcomes.items() if k not in ("valid", "named") for c in cs]
-    bad += [f"accepted: {c}" for c in outcomes.get("valid", []) if kinds[c] in ("nan", "inf", "-inf", "not_utf8",
-                                                                                "deep_nesting", "duplicate_key",
-                                                                                "truncated", "empty_file")]
+    for c in outcomes.get("valid", []):
+        m = by_id[c]
+        if m.kind in ("nan", "inf", "-inf") and m.table and m.loc[-1] not in NUMERIC_COLUMNS:
+            continue
+        if m.kind in ("nan", "inf", "-inf", "not_utf8", "deep_nesting", "duplicate_key", "truncated", "empty_file"):
+            bad.append(f"accepted: {c}")
     return bad
 
 
@@ -52,7 +60,12 @@ def test_generator_is_deterministic(mutants):
     kinds = {m.kind for m in mutants}
     assert {"nan", "inf", "zero", "negative", "huge", "as_str", "missing", "extra_key", "truncated", "not_utf8",
             "deep_nesting", "duplicate_key"} <= kinds
-    assert {m.source.split("/")[0] for m in mutants} == {"topologies", "timetables", "railnet"}
+    assert {m.source.split("/")[0] for m in mutants} == {"topologies", "timetables", "railnet", "tests"}
+    sources = {m.source for m in mutants}
+    assert {"topologies/firenze_station.yaml", "timetables/firenze_station_hour.yaml",
+            "tests/hardening/data/outages_csv.yaml", "tests/hardening/data/services.csv",
+            "tests/hardening/data/feed/stop_times.txt"} <= sources
+    assert any(m.loc[:1] == ("outages",) for m in mutants)
 
 
 def test_validate_sample(mutants, tmp_path):
@@ -118,8 +131,8 @@ def test_full_sweep(mutants, tmp_path):
 
 def test_every_bundled_file_is_valid():
     """The unmutated files pass (the mutants' baseline)."""
-    from mutation import bundled_files
+    from mutation import bundled_files, extra_entries
 
-    for p in bundled_files():
+    for p in bundled_files() + extra_entries():
         code, out, _ = validate_in_process(Path(p))
         assert code == 0, out
