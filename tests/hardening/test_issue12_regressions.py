@@ -341,3 +341,57 @@ def test_a_pattern_every_second_for_a_week_is_refused_before_expansion(tmp_path)
     p = _timetabled(tmp_path, {"patterns": [{"id": "P", "vehicle": "v", "route": "1", "every": "1 s",
                                              "from": "00:00", "until": "160:00", "stops": _STOPS}]})
     _expect(_validate(p), p, "timetable.patterns[0].every", f"more than {MAX_RUNS:,} runs", "576,000")
+
+
+# ---------------------------------------------------------------- CSV and GTFS timetables (mutation sweep) --------
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def _feed_copy(tmp: Path, rel: str, edit) -> Path:
+    """tests/hardening/data copied to ``tmp`` with one file edited (``edit``: text -> text)."""
+    import shutil
+
+    shutil.copytree(DATA, tmp / "data")
+    p = tmp / "data" / rel
+    p.write_text(edit(p.read_text(encoding="utf-8")), encoding="utf-8")
+    return tmp / "data"
+
+
+@pytest.mark.parametrize(("rel", "edit", "entry", "file", "path", "needle"), [
+    # an arrival at 1e30 s was accepted as a time
+    ("services.csv", lambda t: t.replace("08:40", "1e30"), "outages_csv.yaml", "services.csv", "row 4.arrival",
+     "within 0 .. 604800 s"),
+    ("services.csv", lambda t: t.replace("07:42,60", "07:42,1e30"), "outages_csv.yaml", "services.csv",
+     "row 3.min_dwell_s", "604800"),
+    # stop_sequence inf sorted last and was accepted
+    ("feed/stop_times.txt", lambda t: t.replace("ARS,2", "ARS,inf"), "gtfs.yaml", "stop_times.txt",
+     "trip FR1.stop_sequence", "non-negative integer"),
+    ("feed/stop_times.txt", lambda t: t.replace("ARS,2", "ARS,3"), "gtfs.yaml", "stop_times.txt",
+     "trip FR1.stop_sequence", "once per trip"),
+    ("feed/trips.txt", lambda t: t.replace("WK,FR2", "WK,"), "gtfs.yaml", "trips.txt", "row 3.trip_id",
+     "required field is empty"),
+    ("feed/trips.txt", lambda t: t.replace("WK,FR2", "WK,FR1"), "gtfs.yaml", "trips.txt", "trip FR1",
+     "trip_id given twice"),
+    ("feed/calendar.txt", lambda t: t.replace("WK,1,1,", "WK,1,x,"), "gtfs.yaml", "calendar.txt", "row 2.tuesday",
+     "must be 0 or 1"),
+    # the mapping's mistakes were reported at every trip of stop_times.txt, not at the scenario's field
+    ("gtfs.yaml", lambda t: t.replace("vehicle: etr1000", "vehicle: etr100"), "gtfs.yaml", "gtfs.yaml",
+     "timetable.gtfs.vehicle", "unknown vehicle 'etr100'"),
+    ("gtfs.yaml", lambda t: t.replace('"1": "2"', '"1": "9"'), "gtfs.yaml", "gtfs.yaml", "timetable.gtfs.tracks.1",
+     "unknown track '9'"),
+    ("gtfs.yaml", lambda t: t.replace("RMT: Roma Termini", "RMT: Roma"), "gtfs.yaml", "gtfs.yaml",
+     "timetable.gtfs.stops.RMT", "no station 'Roma'"),
+    ("gtfs.yaml", lambda t: t.replace("path: feed", "path: ''"), "gtfs.yaml", "gtfs.yaml", "timetable.gtfs.path",
+     "not found"),
+])
+def test_csv_and_gtfs_cases(tmp_path, rel, edit, entry, file, path, needle):
+    d = _feed_copy(tmp_path, rel, edit)
+    res = _validate(d / entry)
+    _expect(res, d / file, path, needle)
+
+
+def test_the_mutation_sets_are_valid_as_they_are():
+    for entry in ("outages_csv.yaml", "gtfs.yaml"):
+        res = _validate(DATA / entry)
+        assert res.exit_code == 0, res.output
