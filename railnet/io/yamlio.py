@@ -95,6 +95,8 @@ def parse_yaml(text: str, file: str) -> Any:
             loader.dispose()
     except RecursionError:
         raise InputError.single(file, "", f"nested deeper than {MAX_DEPTH} levels") from None
+    except (ValueError, OverflowError) as exc:  # a scalar its constructor refuses (an integer of 5,000 digits)
+        raise InputError.single(file, "", f"invalid YAML value: {str(exc)[:120]}") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

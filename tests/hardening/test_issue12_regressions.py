@@ -195,6 +195,7 @@ def test_train_longer_than_its_route(tmp_path):
      b"f: &f [*e, *e, *e, *e, *e, *e, *e, *e, *e]\ng: &g [*f, *f, *f, *f, *f, *f, *f, *f, *f]\n"
      b"h: [*g, *g, *g, *g, *g, *g, *g, *g, *g, *g, *g, *g, *g]\n", "too large"),
     (b"- a\n- b\n", "expected a YAML mapping"),
+    (b"name: a\nlength_km: " + b"9" * 5000 + b"\n", "invalid YAML value"),  # was a ValueError traceback
 ])
 def test_broken_files(tmp_path, content, needle):
     p = tmp_path / "direttissima.yaml"
