@@ -72,10 +72,12 @@ _NATIVE_PARTS = ("llvmlite", f"{os.sep}numba{os.sep}")
 def _in_native_callback(frame: Any) -> bool:
     """True when ``frame`` runs inside numba or llvmlite, which call back into Python from native code (saving or
     loading compiled code, unpickling a kernel's constants): an exception raised there is printed and swallowed
-    ("Exception ignored on calling ctypes callback") or turned into a SystemError."""
+    ("Exception ignored on calling ctypes callback") or turned into a SystemError; or inside an import, where a
+    C extension's initialisation running Python code (matplotlib's ft2font creating an enum) turns it into
+    "ImportError: initialization failed" and leaves the interpreter unable to shut down cleanly."""
     while frame is not None:
         name = frame.f_code.co_filename
-        if any(part in name for part in _NATIVE_PARTS):
+        if any(part in name for part in _NATIVE_PARTS) or name.startswith("<frozen importlib._bootstrap"):
             return True
         frame = frame.f_back
     return False

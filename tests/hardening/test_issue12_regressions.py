@@ -396,3 +396,33 @@ def test_the_mutation_sets_are_valid_as_they_are():
     for entry in ("outages_csv.yaml", "gtfs.yaml"):
         res = _validate(DATA / entry)
         assert res.exit_code == 0, res.output
+
+
+# ---------------------------------------------------------------- interrupts ----------------------------------------
+
+def test_a_signal_during_an_import_is_raised_after_it(tmp_path, monkeypatch):
+    """Found by the slow kill sweep: SIGTERM arrived while matplotlib's ft2font extension initialised (Python code
+    run by C module initialisation), which turned Interrupted into "ImportError: initialization failed" and a
+    traceback. A signal inside an import is held and raised once the import has returned."""
+    import importlib
+    import signal
+    import sys
+    import time
+
+    from railnet.io import rundir
+
+    (tmp_path / "slow_module_for_signal_test.py").write_text(
+        "import sys\nfrom railnet.io import rundir\nrundir._handler(15, sys._getframe())\nDONE = True\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(rundir, "_pending", [])
+    old_alarm = signal.getsignal(signal.SIGALRM)
+    try:
+        mod = importlib.import_module("slow_module_for_signal_test")  # must not raise inside the import
+        assert mod.DONE and rundir._pending == [signal.SIGTERM]
+        with pytest.raises(rundir.Interrupted) as exc:
+            time.sleep(2.0)
+        assert exc.value.exit_code == 143
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old_alarm)
+        sys.modules.pop("slow_module_for_signal_test", None)
