@@ -284,20 +284,112 @@ def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -
 
     tt = spec.timetable
     assert tt is not None
+    _check_run_count(spec, file)  # before the patterns are expanded
     services, origins = timetable_services(tt, file)
     if tt.csv is not None:
         more = read_timetable_csv(resolve_input(tt.csv, base, base, file, "timetable.csv", "timetable CSV"))
         services, origins = services + more[0], origins + more[1]
     if tt.gtfs is not None:
         folder = base / tt.gtfs.path
-        if not folder.is_dir():
+        if not tt.gtfs.path.strip() or not folder.is_dir():
             raise InputError.single(file, "timetable.gtfs.path", f"GTFS feed directory {tt.gtfs.path!r} not found")
+        gtfs_problems = _gtfs_config_problems(tt.gtfs, spec, topo, file)
+        if gtfs_problems:
+            raise InputError(gtfs_problems)
         more = read_gtfs(tt.gtfs, folder, [s.name for s in topo.line.stations], file)
         services, origins = services + more[0], origins + more[1]
-    problems = check_services(services, origins, topo, list(spec.vehicles), {r.id for r in spec.runs})
+    if len(spec.runs) + len(services) > MAX_RUNS:
+        where = "timetable.gtfs" if tt.gtfs is not None else ("timetable.csv" if tt.csv is not None else "timetable")
+        raise InputError.single(file, where, f"gives {len(spec.runs) + len(services):,} runs, more than the bound "
+                                             f"of {MAX_RUNS:,} runs per scenario")
+    problems = _service_id_problems(tt, services, origins, file)
+    problems += check_services(services, origins, topo, list(spec.vehicles), {r.id for r in spec.runs})
     if problems:
         raise InputError(problems)
     return spec.model_copy(update={"runs": list(spec.runs) + expand_services(services)})
+
+
+def _gtfs_config_problems(cfg: Any, spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]:
+    """The scenario's ``timetable.gtfs`` mapping checked against its vehicles and the topology before the feed is
+    read, so that a wrong vehicle, track or station is named at the scenario's field (not at every trip)."""
+    probs: list[Problem] = []
+    vehicles = sorted(spec.vehicles)
+    named = ([("timetable.gtfs.vehicle", cfg.vehicle)] if cfg.vehicle is not None else []) + [
+        (f"timetable.gtfs.vehicles.{k}", v) for k, v in cfg.vehicles.items()]
+    for where, v in named:
+        if v not in spec.vehicles:
+            probs.append(Problem(file, where, f"unknown vehicle {v!r}, expected one of {vehicles}"))
+    for k, t in cfg.tracks.items():
+        if t not in topo.track_ids:
+            probs.append(Problem(file, f"timetable.gtfs.tracks.{k}", f"unknown track {t!r}: expected a track of "
+                                                                      f"{topo.name}, one of {topo.track_ids}"))
+    stations = {s.name for s in topo.line.stations}
+    for k, name in cfg.stops.items():
+        if name not in stations:
+            probs.append(Problem(file, f"timetable.gtfs.stops.{k}", f"no station {name!r} on {topo.name}"))
+    return probs
+
+
+MAX_RUNS = 20_000  # runs per scenario (runs + timetable services): a resource bound checked before expansion
+
+
+def _check_run_count(spec: ScenarioFile, file: str) -> None:
+    """The runs a scenario's ``runs`` and timetable patterns give, counted before any pattern is expanded."""
+    from railnet.model.timetable import pattern_count
+
+    total = len(spec.runs) + (len(spec.timetable.services) if spec.timetable is not None else 0)
+    for k, p in enumerate(spec.timetable.patterns if spec.timetable is not None else []):
+        n = pattern_count(p) * (2 if p.return_ is not None else 1)
+        total += n
+        if total > MAX_RUNS:
+            raise InputError.single(file, f"timetable.patterns[{k}].every",
+                                    f"the timetable gives more than {MAX_RUNS:,} runs (this pattern alone "
+                                    f"{n:,}), the bound of runs per scenario; got every {p.every:g} s")
+
+
+# a pattern's services are named {id}_{HHMM[SS]} (hours up to 999): room for the longest suffix
+_PATTERN_SUFFIX = "_9995959"
+
+
+def _service_id_problems(tt: Any, services: list[Any], origins: list[Any], file: str) -> list[Problem]:
+    """Service ids become run ids (file names, plot titles): each must be a safe id (``base.ID_RE``). Checked
+    here, before the services become runs, at the field that gave the id: a pattern's ``id`` (with room for the
+    ``_HHMM`` of its services) or ``return.id``, a YAML service's ``id``, a CSV row's ``service_id``, a GTFS trip."""
+    from railnet.model.base import safe_id
+
+    def bad(text: str) -> str | None:
+        try:
+            safe_id(text)
+        except ValueError as exc:
+            return str(exc)
+        return None
+
+    probs: list[Problem] = []
+    for k, p in enumerate(tt.patterns):
+        legs = [("id", p.id, p.id)]  # (field, id given, id its services are named after)
+        if p.return_ is not None:
+            legs.append(("return.id", p.return_.id, p.return_.id) if p.return_.id else ("id", p.id, f"{p.id}R"))
+        for key, given, stem in legs:
+            if bad(stem + _PATTERN_SUFFIX) is None:
+                continue
+            room = 64 - len(_PATTERN_SUFFIX) - (len(stem) - len(given))
+            why = bad(given) or (f"must be at most {room} characters (its services are named {stem}_HHMM), "
+                                 f"got {len(given)}")
+            probs.append(Problem(file, f"timetable.patterns[{k}].{key}", why))
+    if probs:
+        return probs  # the services' ids come from these
+    for s, o in zip(services, origins, strict=True):
+        why = bad(s.id)
+        if why is None:
+            continue
+        if o.path.startswith("timetable."):
+            where = f"{o.path}.id"
+        elif o.path:  # GTFS: "trip T1"
+            where = o.path
+        else:  # CSV: the service's first row
+            where = f"{o.stop_paths[0]}.service_id" if o.stop_paths else "service_id"
+        probs.append(Problem(o.file, where, why.replace("must be", "a service id must be", 1)))
+    return probs
 
 
 def _check_power(spec: ScenarioFile, topo: Topology, file: str) -> list[Problem]:

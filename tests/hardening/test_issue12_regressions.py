@@ -108,6 +108,12 @@ def test_vehicle_cases(tmp_path):
         (lambda d: d.update(mass_t=1e30), "mass_t", "(0, 200000] t"),
         (lambda d: d.update(auxiliary_power_kw=1e7), "auxiliary_power_kw", "[0, 1e+06] kW"),
         (lambda d: d.update(length_m=1e6), "length_m", "(0, 10000] m"),
+        # found by the mutation sweep: a supply system named '' or with a path in it, listed twice, or a power
+        # figure for a system the vehicle does not run on
+        (lambda d: d["supply_systems"].__setitem__(0, ""), "supply_systems[0]", "1-64 characters"),
+        (lambda d: d["supply_systems"].append("3kV_DC"), "supply_systems[4]", "listed twice"),
+        (lambda d: d["traction"]["power_kw"].update({"3kV DC": 6900}), "traction.power_kw.3kV DC",
+         "not one of the vehicle's supply_systems"),
     ]:
         p = _write(tmp_path, VEH, _edit(VEH, edit))
         _expect(_validate(p), p, path, needle)
@@ -189,6 +195,7 @@ def test_train_longer_than_its_route(tmp_path):
      b"f: &f [*e, *e, *e, *e, *e, *e, *e, *e, *e]\ng: &g [*f, *f, *f, *f, *f, *f, *f, *f, *f]\n"
      b"h: [*g, *g, *g, *g, *g, *g, *g, *g, *g, *g, *g, *g, *g]\n", "too large"),
     (b"- a\n- b\n", "expected a YAML mapping"),
+    (b"name: a\nlength_km: " + b"9" * 5000 + b"\n", "invalid YAML value"),  # was a ValueError traceback
 ])
 def test_broken_files(tmp_path, content, needle):
     p = tmp_path / "direttissima.yaml"
@@ -203,3 +210,219 @@ def test_duplicate_key_names_the_key(tmp_path):
     p = tmp_path / "t.yaml"
     p.write_text("name: a\nlength_km: 3\ntracks:\n  - {id: '1', direction: both, direction: increasing}\n")
     _expect(_validate(p), p, "tracks[0].direction", "duplicate key (also at line 4")
+
+
+# ---------------------------------------------------------------- timetable ids (found by the mutation sweep) ----
+
+def _timetabled(tmp: Path, timetable: dict[str, Any]) -> Path:
+    from conftest import LEVEL_LINE, SIMPLE_VEHICLE
+
+    (tmp / "line.yaml").write_text(yaml.safe_dump(LEVEL_LINE))
+    (tmp / "vehicle.yaml").write_text(yaml.safe_dump(SIMPLE_VEHICLE))
+    p = tmp / "tt.yaml"
+    p.write_text(yaml.safe_dump({"name": "tt", "topology": "line.yaml", "dt_s": 1.0, "power": {"supply": "ideal"},
+                                 "vehicles": {"v": {"file": "vehicle.yaml"}}, "timetable": timetable}))
+    return p
+
+
+_STOPS = [{"stop": "A", "departure": "0:00"}, {"stop": "C", "arrival": "0:20"}]
+_BACK = [{"stop": "C", "departure": "0:00"}, {"stop": "A", "arrival": "0:20"}]
+
+
+@pytest.mark.parametrize(("timetable", "path", "needle"), [
+    ({"patterns": [{"id": "../../x/$\\foo{$", "vehicle": "v", "route": "1", "every": "30 min", "from": "06:00",
+                    "until": "07:00", "stops": _STOPS}]}, "timetable.patterns[0].id", "1-64 characters"),
+    ({"patterns": [{"id": "P", "vehicle": "v", "route": "1", "every": "30 min", "from": "06:00", "until": "07:00",
+                    "stops": _STOPS, "return": {"id": "$\\foo{$", "route": "2", "stops": _BACK}}]},
+     "timetable.patterns[0].return.id", "1-64 characters"),
+    ({"patterns": [{"id": "P" * 60, "vehicle": "v", "route": "1", "every": "30 min", "from": "06:00",
+                    "until": "07:00", "stops": _STOPS}]}, "timetable.patterns[0].id", "at most 56 characters"),
+    ({"services": [{"id": "a/b", "vehicle": "v", "route": "1", "stops": _STOPS}]}, "timetable.services[0].id",
+     "a service id must be 1-64 characters"),
+])
+def test_timetable_ids_are_safe(tmp_path, timetable, path, needle):
+    """A pattern id with a path separator or mathtext was a pydantic traceback when its services became runs."""
+    p = _timetabled(tmp_path, timetable)
+    _both(tmp_path, p, path, needle)
+
+
+def test_csv_service_id_is_safe(tmp_path):
+    (tmp_path / "services.csv").write_text("service_id,vehicle,route,stop,arrival,departure,min_dwell_s\n"
+                                           "ok,v,1,A,,07:00,\nok,v,1,C,07:20,,30\n"
+                                           "../x,v,1,A,,08:00,\n../x,v,1,C,08:20,,30\n")
+    p = _timetabled(tmp_path, {"csv": "services.csv"})
+    _expect(_validate(p), tmp_path / "services.csv", "row 4.service_id", "a service id must be")
+
+
+# ---------------------------------------------------------------- runs that end ------------------------------------
+
+def test_substations_limited_to_one_kilowatt(tmp_path):
+    """Every substation limited to 1 kW: the train never departs; it is named as stalled, the curtailment is
+    reported, the run ends, and the ledger is finite and consistent (what the auxiliaries and traction asked for,
+    less what was curtailed, is what the pantograph drew)."""
+    import json
+
+    from conftest import LEVEL_LINE, SIMPLE_VEHICLE
+
+    from railnet.engine.clock import STALL_TIME_S
+
+    line = copy.deepcopy(LEVEL_LINE)
+    line["electrical"] = {"contact_line_ohm_per_km": 0.05, "substations": [
+        {"id": f"SS{k}", "km": km, "voltage_v": 3700.0, "resistance_ohm": 0.09, "max_power_w": 1000.0}
+        for k, km in enumerate((1.0, 30.0, 59.0))]}
+    (tmp_path / "line.yaml").write_text(yaml.safe_dump(line))
+    (tmp_path / "vehicle.yaml").write_text(yaml.safe_dump(SIMPLE_VEHICLE))
+    p = tmp_path / "s.yaml"
+    p.write_text(yaml.safe_dump({"name": "weak", "topology": "line.yaml", "dt_s": 1.0,
+                                 "vehicles": {"v": {"file": "vehicle.yaml"}},
+                                 "runs": [{"id": "T1", "vehicle": "v", "track": "1", "depart_s": 0.0,
+                                           "profile": {"kind": "timetable", "from": "A", "to": "C"}}]}))
+    res = runner.invoke(app, ["run", str(p), "--out", str(tmp_path / "out"), "--no-plot", "--format", "csv"])
+    assert res.exit_code == 0, res.output
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert [t["id"] for t in s["stalled_trains"]] == ["T1"] and "curtailed" in s["stalled_trains"][0]["reason"]
+    assert s["trains"]["T1"]["arrival_s"] is None and s["trains"]["T1"]["distance_m"] < 1.0
+    assert s["simulated_s"] <= STALL_TIME_S + 2.0 and s["end_reason"].startswith("every train arrived or stalled")
+    e = s["energy_kwh"]
+    assert all(math.isfinite(v) for v in e.values())
+    assert s["solver"]["curtailed_steps"] > 0 and e["curtailed"] > 0
+    assert e["substations"] == pytest.approx(3 * 1000.0 * s["simulated_s"] / 3.6e6, rel=0.02)  # 3 x 1 kW
+    assert e["aux"] - e["curtailed"] <= e["traction"] + 1e-6  # the auxiliaries got no more than was drawn
+    assert abs(e["residual"]) < 1e-6
+
+
+# ---------------------------------------------------------------- output directories ------------------------------
+
+def _tiny_run(tmp: Path, until: str) -> list[str]:
+    from conftest import LEVEL_LINE, SIMPLE_VEHICLE
+
+    (tmp / "line.yaml").write_text(yaml.safe_dump(LEVEL_LINE))
+    (tmp / "vehicle.yaml").write_text(yaml.safe_dump(SIMPLE_VEHICLE))
+    p = tmp / "two.yaml"
+    runs = [{"id": i, "vehicle": "v", "track": "1", "depart_s": d, "profile": {"kind": "timetable", "from": "A",
+                                                                              "to": "C"}}
+            for i, d in (("T1", 0.0), ("T2", 60.0))]
+    p.write_text(yaml.safe_dump({"name": "two", "topology": "line.yaml", "dt_s": 1.0, "power": {"supply": "ideal"},
+                                 "vehicles": {"v": {"file": "vehicle.yaml"}}, "runs": runs}))
+    return ["run", str(p), "--out", str(tmp / "out"), "--no-plot", "--until", until]
+
+
+def test_a_report_never_stays_beside_another_run(tmp_path):
+    """`railnet report` then a new run into the same directory: the old report.html and figures went with the
+    run they describe (they stayed, looking like the new run's report); a second report removes the figures of
+    the first that it does not draw again (the panel of a train no longer in the run)."""
+    from railnet.io.rundir import REPORT_MANIFEST, check_run_dir
+
+    out = tmp_path / "out"
+    assert runner.invoke(app, _tiny_run(tmp_path, "300")).exit_code == 0
+    (out / "notes.txt").write_text("mine")
+    assert runner.invoke(app, ["report", str(out)]).exit_code == 0
+    assert {"report.html", "report_train_T1.png", "report_train_T2.png", REPORT_MANIFEST} <= {
+        p.name for p in out.iterdir()}
+    assert runner.invoke(app, _tiny_run(tmp_path, "30")).exit_code == 0  # T2 not departed by then
+    left = {p.name for p in out.iterdir()}
+    assert not {n for n in left if n.startswith("report") or n == REPORT_MANIFEST}, left
+    assert left == set(check_run_dir(out).files) | {"notes.txt"}
+    assert runner.invoke(app, ["report", str(out)]).exit_code == 0
+    assert "report_train_T2.png" not in {p.name for p in out.iterdir()}
+    assert runner.invoke(app, _tiny_run(tmp_path, "300")).exit_code == 0
+    assert runner.invoke(app, ["report", str(out)]).exit_code == 0
+    assert runner.invoke(app, _tiny_run(tmp_path, "30")[:-2] + ["--until", "30"]).exit_code == 0
+    assert runner.invoke(app, ["report", str(out)]).exit_code == 0
+    names = {p.name for p in out.iterdir()}
+    assert "report_train_T2.png" not in names and "report_time_distance.png" not in names, names
+    assert (out / "notes.txt").read_text() == "mine"
+
+
+def test_a_pattern_every_second_for_a_week_is_refused_before_expansion(tmp_path):
+    """576,000 services (every 1 s for 160 h) were expanded one by one until memory ran out (a SystemError
+    traceback after 90 s); now the count is checked first, against the stated bound."""
+    from railnet.model.loader import MAX_RUNS
+
+    p = _timetabled(tmp_path, {"patterns": [{"id": "P", "vehicle": "v", "route": "1", "every": "1 s",
+                                             "from": "00:00", "until": "160:00", "stops": _STOPS}]})
+    _expect(_validate(p), p, "timetable.patterns[0].every", f"more than {MAX_RUNS:,} runs", "576,000")
+
+
+# ---------------------------------------------------------------- CSV and GTFS timetables (mutation sweep) --------
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def _feed_copy(tmp: Path, rel: str, edit) -> Path:
+    """tests/hardening/data copied to ``tmp`` with one file edited (``edit``: text -> text)."""
+    import shutil
+
+    shutil.copytree(DATA, tmp / "data")
+    p = tmp / "data" / rel
+    p.write_text(edit(p.read_text(encoding="utf-8")), encoding="utf-8")
+    return tmp / "data"
+
+
+@pytest.mark.parametrize(("rel", "edit", "entry", "file", "path", "needle"), [
+    # an arrival at 1e30 s was accepted as a time
+    ("services.csv", lambda t: t.replace("08:40", "1e30"), "outages_csv.yaml", "services.csv", "row 4.arrival",
+     "within 0 .. 604800 s"),
+    ("services.csv", lambda t: t.replace("07:42,60", "07:42,1e30"), "outages_csv.yaml", "services.csv",
+     "row 3.min_dwell_s", "604800"),
+    # stop_sequence inf sorted last and was accepted
+    ("feed/stop_times.txt", lambda t: t.replace("ARS,2", "ARS,inf"), "gtfs.yaml", "stop_times.txt",
+     "trip FR1.stop_sequence", "non-negative integer"),
+    ("feed/stop_times.txt", lambda t: t.replace("ARS,2", "ARS,3"), "gtfs.yaml", "stop_times.txt",
+     "trip FR1.stop_sequence", "once per trip"),
+    ("feed/trips.txt", lambda t: t.replace("WK,FR2", "WK,"), "gtfs.yaml", "trips.txt", "row 3.trip_id",
+     "required field is empty"),
+    ("feed/trips.txt", lambda t: t.replace("WK,FR2", "WK,FR1"), "gtfs.yaml", "trips.txt", "trip FR1",
+     "trip_id given twice"),
+    ("feed/calendar.txt", lambda t: t.replace("WK,1,1,", "WK,1,x,"), "gtfs.yaml", "calendar.txt", "row 2.tuesday",
+     "must be 0 or 1"),
+    # the mapping's mistakes were reported at every trip of stop_times.txt, not at the scenario's field
+    ("gtfs.yaml", lambda t: t.replace("vehicle: etr1000", "vehicle: etr100"), "gtfs.yaml", "gtfs.yaml",
+     "timetable.gtfs.vehicle", "unknown vehicle 'etr100'"),
+    ("gtfs.yaml", lambda t: t.replace('"1": "2"', '"1": "9"'), "gtfs.yaml", "gtfs.yaml", "timetable.gtfs.tracks.1",
+     "unknown track '9'"),
+    ("gtfs.yaml", lambda t: t.replace("RMT: Roma Termini", "RMT: Roma"), "gtfs.yaml", "gtfs.yaml",
+     "timetable.gtfs.stops.RMT", "no station 'Roma'"),
+    ("gtfs.yaml", lambda t: t.replace("path: feed", "path: ''"), "gtfs.yaml", "gtfs.yaml", "timetable.gtfs.path",
+     "not found"),
+])
+def test_csv_and_gtfs_cases(tmp_path, rel, edit, entry, file, path, needle):
+    d = _feed_copy(tmp_path, rel, edit)
+    res = _validate(d / entry)
+    _expect(res, d / file, path, needle)
+
+
+def test_the_mutation_sets_are_valid_as_they_are():
+    for entry in ("outages_csv.yaml", "gtfs.yaml"):
+        res = _validate(DATA / entry)
+        assert res.exit_code == 0, res.output
+
+
+# ---------------------------------------------------------------- interrupts ----------------------------------------
+
+def test_a_signal_during_an_import_is_raised_after_it(tmp_path, monkeypatch):
+    """Found by the slow kill sweep: SIGTERM arrived while matplotlib's ft2font extension initialised (Python code
+    run by C module initialisation), which turned Interrupted into "ImportError: initialization failed" and a
+    traceback. A signal inside an import is held and raised once the import has returned."""
+    import importlib
+    import signal
+    import sys
+    import time
+
+    from railnet.io import rundir
+
+    (tmp_path / "slow_module_for_signal_test.py").write_text(
+        "import sys\nfrom railnet.io import rundir\nrundir._handler(15, sys._getframe())\nDONE = True\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(rundir, "_pending", [])
+    old_alarm = signal.getsignal(signal.SIGALRM)
+    try:
+        mod = importlib.import_module("slow_module_for_signal_test")  # must not raise inside the import
+        assert mod.DONE and rundir._pending == [signal.SIGTERM]
+        with pytest.raises(rundir.Interrupted) as exc:
+            time.sleep(2.0)
+        assert exc.value.exit_code == 143
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old_alarm)
+        sys.modules.pop("slow_module_for_signal_test", None)
