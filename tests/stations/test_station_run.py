@@ -228,6 +228,14 @@ def test_timetable_form_is_the_same_scenario(tmp_path):
 @pytest.mark.parametrize("edit, path, words", [
     (lambda s: s[1]["stops"][1].pop("platform"), "timetable.services[1].stops[1].platform", "needs its platform"),
     (lambda s: s[0]["stops"][0].update(stop="Nowhere"), "timetable.services[0].stops[0].stop", "a boundary"),
+    # found once the services are converted: named as the timetable form writes them, not as station_services
+    (lambda s: s[0].update(vehicle="nope"), "timetable.services[0].vehicle", "unknown vehicle"),
+    (lambda s: s[1].update(id="R1"), "timetable.services[1].id", "duplicate service id"),
+    (lambda s: s[0]["itinerary"].update(signals=["EE", "ZZZ"]), "timetable.services[0].itinerary.signals[1]",
+     "unknown signal"),
+    (lambda s: s[2].update(formed_by="XX"), "timetable.services[2].formed_by", "must name another service"),
+    (lambda s: s[1]["stops"][1].update(platform="99"), "timetable.services[1].stops[1].platform",
+     "not on the itinerary"),
 ])
 def test_timetable_form_errors(tmp_path, edit, path, words):
     import copy
