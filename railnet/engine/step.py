@@ -27,9 +27,10 @@ from railnet.engine.kernels import (
     move,
     next_phase,
     plan,
-    refresh_forces,
 )
+from railnet.engine.stretch import apply_signal
 from railnet.engine.supply import SupplyResult, TrainLoads
+from railnet.signalling.compiled import SigOut
 from railnet.units import MPS_TO_KMH
 
 if TYPE_CHECKING:
@@ -46,8 +47,8 @@ class Stepper:
         self.head0 = np.zeros(n)
         self.track_of = np.array([r.track for r in eng.pack.routes])
         # kernels bound to this engine's record types (railnet.engine.kernels.Bound)
-        self.begin_step, self.next_phase, self.plan, self.loads, self.move, self.refresh_forces = (
-            Bound(k) for k in (begin_step, next_phase, plan, loads, move, refresh_forces))
+        self.begin_step, self.next_phase, self.plan, self.loads, self.move, self.apply_signal = (
+            Bound(k) for k in (begin_step, next_phase, plan, loads, move, apply_signal))
 
     def step(self, t0: float) -> None:
         """Advance every train on the network from ``t0`` by one step (at most two phases per train)."""
@@ -132,7 +133,7 @@ class Stepper:
 
     def _signal(self, phase: int, t0: float, dt: float) -> None:
         """Let ETCS and the driver override the mission commands (supervised once per step, kept in phase 2)."""
-        from railnet.driving.driver import C_ACMD, C_COAST, C_REQ
+        from railnet.driving.driver import C_ACMD
 
         e = self.eng
         sc, st, w, rt = e.signalling, e.state, e.work, e.route_arrays
@@ -150,16 +151,11 @@ class Stepper:
         c = sc.last
         if c is None:
             return
-        ch = c.changed & w.active & (st.status == RUNNING)
-        if not ch.any():
-            return
-        cmd = w.cmd
-        cmd[:, C_ACMD] = np.where(ch, np.minimum(cmd[:, C_ACMD], c.a_cmd_mps2), cmd[:, C_ACMD])
-        cmd[:, C_REQ] = np.where(ch & ~np.isnan(c.brake_request), c.brake_request, cmd[:, C_REQ])
-        # coasting (timetable supplement) goes on while the driver only holds or limits traction (a >= 0)
-        stop_coast = ch & ((c.a_cmd_mps2 < 0.0) | ~np.isnan(c.brake_request) | c.emergency)
-        cmd[:, C_COAST] = np.where(stop_coast, 0.0, cmd[:, C_COAST])
-        self.refresh_forces(e.fleet_arrays, st, w, np.ascontiguousarray(c.emergency & ch), ch)
+        # over the mission commands of the trains it changes; coasting (timetable supplement) goes on while the
+        # driver only holds or limits traction (a >= 0); their forces again
+        self.apply_signal(e.fleet_arrays, st, w, SigOut(
+            np.ascontiguousarray(c.a_cmd_mps2, dtype=float), np.ascontiguousarray(c.brake_request, dtype=float),
+            np.ascontiguousarray(c.emergency, dtype=bool), np.ascontiguousarray(c.changed, dtype=bool)))
 
     def _gate_closed(self, i: int, t_s: float) -> bool:
         """A station interlocking keeps train ``i`` out (its first sections are not free; railnet.stations)."""

@@ -43,6 +43,7 @@ from railnet.engine.kernels import (
 )
 from railnet.power.nodal import solve_core
 from railnet.signalling import compiled as sigc
+from railnet.signalling.supervision import TABLE_CACHE_MAX
 
 # why run_stretch returned
 END_LIMIT, END_PYTHON, END_FLUSH = 0, 1, 2
@@ -54,6 +55,7 @@ N_TOT, N_CNT = 6, 3
 # why a tick went back to Python (StretchRunner.exits): a status change due, a train stopped or newly stalled,
 # then the signalling's reasons (railnet.signalling.compiled.X_*) at X_BASE + reason
 EXIT_DUE, EXIT_MOVED, X_BASE = 0, 1, 2
+TABLE_ROOM_MARGIN = 96  # tables a tick may build are kept this far below the supervisor's cache bound
 N_EXIT = X_BASE + 5
 
 
@@ -242,9 +244,9 @@ def _signal(rt, st, w, sg, has_blocks, t0, dt):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _apply_signal(fl, st, w, c):  # pragma: no cover - compiled
+def apply_signal(fl, st, w, c):  # pragma: no cover - compiled
     """The signalling's command ``c`` over the mission commands of the trains it changes, their forces again
-    (as :meth:`Stepper._signal` does in both phases)."""
+    (the Python step's :meth:`Stepper._signal` calls it too, in both phases)."""
     n = st.s.shape[0]
     ch = np.empty(n, np.bool_)
     emg = np.empty(n, np.bool_)
@@ -331,7 +333,7 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
                         back = True
                         sg.why[0] = X_BASE + x
                         break
-                _apply_signal(fl, st, w, sg.out)
+                apply_signal(fl, st, w, sg.out)
             if solve:
                 head0[:] = w.head
                 for i in range(n):
@@ -562,24 +564,25 @@ class StretchRunner:
                 return SignalCommand(o.a_cmd.copy(), o.request.copy(), o.emergency.copy(), o.changed.copy())
             self._save(sg.sbak, sg.smut)  # restore
             self.spos[:] = 0
-            sp = self.sc.sup
-            if not (x == sigc.X_TABLE and attempt == 0
-                    and len(sp._tables) + int(np.count_nonzero(self.want[:, 0])) <= 4000):
+            if not (x == sigc.X_TABLE and attempt == 0 and self._tables_fit()):
                 return None
-            sigc.build_tables(sp, self.want)
+            sigc.build_tables(self.sc.sup, self.want)
         return None
 
     def _build_tables(self, tick: int) -> bool:
         """Build the EOA tables the last tick found missing (as its Python step would); False where that step
         must run instead: the same tick missed tables again, or the table cache would be cleared meanwhile."""
-        sp = self.sc.sup
-        n_want = int(np.count_nonzero(self.want[:, 0]))
-        if self._rebuilt_at == tick or len(sp._tables) + n_want > 4000:
+        if self._rebuilt_at == tick or not self._tables_fit():
             return False
         self._rebuilt_at = tick
-        sigc.build_tables(sp, self.want)
+        sigc.build_tables(self.sc.sup, self.want)
         self.rebuilt += 1
         return True
+
+    def _tables_fit(self) -> bool:
+        """The EOA tables in ``want`` fit in the supervisor's table cache without it being cleared meanwhile."""
+        n_want = int(np.count_nonzero(self.want[:, 0]))
+        return len(self.sc.sup._tables) + n_want <= TABLE_CACHE_MAX - TABLE_ROOM_MARGIN
 
     def _primed(self) -> bool:
         """The signalling has run once in Python (its per-train state is bound, the active speed restrictions

@@ -56,6 +56,8 @@ _ROWS = ("EBI", "SBI", "Warning", "Permitted", "Indication", "Preindication")
 _EBI, _SBI, _WARN, _PERM, _IND, _PRE = range(6)
 _SHIFT_M = 1.0e5  # curves are built in s + shift so that every target location is > 0 (BrakingCurves requires it)
 
+TABLE_CACHE_MAX = 4096  # curve tables cached by a Supervisor before the cache is cleared
+
 
 class SupervisionError(ValueError):
     """Inconsistent supervision data (e.g. a target behind the train, a deceleration <= 0)."""
@@ -432,7 +434,7 @@ class Supervisor:
                None if svl_m is None else round(svl_m, 3))
         tab = self._tables.get(key)
         if tab is None:
-            if len(self._tables) > 4096:
+            if len(self._tables) > TABLE_CACHE_MAX:
                 self._tables.clear()
                 self._store_n = 0
             cfg = self.cfg
