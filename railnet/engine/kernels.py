@@ -160,7 +160,7 @@ class Bound:
 
 
 # -- step bookkeeping ------------------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def begin_step(st, w, t0, dt):  # pragma: no cover - compiled
     """Start a step at ``t0``: trains on the network (running, dwelling, stalled, or with a status change due in
     the step) get ``dt`` to go. Returns how many are on the network and how many are not yet done (waiting,
@@ -179,7 +179,7 @@ def begin_step(st, w, t0, dt):  # pragma: no cover - compiled
     return n_on, (st.status <= 2).sum()
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def next_phase(st, w, t0):  # pragma: no cover - compiled
     """Activate the trains with step time left; phase start times. Returns (active count, status changes due)."""
     n_act, n_due = 0, 0
@@ -192,7 +192,7 @@ def next_phase(st, w, t0):  # pragma: no cover - compiled
     return n_act, n_due
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def interp(x, xp, fp):  # pragma: no cover - compiled
     """np.interp for one point (same bracket and formula), without the allocation numba's np.interp makes per call
     (measured 0.4 us against 0.04 us: four look-ups per train per phase)."""
@@ -212,7 +212,7 @@ def interp(x, xp, fp):  # pragma: no cover - compiled
 
 
 # -- phase kernels ----------------------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
     """Latch mission triggers, compute commands and forces of every train for the phase; with ``with_loads``,
     also the pantograph demand of the trains present (:func:`loads`, fused to save a call).
@@ -257,12 +257,12 @@ def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
     return n_flags
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _efficiency(P, eta_f, eta_v, eta_tab, eta_nf, eta_nv, i, force_n, v_mps):  # pragma: no cover - compiled
     return chain_efficiency(P[i, P_ETA], eta_f[i], eta_v[i], eta_tab[i], eta_nf[i], eta_nv[i], force_n, v_mps)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _phase_force(P_all, trac_row, trac_tv, trac_tf, trac_tn, eb_row, eb_tv, eb_tf, eb_tn, i, v, grad, curv, cmd, hold,
                  remaining, emergency, out):  # pragma: no cover - compiled
     # the fleet's arrays one by one, not the record: a record passed to a function costs a reference count
@@ -280,7 +280,7 @@ def _phase_force(P_all, trac_row, trac_tv, trac_tf, trac_tn, eb_row, eb_tv, eb_t
                    grad, curv, cmd[0], cmd[1], cmd[2] > 0, hold, np.inf, out, emergency)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def refresh_forces(fl, st, w, emergency, mask):  # pragma: no cover - compiled
     """Recompute the forces of the trains in ``mask`` after their commands changed (signalling)."""
     for i in range(st.v.shape[0]):
@@ -290,7 +290,7 @@ def refresh_forces(fl, st, w, emergency, mask):  # pragma: no cover - compiled
                          w.remaining[i], emergency[i], w.force[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def loads(fl, st, w, present, dt):  # pragma: no cover - compiled
     """Pantograph demand [W] of the phase's forces at the step's mean speed, into ``w.demand`` (0 off the line).
 
@@ -311,7 +311,7 @@ def loads(fl, st, w, present, dt):  # pragma: no cover - compiled
         w.demand[i] = pantograph_power_w(F[F_T], F[F_EB], v_mid, eta, fl.P[i, P_AUX], rg)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _limit_to_supply(P, force, trac_el, regen_offer, v, curtailed_w, rheostat_w, i):  # pragma: no cover - compiled
     """Reduce traction to what the line supplies; without a rheostat, electric braking to what it takes back
     (the pneumatic brake makes up the difference)."""
@@ -334,7 +334,7 @@ def _limit_to_supply(P, force, trac_el, regen_offer, v, curtailed_w, rheostat_w,
         F[F_A] = 0.0 if (v[i] <= 0.0 and acc < 0.0) else acc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def move(fl, rt, st, w, J, sup, use_supply, first, stall_s):  # pragma: no cover - compiled
     """One phase for every active train: supply limits (``use_supply``), the phase's duration (up to the next
     mode change in the ``first`` phase, else the step's rest), the exact advance and its ledger ``J``, brake
@@ -384,7 +384,7 @@ def move(fl, rt, st, w, J, sup, use_supply, first, stall_s):  # pragma: no cover
     return out
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _duration(mrsp_s, mrsp_v, lim_s, lim_v, stop_s, coast_s, brake_at, decel, brake_at_t, s, v, status, pending,
               next_stop, latched, force, cmd, remaining, now, active, i, first):  # pragma: no cover - compiled
     """Duration of this phase for train ``i`` [s]: up to its next mode change (first phase) or the step's rest;
@@ -404,7 +404,7 @@ def _duration(mrsp_s, mrsp_v, lim_s, lim_v, stop_s, coast_s, brake_at, decel, br
     return d, (d if (status[i] != WAITING and status[i] != DONE) else 0.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _advance(P, s, v, acc_all, force, eta, dur_present, stopped, t_move, J, i):  # pragma: no cover - compiled
     """Move train ``i`` for its phase under constant forces; book the work of each force exactly.
 
@@ -460,7 +460,7 @@ def _advance(P, s, v, acc_all, force, eta, dur_present, stopped, t_move, J, i): 
     t_move[i] = tm
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def book_supply(J, on_net, sup, dt, onboard_w, with_onboard, has_rheostat):  # pragma: no cover - compiled
     """Electrical ledger of the trains on the network from the step's snapshot (power held over the step);
     returns the lowest and highest positive pantograph voltage [V] of the step (inf, -inf if none).
@@ -488,7 +488,7 @@ def book_supply(J, on_net, sup, dt, onboard_w, with_onboard, has_rheostat):  # p
     return vmin, vmax
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def record_rows(buf, pos, mask, t, head, v, v_start, acc, dt):  # pragma: no cover - compiled
     """Append one row per train in ``mask`` to ``buf`` from ``pos``; returns the new fill position.
 

@@ -137,7 +137,7 @@ class Bufs(NamedTuple):
     pos: np.ndarray
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def net_solve(na, V, on_net, head, power, out, sub):  # pragma: no cover - compiled
     """:meth:`NetworkSupply.solve` without storage, limiter filter or rail model: the trains in ``on_net`` at
     chainage ``head`` [m] drawing ``power`` [W]; per-train results into ``out`` (a TrainSupply; zeros and NaN
@@ -187,7 +187,7 @@ def net_solve(na, V, on_net, head, power, out, sub):  # pragma: no cover - compi
     return Vn, fb[q], fb[q + 1], fb[q + 2], fb[q + 3], fb[q + 4] != 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _save(mut, bak):  # pragma: no cover - compiled
     f1, i1, b1, f2 = mut
     g1, j1, c1, g2 = bak
@@ -201,12 +201,12 @@ def _save(mut, bak):  # pragma: no cover - compiled
         g2[k][:, :] = f2[k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _restore(mut, bak):  # pragma: no cover - compiled
     _save(bak, mut)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _log_flags(st, w, ev, pos):  # pragma: no cover - compiled
     """The flags :func:`plan` raised, as the ordinary step logs them (all requests, then all braking points)."""
     n = st.s.shape[0]
@@ -225,7 +225,7 @@ def _log_flags(st, w, ev, pos):  # pragma: no cover - compiled
     return pos
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _signal(rt, st, w, sg, has_blocks, t0, dt):  # pragma: no cover - compiled
     """:meth:`Stepper._signal` of the first phase: the signalling of every train into ``sg.out``; returns
     ``X_NONE`` or why Python is needed."""
@@ -243,7 +243,7 @@ def _signal(rt, st, w, sg, has_blocks, t0, dt):  # pragma: no cover - compiled
                             sg.S, sg.D, sg.out, sg.bev, sg.sev, sg.spos, sg.want)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def apply_signal(fl, st, w, c):  # pragma: no cover - compiled
     """The signalling's command ``c`` over the mission commands of the trains it changes, their forces again
     (the Python step's :meth:`Stepper._signal` calls it too, in both phases)."""
@@ -271,7 +271,7 @@ def apply_signal(fl, st, w, c):  # pragma: no cover - compiled
     refresh_forces(fl, st, w, emg, ch)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, head0, na, V, bk, bufs, sg,
                 k0, k1, dt, horizon_s, stall_s, network, record, rheostat, sig_on, has_blocks
                 ):  # pragma: no cover - compiled

@@ -49,14 +49,14 @@ F_T, F_EB, F_PB, F_R, F_G, F_A, F_BAV = range(7)
 N_FORCE = 7
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def acceleration_mps2(tractive_n: float, brake_electric_n: float, brake_pneumatic_n: float, resistance_n: float,
                       gradient_n: float, inertial_mass_kg: float) -> float:
     """Eq 3.1: m_i a = F_t - F_eb - F_pb - R - m g i (gradient force positive uphill)."""
     return (tractive_n - brake_electric_n - brake_pneumatic_n - resistance_n - gradient_n) / inertial_mass_kg
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def phase_mean_speed_mps(v_mps: float, accel_mps2: float, duration_s: float) -> float:
     """Mean speed [m/s] while moving over a phase of constant acceleration starting at ``v_mps``.
 
@@ -66,7 +66,7 @@ def phase_mean_speed_mps(v_mps: float, accel_mps2: float, duration_s: float) -> 
     return max(v_mps + 0.5 * accel_mps2 * duration_s, 0.5 * v_mps)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def forces_one(P: np.ndarray, trac_row: np.ndarray, trac_tv: np.ndarray, trac_tf: np.ndarray, trac_tn: int,
                eb_row: np.ndarray, eb_tv: np.ndarray, eb_tf: np.ndarray, eb_tn: int, v: float, gradient: float,
                curve_pm: float, a_cmd: float, request: float, coast: bool, hold: bool, cap_n: float,
@@ -125,7 +125,7 @@ def forces_one(P: np.ndarray, trac_row: np.ndarray, trac_tv: np.ndarray, trac_tf
     out[F_T], out[F_EB], out[F_PB], out[F_R], out[F_G], out[F_A], out[F_BAV] = ft, eb, pb, resist, grav, acc, b_av
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _resolve(P, trac_row, trac_tv, trac_tf, trac_tn, eb_row, eb_tv, eb_tf, eb_tn, v, gradient, curve_pm, a_cmd,
              request, coast, hold, cap_n, out):  # pragma: no cover - compiled
     for i in range(v.shape[0]):

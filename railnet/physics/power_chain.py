@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pantograph_power_w(tractive_n: float, brake_electric_n: float, v_mps: float, eta: float, aux_w: float,
                        regenerative: bool) -> float:
     """Power [W] drawn at the pantograph (negative: returned to the line), Eq 3.8 with 3.17 and 3.18.
@@ -26,7 +26,7 @@ def pantograph_power_w(tractive_n: float, brake_electric_n: float, v_mps: float,
     return p
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def chain_efficiency(eta_const: float, grid_f: np.ndarray, grid_v: np.ndarray, table: np.ndarray, nf: int, nv: int,
                      force_n: float, v_mps: float) -> float:
     """Wheel-to-pantograph efficiency: ``eta_const``, or bilinear in the map over (|F| [N], |v| [m/s]) when
@@ -53,7 +53,7 @@ def chain_efficiency(eta_const: float, grid_f: np.ndarray, grid_v: np.ndarray, t
             + tf * tv * table[i1, j1])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def positive_part(p0: float, p1: float, dt_s: float) -> float:
     """Integral over ``dt_s`` of max(p, 0) for p varying linearly from p0 to p1 (exact)."""
     if p0 >= 0.0 and p1 >= 0.0:

@@ -10,7 +10,7 @@ from railnet.units import G_MPS2
 __all__ = ["G_MPS2", "davis_n", "curve_resistance_per_mille"]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def davis_n(v_mps, a_n, b_n_per_mps, c_n_per_mps2):  # scalars or arrays
     """Running resistance [N] = A + B v + C v^2 (absolute Davis form), opposing the motion."""
     v = abs(v_mps)

@@ -249,7 +249,7 @@ def _pack_eta_maps(params: list[VehicleParams]) -> tuple[np.ndarray, ...]:
     return gf, gv, tab, nf, nv
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _efficiency_many(fl, force_n, v_mps):  # pragma: no cover - compiled
     out = np.empty(v_mps.shape[0])
     for i in range(v_mps.shape[0]):

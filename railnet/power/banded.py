@@ -12,19 +12,19 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def band_alloc(n, kl, ku):  # pragma: no cover - compiled
     """A zero band matrix of order n with kl sub- and ku super-diagonals (plus kl rows of fill-in)."""
     return np.zeros((n, 2 * kl + ku + 1))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def band_add(ab, kl, ku, i, c, v):  # pragma: no cover - compiled
     """A[i, c] += v."""
     ab[c, kl + ku + i - c] += v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def band_lu(ab, kl, ku, piv):  # pragma: no cover - compiled
     """Factorise in place (P A = L U, partial pivoting); piv[j] = row swapped with j.
 
@@ -68,7 +68,7 @@ def band_lu(ab, kl, ku, piv):  # pragma: no cover - compiled
     return True, neg
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def band_solve(ab, kl, ku, piv, b):  # pragma: no cover - compiled
     """Solve A x = b in place with the factors of :func:`band_lu`."""
     n = ab.shape[0]
@@ -94,13 +94,13 @@ def band_solve(ab, kl, ku, piv, b):  # pragma: no cover - compiled
 # ---- symmetric band matrices: lower band stored by column, A[c + d, c] at ``sb[c, d]`` (d = 0..k)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sym_alloc(n, k):  # pragma: no cover - compiled
     """A zero symmetric band matrix of order n and half-bandwidth k."""
     return np.zeros((n, k + 1))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def sym_add(sb, i, c, v):  # pragma: no cover - compiled
     """A[i, c] += v and A[c, i] += v for i != c (one call per symmetric pair); A[i, i] += v."""
     if i >= c:
@@ -109,7 +109,7 @@ def sym_add(sb, i, c, v):  # pragma: no cover - compiled
         sb[i, c - i] += v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ldl(sb):  # pragma: no cover - compiled
     """L D L' in place without pivoting (unit L below the diagonal, D on it); False as soon as a pivot is not
     positive, i.e. exactly when A is not positive definite (then ``sb`` is spoiled: factorise a copy)."""
@@ -130,7 +130,7 @@ def ldl(sb):  # pragma: no cover - compiled
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ldl_solve(sb, b):  # pragma: no cover - compiled
     """Solve A x = b in place with the factors of :func:`ldl`."""
     n, w = sb.shape
@@ -149,7 +149,7 @@ def ldl_solve(sb, b):  # pragma: no cover - compiled
         b[j] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sym_to_band(sb):  # pragma: no cover - compiled
     """The general band form (for :func:`band_lu`) of a symmetric band matrix: (ab, kl = ku = k)."""
     n, w = sb.shape

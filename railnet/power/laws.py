@@ -46,7 +46,7 @@ CONV_N = 7
 KIND_DRAW, KIND_REGEN, KIND_IDLE, KIND_CONV, KIND_SUB = 0, 1, 2, 3, 4
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def locate(seg_f, seg_i, opt_f, ti, pos_in):  # pragma: no cover - compiled
     """Segment index, fraction along it and connected flag for loads at (track index, chainage [m])."""
     nl = len(ti)
@@ -81,7 +81,7 @@ def locate(seg_f, seg_i, opt_f, ti, pos_in):  # pragma: no cover - compiled
     return si, t, ok
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def lv_factor(s, opt_f):  # pragma: no cover - compiled
     """Low-voltage limitation factor k(u) in [0, 1] and dk/du [1/V] (C1 ramp with rounded ends)."""
     width = opt_f[OPT_LV_WIDTH]
@@ -102,7 +102,7 @@ def lv_factor(s, opt_f):  # pragma: no cover - compiled
     return min(max(k, 0.0), 1.0), dk / width
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def sub_law(s, sub_f, k):  # pragma: no cover - compiled
     """Substation k at busbar voltage s: (current i [A], Norton correction js [A], d js/ds [S], limited, conducting)."""
     E = sub_f[k, SUB_EMF]
@@ -134,7 +134,7 @@ def sub_law(s, sub_f, k):  # pragma: no cover - compiled
     return i, i - (E - s) / R, di + 1.0 / R, limited, conducting
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def port_laws(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, u, j, du, dj):  # pragma: no cover - compiled
     """Laws of every port at parameters s: u [V], j (injection into the line [A]), du/ds, dj/ds (in place).
 

@@ -77,7 +77,7 @@ NOD_GFAC, NOD_G, NOD_RANK, NOD_PNODE, NOD_RHS0, NOD_DIMS, NOD_EA, NOD_EB, NOD_EG
 DIM_KG, DIM_N, DIM_TRAIN_NODES, DIM_REFINE = 0, 1, 2, 3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _g_solve_raw(nod, rhs):  # pragma: no cover - compiled
     """V = G^-1 rhs (node numbering), with G's banded L D L' factors in chainage order."""
     rank = nod[NOD_RANK]
@@ -92,7 +92,7 @@ def _g_solve_raw(nod, rhs):  # pragma: no cover - compiled
     return V
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _g_mv(nod, V):  # pragma: no cover - compiled
     """G V from the snapshot's edge list (conductance x voltage difference: exact for short pieces) and the
     substations' Norton conductances."""
@@ -109,7 +109,7 @@ def _g_mv(nod, V):  # pragma: no cover - compiled
     return y
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _g_solve(nod, rhs):  # pragma: no cover - compiled
     """V = G^-1 rhs, refined where a train sits millimetres from a node: that adds a conductance of ~1e7 S
     beside the substations' ~10 S; the residual, computed from voltage differences, restores the digits
@@ -128,7 +128,7 @@ def _g_solve(nod, rhs):  # pragma: no cover - compiled
     return V
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj):  # pragma: no cover - compiled
     """Port residual F = u(s) - V[node] with V = G^-1 (b + E j(s)) (in place, with the laws' derivatives);
     returns (max |F| or NaN, V)."""
@@ -150,7 +150,7 @@ def _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj
     return nF, V
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pragma: no cover - compiled
     """Damped Newton on the nodal system from port parameters s0 (traction scaled by ``scale``):
     (converged, s, iterations, V, j) with the node voltages V and port injections j at the s returned (its last
@@ -249,7 +249,7 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     return conv, s, it, V, j
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, sub_f, rhs_fixed,
               pa, pt, pseg, m):  # pragma: no cover - compiled
     """The snapshot's nodal system (a tuple, items named by the NOD_* indices): G's symmetric banded L D L'
@@ -366,7 +366,7 @@ def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, s
     return g_fac, g_sym, rank, pnode, rhs0, dims, ea, eb, eg, gsub
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_pos, b, opt_f, Vw,
                ti, pos, P_in, vmax_in, inj, ci, cf):  # pragma: no cover - compiled
     """One snapshot (see :meth:`railnet.power.solver.PowerNetwork.solve`). Converters: ``ci`` = (node, track

@@ -546,7 +546,7 @@ class BlockSystem:
         return lay.track, lay.direction, float(lay.signal_m[lay.signal_ids.index(signal_id)])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _block_step(b_off, tc_off, sec_off, lay_dir, lay_track, lay_uend, lay_overlap, lay_sighting, boards, l3, tc,
                 tc_ends, blk_of_tc, sec_lo, sec_hi, sec_sys, held, margin, soft, track_code, pres, direction, head_m,
                 length_m, v, dec, last_board, passed, spad, entry_lay, entry_own,
@@ -579,7 +579,7 @@ def _block_step(b_off, tc_off, sec_off, lay_dir, lay_track, lay_uend, lay_overla
     return eoa, svl, info, system, emergency, next_idx, next_lay, next_asp, spad_new, aspects, head_u
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _system_at(sec_lo, sec_hi, sec_sys, u):  # pragma: no cover - compiled
     k = np.searchsorted(sec_lo, u, side="right") - 1
     if k >= 0 and u < sec_hi[k]:
@@ -587,7 +587,7 @@ def _system_at(sec_lo, sec_hi, sec_sys, u):  # pragma: no cover - compiled
     return CONVENTIONAL
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _layout_step(li, d, boards, l3, tc, tc_ends, blk_of_tc, sec_lo, sec_hi, sec_sys, u_end, overlap, sighting,
                  margin, soft, held, on_track, direction, head_u, lo_m, hi_m, v, dec, last_board, passed, spad,
                  entry_lay, entry_own, entry_held, eoa, svl, info, system, emergency, next_idx, next_lay, next_asp,
@@ -720,12 +720,12 @@ def _layout_step(li, d, boards, l3, tc, tc_ends, blk_of_tc, sec_lo, sec_hi, sec_
     return aspects
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _board(boards, k):  # pragma: no cover - compiled
     return boards[k] if k < boards.shape[0] else np.inf
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _seen(k, held, count, unavailable, own_lo, own_hi):  # pragma: no cover - compiled
     """The aspect signal ``k`` showed a train: its own occupation of block ``k`` does not count."""
     mine = 1 if own_lo <= k <= own_hi else 0

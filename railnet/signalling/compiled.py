@@ -231,7 +231,7 @@ def state_arrays(B: BlockArrays, S: SupArrays, D: DrvArrays) -> tuple:
             (B.spad, B.entry_held, S.trip, D.engaged, D.alert))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _ambiguous(x):  # pragma: no cover - compiled
     """``x`` rounded to the mm could differ between numpy (scale, rint) and Python (exact decimal) rounding."""
     if not np.isfinite(x):
@@ -241,7 +241,7 @@ def _ambiguous(x):  # pragma: no cover - compiled
     return abs(f - 0.5) < 1e-6
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lookup(S, tk, e, sv):  # pragma: no cover - compiled
     for k in range(S.store_n):
         q = S.store_key[k]
@@ -250,7 +250,7 @@ def _lookup(S, tk, e, sv):  # pragma: no cover - compiled
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def signal_step(t_s, s, v, head, present, on_track, nxt, a_mis, dt, has_blocks, B, S, D, out, bev, sev, spos,
                 want):  # pragma: no cover - compiled
     """The signalling of every train for the step starting at ``t_s`` (see the module docstring) into ``out``.
@@ -379,19 +379,19 @@ def signal_step(t_s, s, v, head, present, on_track, nxt, a_mis, dt, has_blocks, 
     return X_NONE
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _fmin(x, y):  # pragma: no cover - compiled
     """``np.minimum`` of two floats (NaN propagates)."""
     return x if (x < y or x != x) else y
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _fmax(x, y):  # pragma: no cover - compiled
     """``np.maximum`` of two floats (NaN propagates)."""
     return x if (x > y or x != x) else y
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sup_events(t_s, pos, v, old, new, reason, trip_ev, zone_old, zone, status_old, status, sev, p
                 ):  # pragma: no cover - compiled
     """The records :meth:`Supervisor._emit_changes` would write, in its order."""
@@ -413,7 +413,7 @@ def _sup_events(t_s, pos, v, old, new, reason, trip_ev, zone_old, zone, status_o
     return p
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _sev(sev, p, t, kind, i, x, v, a, b, c, d):  # pragma: no cover - compiled
     r = sev[p]
     r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8] = t, kind, i, x, v, a, b, c, d

@@ -122,7 +122,7 @@ class DriverModel:
         return DriverCommand(a_cmd, self.engaged.copy(), lim)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _drive(t_s, s, v, a_mis, tau, act, perm, perm_a, status, interv, eoa, info, reaction, late, decel, margin,
            stop_margin, cue_since, engaged, alert, a_cmd, lim_out):  # pragma: no cover - compiled
     """The driver of every train (see the module docstring); reaction state updated in place."""

@@ -213,7 +213,7 @@ class CurveTable:
         return _table_distances(self.dist, self.v_grid, float(speed_mps))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _table_speeds(d: np.ndarray, v: np.ndarray, distance_m: float) -> np.ndarray:  # pragma: no cover - compiled
     """Inverse of each (non-decreasing) row of ``d`` at ``distance_m``: the speed on grid ``v`` (linear)."""
     nr, nv = d.shape
@@ -237,7 +237,7 @@ def _table_speeds(d: np.ndarray, v: np.ndarray, distance_m: float) -> np.ndarray
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _table_distances(d: np.ndarray, v: np.ndarray, speed_mps: float) -> np.ndarray:  # pragma: no cover - compiled
     out = np.empty(d.shape[0])
     for r in range(d.shape[0]):
@@ -566,7 +566,7 @@ class Supervisor:
 
 
 # ---- compiled per-step supervision ---------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _changed_eoa(s, eoa, svl, act, key):  # pragma: no cover - compiled
     """Trains whose EOA/SvL (to the mm, as the table cache keys them) differs from the one their slot holds."""
     n = s.shape[0]
@@ -578,7 +578,7 @@ def _changed_eoa(s, eoa, svl, act, key):  # pragma: no cover - compiled
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _ramp1(v, dv_min, dv_max, v_min, v_max):  # pragma: no cover - compiled
     if v <= v_min:
         return dv_min
@@ -586,7 +586,7 @@ def _ramp1(v, dv_min, dv_max, v_min, v_max):  # pragma: no cover - compiled
     return min(dv_min + c * (v - v_min), dv_max)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _speeds_into(d, vg, nv, distance, out):  # pragma: no cover - compiled
     """Inverse of each (non-decreasing) row of a padded table at ``distance`` (as :func:`_table_speeds`, by
     bisection)."""
@@ -603,7 +603,7 @@ def _speeds_into(d, vg, nv, distance, out):  # pragma: no cover - compiled
             out[r] = vg[j] + w * (vg[j + 1] - vg[j])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _interp1(x, xp, fp, n):  # pragma: no cover - compiled
     """``np.interp(x, xp[:n], fp[:n])`` for a scalar ``x`` and strictly increasing ``xp`` (the same arithmetic as
     numpy's and numba's, without their array allocations)."""
@@ -625,7 +625,7 @@ def _interp1(x, xp, fp, n):  # pragma: no cover - compiled
     return r
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _target(kind, x, tv, d, vg, nv, rel, s, v, la, fx, lim, st, sp, floor):  # pragma: no cover - compiled
     """Fold one target into the limits ``lim`` and the zone state ``st`` = [zone, best_perm, ts, tv, tsm_kind,
     tsm_x, ahead, tsm_prev_kind, tsm_prev_x] of one train (SUBSET-026 3.13.10, as ``Supervisor`` documents)."""
@@ -667,7 +667,7 @@ def _target(kind, x, tv, d, vg, nv, rel, s, v, la, fx, lim, st, sp, floor):  # p
             st[2], st[3] = x, tv
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _supervise_all(s, v, eoa, act, has_stop, stop_x, la, mb, mv, fixed, sx, sv, stab, sd, svg, snv,
                    ed, ev, env, erel, pd, pv, pnv, prel, tsm_kind, tsm_x, out, zone):  # pragma: no cover - compiled
     """Limits at the front of every train: out[i] = [mrsp, ebi, sbi, warning, permitted, indication, permitted
@@ -728,7 +728,7 @@ def _supervise_all(s, v, eoa, act, has_stop, stop_x, la, mb, mv, fixed, sx, sv, 
         out[i, 7], out[i, 8] = st[2], st[3]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _supervision_step(s, v, eoa, nxt, act, emg, supervise_stops, stops, n_stops, la, mb, mv, fixed, sx, sv, stab, sd,
                       svg, snv, ed, ev, env, erel, pd, pv, pnv, prel, tsm_kind, tsm_x, sbc, eoa_trip, trip_tol,
                       eb_release_permitted, trip, old, zone_old, status_old):  # pragma: no cover - compiled
@@ -760,7 +760,7 @@ def _supervision_step(s, v, eoa, nxt, act, emg, supervise_stops, stops, n_stops,
     return lim, zone, new, status, reason, trip_ev, changed
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _interventions(s, v, eoa, act, emg, lim, zone, sbc, eoa_trip, trip_tol, eb_release_permitted, trip, old, new,
                    reason, trip_ev, status):  # pragma: no cover - compiled
     """Service/emergency interventions, their revocation and the statuses of every train (in place)."""
