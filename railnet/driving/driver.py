@@ -85,7 +85,7 @@ class RouteArrays(NamedTuple):
     direction: np.ndarray
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def mrsp_one(mrsp_s: np.ndarray, mrsp_v: np.ndarray, s: float) -> float:
     """Static speed limit [m/s] at running position ``s`` (breakpoints sorted, first -inf)."""
     k = 0
@@ -97,7 +97,7 @@ def mrsp_one(mrsp_s: np.ndarray, mrsp_v: np.ndarray, s: float) -> float:
     return mrsp_v[k]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def envelope_one(lim_s: np.ndarray, lim_v: np.ndarray, stop_s: float, d: float, s: float
                  ) -> tuple[float, float, float]:
     """Braking envelope at ``s``: (allowed v^2 [m2/s2], binding target position [m], its speed [m/s])."""
@@ -113,7 +113,7 @@ def envelope_one(lim_s: np.ndarray, lim_v: np.ndarray, stop_s: float, d: float, 
     return e_lim, ts, tv
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def command_one(mrsp_s, mrsp_v, lim_s, lim_v, stop_s, coast_s, request, d, s, v, next_stop, latched, hold, dur,
                 out) -> None:  # pragma: no cover - compiled
     """Driver command for one train at (s [m], v [m/s]) for a phase of ``dur`` seconds, into ``out``."""
@@ -178,7 +178,7 @@ def time_to_position(s: float, v: float, a: float, s_p: float) -> float:
     return 2.0 * delta / den if den > 0 else np.inf
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def event_time_one(mrsp_s, mrsp_v, lim_s, lim_v, stop_s, coast_s, brake_at, d, s, v, a, cmd, next_stop, latched,
                    dur) -> float:  # pragma: no cover - compiled
     """Time within the phase at which one train's driving mode changes (inf if it does not)."""

@@ -192,7 +192,7 @@ def next_phase(st, w, t0):  # pragma: no cover - compiled
     return n_act, n_due
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def interp(x, xp, fp):  # pragma: no cover - compiled
     """np.interp for one point (same bracket and formula), without the allocation numba's np.interp makes per call
     (measured 0.4 us against 0.04 us: four look-ups per train per phase)."""
@@ -252,7 +252,9 @@ def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
                      i, v, grad, curv, w.cmd[i], hold, w.remaining[i], False, w.force[i])
         n_flags += w.flags[i, 0] + w.flags[i, 1]
     if with_loads:
-        present = w.active & (st.status != WAITING) & (st.status != DONE)
+        present = np.empty(st.s.shape[0], np.bool_)  # a loop: the array expression costs ~2 us of temporaries
+        for i in range(st.s.shape[0]):
+            present[i] = w.active[i] and st.status[i] != WAITING and st.status[i] != DONE
         loads(fl, st, w, present, dt)
     return n_flags
 

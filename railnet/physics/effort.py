@@ -18,7 +18,7 @@ CURVE_KIND, CURVE_F0, CURVE_FB, CURVE_P, CURVE_V2, CURVE_VMAX = range(6)
 N_CURVE = 6
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def effort_n(row: np.ndarray, tab_v: np.ndarray, tab_f: np.ndarray, tab_n: int, v_mps: float) -> float:
     """Force [N] of one packed curve at speed ``v_mps`` (kind 0 parametric, 1 tabulated, -1 none)."""
     v = abs(v_mps)

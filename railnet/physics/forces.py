@@ -66,7 +66,7 @@ def phase_mean_speed_mps(v_mps: float, accel_mps2: float, duration_s: float) -> 
     return max(v_mps + 0.5 * accel_mps2 * duration_s, 0.5 * v_mps)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def forces_one(P: np.ndarray, trac_row: np.ndarray, trac_tv: np.ndarray, trac_tf: np.ndarray, trac_tn: int,
                eb_row: np.ndarray, eb_tv: np.ndarray, eb_tf: np.ndarray, eb_tn: int, v: float, gradient: float,
                curve_pm: float, a_cmd: float, request: float, coast: bool, hold: bool, cap_n: float,

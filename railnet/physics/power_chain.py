@@ -26,7 +26,7 @@ def pantograph_power_w(tractive_n: float, brake_electric_n: float, v_mps: float,
     return p
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def chain_efficiency(eta_const: float, grid_f: np.ndarray, grid_v: np.ndarray, table: np.ndarray, nf: int, nv: int,
                      force_n: float, v_mps: float) -> float:
     """Wheel-to-pantograph efficiency: ``eta_const``, or bilinear in the map over (|F| [N], |v| [m/s]) when
