@@ -492,7 +492,8 @@ def book_supply(J, on_net, sup, dt, onboard_w, with_onboard, has_rheostat):  # p
 
 @njit(cache=True, error_model="numpy")
 def record_rows(buf, pos, mask, t, head, v, v_start, acc, dt):  # pragma: no cover - compiled
-    """Append one row per train in ``mask`` to ``buf`` from ``pos``; returns the new fill position.
+    """Append one row per train in ``mask`` to ``buf`` (column-major, see railnet.engine.recorder) from ``pos``;
+    returns the new fill position.
 
     Columns: train index, t_s, position_m, speed_mps, accel_mps2, then step means of tractive, electric and
     pneumatic brake, resistance, gradient forces [N], wheel, pantograph, rheostat and pneumatic brake power [W].
@@ -500,13 +501,12 @@ def record_rows(buf, pos, mask, t, head, v, v_start, acc, dt):  # pragma: no cov
     for i in range(mask.shape[0]):
         if not mask[i]:
             continue
-        r = buf[pos]
-        r[0] = i
-        r[1] = t
-        r[2] = head[i]
-        r[3] = v[i]
-        r[4] = (v[i] - v_start[i]) / dt
+        buf[pos, 0] = i
+        buf[pos, 1] = t
+        buf[pos, 2] = head[i]
+        buf[pos, 3] = v[i]
+        buf[pos, 4] = (v[i] - v_start[i]) / dt
         for k in range(N_ACC):
-            r[5 + k] = acc[i, k] / dt
+            buf[pos, 5 + k] = acc[i, k] / dt
         pos += 1
     return pos

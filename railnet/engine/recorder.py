@@ -43,7 +43,7 @@ class Recorder:
         self.tracks = pa.array([str(t) for t in tracks], pa.large_string())
         self.n = len(train_ids)
         self.store = store if store is not None else TableStore()
-        self.buf = np.zeros((max(self.store.chunk_rows, self.n), 1 + len(self.columns)))
+        self.buf = self._new_buffer()
         self.pos = 0
         dtypes = {"train_id": "str", "track": "str", **{c: "float64" for c in self.columns}}
         self.trains = self.store.table("trains", dtypes, sort_by=("train_id", "t_s"))
@@ -55,6 +55,11 @@ class Recorder:
         self.sub_t = np.zeros(steps)
         self.sub_buf = np.zeros((4, steps, k))  # voltage_v, current_a, power_w, conducting per step
         self.sub_pos = 0
+
+    def _new_buffer(self) -> np.ndarray:
+        """A trains buffer, column-major: a flush hands its columns to pandas as they are (no copy) and takes a
+        new one (a transposing copy of a row-major buffer cost twice the fresh pages)."""
+        return np.zeros((max(self.store.chunk_rows, self.n), 1 + len(self.columns)), order="F")
 
     def record(self, mask: np.ndarray, t_s: float, head_m: np.ndarray, v_mps: np.ndarray, v_start: np.ndarray,
                acc: np.ndarray, dt_s: float, network: tuple[np.ndarray, np.ndarray] | None = None) -> None:
@@ -75,8 +80,8 @@ class Recorder:
             return
         b = self.buf[: self.pos]
         idx = b[:, 0].astype(np.int64)
-        # one float block, copied (the buffer is reused) straight into pandas' column-major layout
-        df = pd.DataFrame(np.ascontiguousarray(b[:, 1:].T).T, columns=list(self.columns), copy=False)
+        df = pd.DataFrame(b[:, 1:], columns=list(self.columns), copy=False)  # the buffer's columns, not copied
+        self.buf = self._new_buffer()
         df.insert(0, "track", _labels(self.tracks, idx))
         df.insert(0, "train_id", _labels(self.train_ids, idx))
         self.pos = 0
