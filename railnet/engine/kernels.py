@@ -166,6 +166,7 @@ def begin_step(st, w, t0, dt):  # pragma: no cover - compiled
     the step) get ``dt`` to go. Returns how many are on the network and how many are not yet done (waiting,
     running or dwelling)."""
     n_on = 0
+    n_live = 0
     for i in range(st.s.shape[0]):
         k = st.status[i]
         on = k == RUNNING or k == 2 or k == 4 or st.pending[i] < t0 + dt
@@ -176,7 +177,8 @@ def begin_step(st, w, t0, dt):  # pragma: no cover - compiled
         for c in range(w.acc.shape[1]):
             w.acc[i, c] = 0.0
         n_on += on
-    return n_on, (st.status <= 2).sum()
+        n_live += k <= 2
+    return n_on, n_live
 
 
 @njit(cache=True, error_model="numpy")

@@ -125,8 +125,7 @@ def ldl(sb):  # pragma: no cover - compiled
             if lc != 0.0:
                 for r in range(c, km + 1):
                     sb[j + c, r - c] -= sb[j, r] * lc
-        for i in range(1, km + 1):
-            sb[j, i] /= d
+            sb[j, c] = lc  # row j is read above only from column c on: its L entry now (one division, not two)
     return True
 
 

@@ -239,7 +239,16 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
         for p in range(m):
             s[p] = s_new[p]
         nF = nF_new
-        if not np.isfinite(nF) or np.max(np.abs(s)) > s_bound:
+        if not np.isfinite(nF):
+            return False, s, it, V, j
+        s_top, s_nan = 0.0, False  # np.max(np.abs(s)) without its temporary (NaN propagates as in np.max)
+        for p in range(m):
+            a = abs(s[p])
+            if a != a:
+                s_nan = True
+            elif a > s_top:
+                s_top = a
+        if not s_nan and s_top > s_bound:
             return False, s, it, V, j
     conv = nF < tol and sign_ok
     if conv and opt_f[OPT_LV_ON] == 0.0:
