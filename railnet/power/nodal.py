@@ -78,17 +78,24 @@ DIM_KG, DIM_N, DIM_TRAIN_NODES, DIM_REFINE = 0, 1, 2, 3
 
 
 @njit(cache=True, error_model="numpy")
-def _g_solve_raw(nod, rhs):  # pragma: no cover - compiled
-    """V = G^-1 rhs (node numbering), with G's banded L D L' factors in chainage order."""
+def _g_solve_into(nod, rhs, x, V):  # pragma: no cover - compiled
+    """V = G^-1 rhs (node numbering, into ``V``), with G's banded L D L' factors in chainage order (``x``:
+    workspace of the node count)."""
     rank = nod[NOD_RANK]
     N = len(rank)
-    x = np.empty(N)
     for i in range(N):
         x[rank[i]] = rhs[i]
     ldl_solve(nod[NOD_GFAC], x)
-    V = np.empty(N)
     for i in range(N):
         V[i] = x[rank[i]]
+
+
+@njit(cache=True, error_model="numpy")
+def _g_solve_raw(nod, rhs):  # pragma: no cover - compiled
+    """V = G^-1 rhs (node numbering), with G's banded L D L' factors in chainage order."""
+    N = len(nod[NOD_RANK])
+    V = np.empty(N)
+    _g_solve_into(nod, rhs, np.empty(N), V)
     return V
 
 
@@ -110,13 +117,12 @@ def _g_mv(nod, V):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
-def _g_solve(nod, rhs):  # pragma: no cover - compiled
-    """V = G^-1 rhs, refined where a train sits millimetres from a node: that adds a conductance of ~1e7 S
-    beside the substations' ~10 S; the residual, computed from voltage differences, restores the digits
-    elimination loses there (iterative refinement until the correction is below 1e-10 V, at most 4 steps)."""
-    V = _g_solve_raw(nod, rhs)
+def _refine(nod, rhs, V):  # pragma: no cover - compiled
+    """Iterative refinement of V = G^-1 rhs in place where a train sits millimetres from a node: that adds a
+    conductance of ~1e7 S beside the substations' ~10 S; the residual, computed from voltage differences,
+    restores the digits elimination loses there (until the correction is below 1e-10 V, at most 4 steps)."""
     if nod[NOD_DIMS][DIM_REFINE] == 0:
-        return V
+        return
     for _ in range(4):
         dV = _g_solve_raw(nod, rhs - _g_mv(nod, V))
         big = 0.0
@@ -125,20 +131,29 @@ def _g_solve(nod, rhs):  # pragma: no cover - compiled
             big = max(big, abs(dV[i]))
         if big < 1e-10:
             break
+
+
+@njit(cache=True, error_model="numpy")
+def _g_solve(nod, rhs):  # pragma: no cover - compiled
+    """V = G^-1 rhs, refined where a train sits millimetres from a node (:func:`_refine`)."""
+    V = _g_solve_raw(nod, rhs)
+    _refine(nod, rhs, V)
     return V
 
 
 @njit(cache=True, error_model="numpy")
-def _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj):  # pragma: no cover - compiled
-    """Port residual F = u(s) - V[node] with V = G^-1 (b + E j(s)) (in place, with the laws' derivatives);
-    returns (max |F| or NaN, V)."""
+def _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj, rhs, x, V
+           ):  # pragma: no cover - compiled
+    """Port residual F = u(s) - V[node] with V = G^-1 (b + E j(s)) (in place, with the laws' derivatives;
+    ``rhs``, ``x``, ``V``: arrays of the node count, V written); returns (max |F| or NaN, V)."""
     port_laws(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, u, j, du, dj)
     pnode = nod[NOD_PNODE]
-    rhs = nod[NOD_RHS0].copy()
+    rhs[:] = nod[NOD_RHS0]
     m = len(s)
     for p in range(m):
         rhs[pnode[p]] += j[p]
-    V = _g_solve(nod, rhs)
+    _g_solve_into(nod, rhs, x, V)
+    _refine(nod, rhs, V)
     nF = 0.0
     for p in range(m):
         F[p] = u[p] - V[pnode[p]]
@@ -176,7 +191,8 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     g_sym, rank = nod[NOD_G], nod[NOD_RANK]
     piv = np.empty(N, np.int64)
     x = np.empty(N)
-    nF, V = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)
+    rw, xw, V = np.empty(N), np.empty(N), np.empty(N)  # the residuals' workspace; V: the last one's voltages
+    nF, V = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj, rw, xw, V)
     if not m:
         nF = 0.0
     # every operating point has its port parameters below the highest source, clamp or converter voltage plus the
@@ -227,7 +243,7 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
         for _ in range(10):
             for p in range(m):
                 s_new[p] = s[p] + alpha * full[p]
-            nF_new, V = _resid(s_new, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)
+            nF_new, V = _resid(s_new, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj, rw, xw, V)
             if nF_new < (1.0 - 1e-4 * alpha) * nF or nF_new < tol:
                 done = True
                 break
@@ -235,7 +251,7 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
         if not done:  # no decrease along the direction (a kink): take the full step
             for p in range(m):
                 s_new[p] = s[p] + full[p]
-            nF_new, V = _resid(s_new, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj)
+            nF_new, V = _resid(s_new, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, j, du, dj, rw, xw, V)
         for p in range(m):
             s[p] = s_new[p]
         nF = nF_new
@@ -599,7 +615,9 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
         jp = np.empty(m)
         du = np.empty(m)
         dj = np.empty(m)
-        _, V = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, jp, du, dj)
+        N = len(rhs0)
+        _, V = _resid(s, Ps, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod, F, u, jp, du, dj, np.empty(N),
+                      np.empty(N), np.empty(N))
     isub = np.empty(ns)
     limited = np.zeros(ns, np.bool_)
     conducting = np.zeros(ns, np.bool_)
