@@ -66,6 +66,7 @@ class NetworkSupply:
         self.storage_rows: list[tuple[float, object]] = []
         self.sub_ids = list(self.net.sub_ids)
         self.track_index = self.net.track_index(tracks)
+        self.placement = None  # trains changing contact line along an itinerary (railnet.engine.placement)
         self.n = len(tracks)
         self.tau_s = limiter_tau_s
         self.gain = limiter_gain

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from bisect import bisect_right
-
 import numpy as np
 
+from railnet.engine.placement import Placement, place_all
 from railnet.engine.supply import NetworkSupply
 
 
@@ -22,17 +21,15 @@ class StationSupply(NetworkSupply):
         self.bases = section_bases(parts.graph.tg)
         secs = list(parts.graph.sections)
         sec_ti = dict(zip(secs, self.net.track_index([station_track(x) for x in secs]).tolist(), strict=True))
-        # per train, per piece of its itinerary (plain floats: a few trains per solve, looked up by bisection):
-        # where the piece starts in s [m], its section's network track, (section base + offset there) [m], sign
-        self._pieces = [(it.piece_s0_m.tolist(), [sec_ti[st.section] for st in it.steps],
-                         [self.bases[st.section] + float(o) for st, o in zip(it.steps, it.piece_off0_m, strict=True)],
-                         it.piece_sign.tolist()) for it in parts.itineraries]
-        self._offsets = parts.virtual.offsets_m.tolist()
+        pieces = [(it.piece_s0_m.tolist(), [sec_ti[st.section] for st in it.steps],
+                   [self.bases[st.section] + float(o) for st, o in zip(it.steps, it.piece_off0_m, strict=True)],
+                   it.piece_sign.tolist()) for it in parts.itineraries]
         # a run on the line before the graph: (length [m], network track, chainage at s = 0 [m], sign) or None
-        self._prefix = [None if (p := it.prefix) is None else
-                        (p.length_m, int(self.net.track_index([p.track])[0]), p.start_m, p.sign)
-                        for it in parts.itineraries]
-        self._suffix = [self._runout(it, sec_ti) for it in parts.itineraries]
+        prefix = [None if (p := it.prefix) is None else
+                  (p.length_m, int(self.net.track_index([p.track])[0]), p.start_m, p.sign)
+                  for it in parts.itineraries]
+        suffix = [self._runout(it, sec_ti) for it in parts.itineraries]
+        self.placement = _placement(pieces, parts.virtual.offsets_m, prefix, suffix)
         self._ti = np.zeros(self.n, dtype=np.int64)
 
     def _runout(self, it, sec_ti: dict[str, int]) -> tuple[float, int, float, float] | None:
@@ -52,23 +49,23 @@ class StationSupply(NetworkSupply):
 
     def solve(self, loads, dt_s: float):
         x = np.zeros(self.n)
-        ti = self._ti
-        chain = loads.chainage_m
-        for i in np.flatnonzero(loads.on_net).tolist():
-            s0, tix, x0, sign = self._pieces[i]
-            s = float(chain[i]) - self._offsets[i]
-            pre = self._prefix[i]
-            if pre is not None and s < pre[0]:  # still on the line
-                ti[i] = pre[1]
-                x[i] = pre[2] + pre[3] * s
-                continue
-            post = self._suffix[i]
-            if post is not None and s > post[0]:  # running out beyond the edge
-                ti[i] = post[1]
-                x[i] = post[2] + post[3] * (s - post[0])
-                continue
-            k = min(max(bisect_right(s0, s) - 1, 0), len(s0) - 1)  # CompiledItinerary.piece
-            ti[i] = tix[k]
-            x[i] = x0[k] + sign[k] * (s - s0[k])
-        self.track_index = ti
+        place_all(self.placement, self._ti, loads.on_net, loads.chainage_m, self._ti, x)
+        self.track_index = self._ti
         return super().solve(loads._replace(chainage_m=x), dt_s)
+
+
+def _placement(pieces, offsets_m: np.ndarray, prefix, suffix) -> Placement:
+    """The trains' piecewise maps (see :class:`railnet.engine.placement.Placement`; every train has pieces)."""
+    n, k = len(pieces), max(len(p[0]) for p in pieces)
+    pl = Placement(np.array([len(p[0]) for p in pieces], dtype=np.int64), np.asarray(offsets_m, dtype=float).copy(),
+                   np.zeros((n, k)), np.zeros((n, k), np.int64), np.zeros((n, k)), np.zeros((n, k)),
+                   np.full(n, -np.inf), np.zeros(n, np.int64), np.zeros(n), np.zeros(n),
+                   np.full(n, np.inf), np.zeros(n, np.int64), np.zeros(n), np.zeros(n))
+    for i, (s0, tix, x0, sign) in enumerate(pieces):
+        m = len(s0)
+        pl.s0_m[i, :m], pl.ti[i, :m], pl.x0_m[i, :m], pl.sign[i, :m] = s0, tix, x0, sign
+        if (pre := prefix[i]) is not None:
+            pl.pre_len_m[i], pl.pre_ti[i], pl.pre_x0_m[i], pl.pre_sign[i] = pre
+        if (post := suffix[i]) is not None:
+            pl.post_s_m[i], pl.post_ti[i], pl.post_x0_m[i], pl.post_sign[i] = post
+    return pl
