@@ -120,6 +120,9 @@ class SignallingControl:
         # in each train's running coordinate [m] (inf: no limit); entry_gate(i, t_s) -> whether train i may enter
         self.authority = None
         self.entry_gate = None
+        # with the hooks: hold() -> the authorities of the last call and when they expire
+        # (railnet.signalling.authority.AuthorityHold), or None while the interlocking must run in Python
+        self.hold = None
         self._tsr_version = -1
         self._off = np.array([r.direction * r.start_chainage_m for r in routes], dtype=float)  # u - s per train
 

@@ -41,8 +41,10 @@ from railnet.engine.kernels import (
     record_rows,
     refresh_forces,
 )
+from railnet.engine.placement import Placement, place
 from railnet.power.nodal import solve_core
 from railnet.signalling import compiled as sigc
+from railnet.signalling.authority import AuthorityHold, hold_expired
 from railnet.signalling.supervision import TABLE_CACHE_MAX
 
 # why run_stretch returned
@@ -55,8 +57,9 @@ N_TOT, N_CNT = 6, 3
 # why a tick went back to Python (StretchRunner.exits): a status change due, a train stopped or newly stalled,
 # then the signalling's reasons (railnet.signalling.compiled.X_*) at X_BASE + reason
 EXIT_DUE, EXIT_MOVED, X_BASE = 0, 1, 2
+EXIT_AUTHORITY = X_BASE + 5  # a station interlocking has work (its held authorities expired)
 TABLE_ROOM_MARGIN = 96  # tables a tick may build are kept this far below the supervisor's cache bound
-N_EXIT = X_BASE + 5
+N_EXIT = EXIT_AUTHORITY + 1
 
 
 class NetArrays(NamedTuple):
@@ -64,8 +67,8 @@ class NetArrays(NamedTuple):
     track index of every train, and empty voltage-limit, injection and converter arrays.
 
     ``track_index`` is the very array ``NetworkSupply.track_index`` (int64, one per train): the one place a train
-    is mapped to its contact line, read by both the Python and the compiled step; a change of a train's section
-    along its itinerary is a write into it, from Python, between stretches."""
+    is mapped to its contact line, read by both the Python and the compiled step. ``pl``: trains that change
+    contact line along an itinerary (a station area), placed by :func:`railnet.engine.placement.place`."""
 
     seg_f: np.ndarray
     seg_i: np.ndarray
@@ -83,6 +86,7 @@ class NetArrays(NamedTuple):
     inj: np.ndarray
     ci: np.ndarray
     cf: np.ndarray
+    pl: Placement
 
 
 class SubOut(NamedTuple):
@@ -109,8 +113,9 @@ class SigRec(NamedTuple):
     """The signalling of a run for the compiled loop (railnet.signalling.compiled): blocks, supervision and
     driver arrays, the per-train command of the step's signalling, event buffers (blocks, supervision) with
     their fill positions, the state a rollback restores (``smut``) and its backup, exit counters, the EOA tables
-    a tick found missing (``want``, see :func:`railnet.signalling.compiled.signal_step`) and the last exit's
-    reason (``why[0]``, an index into the counters)."""
+    a tick found missing (``want``, see :func:`railnet.signalling.compiled.signal_step`), the last exit's
+    reason (``why[0]``, an index into the counters) and a station interlocking's held authorities (``A``,
+    railnet.signalling.authority; all inf without one)."""
 
     B: sigc.BlockArrays
     S: sigc.SupArrays
@@ -124,6 +129,7 @@ class SigRec(NamedTuple):
     exits: np.ndarray
     want: np.ndarray
     why: np.ndarray
+    A: AuthorityHold
 
 
 class Bufs(NamedTuple):
@@ -140,9 +146,9 @@ class Bufs(NamedTuple):
 @njit(cache=True, error_model="numpy")
 def net_solve(na, V, on_net, head, power, out, sub):  # pragma: no cover - compiled
     """:meth:`NetworkSupply.solve` without storage, limiter filter or rail model: the trains in ``on_net`` at
-    chainage ``head`` [m] drawing ``power`` [W]; per-train results into ``out`` (a TrainSupply; zeros and NaN
-    voltage off the network), substations into ``sub``. Returns (new warm start, source, grid return,
-    substation losses, line losses [W], converged)."""
+    chainage ``head`` [m] (placed on the network by ``na.pl``) drawing ``power`` [W]; per-train results into
+    ``out`` (a TrainSupply; zeros and NaN voltage off the network), substations into ``sub``. Returns (new warm
+    start, source, grid return, substation losses, line losses [W], converged)."""
     n = on_net.shape[0]
     m = 0
     for i in range(n):
@@ -158,8 +164,7 @@ def net_solve(na, V, on_net, head, power, out, sub):  # pragma: no cover - compi
     p = np.empty(m)
     for k in range(m):
         i = idx[k]
-        ti[k] = na.track_index[i]
-        x[k] = head[i]
+        ti[k], x[k] = place(na.pl, na.track_index, i, head[i])
         p[k] = power[i]
     fb, ib, Vn = solve_core(na.seg_f, na.seg_i, na.sub_f, na.sub_node, na.fe_a, na.fe_b, na.fe_g, na.fix_order,
                             na.fix_pos, na.b, na.opt_f, V, ti, x, p, na.vmax, na.inj, na.ci, na.cf)
@@ -240,7 +245,7 @@ def _signal(rt, st, w, sg, has_blocks, t0, dt):  # pragma: no cover - compiled
         head[i] = rt.start_c[i] + rt.direction[i] * st.s[i]
     a_mis = w.cmd[:, C_ACMD].copy()
     return sigc.signal_step(t0, st.s, st.v, head, present, on_track, st.next_stop, a_mis, dt, has_blocks, sg.B,
-                            sg.S, sg.D, sg.out, sg.bev, sg.sev, sg.spos, sg.want)
+                            sg.S, sg.D, sg.out, sg.bev, sg.sev, sg.spos, sg.want, sg.A.eoa_m, sg.A.svl_m)
 
 
 @njit(cache=True, error_model="numpy")
@@ -273,13 +278,14 @@ def apply_signal(fl, st, w, c):  # pragma: no cover - compiled
 
 @njit(cache=True, error_model="numpy")
 def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, head0, na, V, bk, bufs, sg,
-                k0, k1, dt, horizon_s, stall_s, network, record, rheostat, sig_on, has_blocks
+                k0, k1, dt, horizon_s, stall_s, network, record, rheostat, sig_on, has_blocks, held
                 ):  # pragma: no cover - compiled
     """Run ticks ``k0`` .. ``k1 - 1`` (while before ``horizon_s``) as :meth:`Stepper.step` does.
 
     ``mut``/``bak``: the arrays the step writes (tuples by type) and their backups; ``na``/``V``: the network and
     its warm start (``network`` False: the ideal supply); ``bk``: booking; ``bufs``: output blocks; ``sg``: the
-    signalling (used when ``sig_on``; ``has_blocks``: the line has a block system).
+    signalling (used when ``sig_on``; ``has_blocks``: the line has a block system; ``held``: a station
+    interlocking's authorities ``sg.A`` hold until :func:`railnet.signalling.authority.hold_expired`).
     Returns (ticks run, why it ended: ``END_*``, the network's warm start).
     """
     n = st.s.shape[0]
@@ -300,6 +306,9 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
                 or pos[2] + 4 * n > ev.shape[0] \
                 or (sig_on and (spos[0] + nb + n > sg.bev.shape[0] or spos[1] + 5 * n > sg.sev.shape[0])):
             return k - k0, END_FLUSH, V
+        if held and hold_expired(sg.A, t0, st.s, st.v, st.status):  # the interlocking has work: Python, as is
+            sg.exits[EXIT_AUTHORITY] += 1
+            return k - k0, END_PYTHON, V
         _save(mut, bak)
         if sig_on:
             _save(sg.smut, sg.sbak)
@@ -426,8 +435,9 @@ def _mutable(st, w, J) -> tuple:
 def compiled_loop_applies(eng) -> bool:
     """Every part of this engine's step has a compiled form (see the module docstring)."""
     sup = eng.supply
-    return _no_hooks(eng.signalling) and (sup is None or (sup.bank is None and sup.tau_s <= 0.0
-                                                          and sup.net.rail is None))
+    sc = eng.signalling
+    return (_no_hooks(sc) or sc.hold is not None) and (sup is None or (sup.bank is None and sup.tau_s <= 0.0
+                                                                       and sup.net.rail is None))
 
 
 def _no_hooks(sc) -> bool:
@@ -473,14 +483,15 @@ class StretchRunner:
             self.na = NetArrays(net._seg_f, net._seg_i, net._sub_f, net._sub_node, net._fe_a, net._fe_b, net._fe_g,
                                 net._fix_order, net._fix_pos, net._b, net._opt_f,
                                 supply.track_index, np.zeros(0), np.zeros(0),
-                                np.zeros((2, 0), np.int64), np.zeros((6, 0)))
+                                np.zeros((2, 0), np.int64), np.zeros((6, 0)),
+                                supply.placement if supply.placement is not None else Placement.linear(n))
             ns = len(net.sub_ids)
         else:
             self.na = NetArrays(np.zeros((0, 1)), np.zeros((0, 1), np.int64), np.zeros((0, 1)),
                                 np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0),
                                 np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(1),
                                 np.zeros(n, np.int64), np.zeros(0), np.zeros(0), np.zeros((2, 0), np.int64),
-                                np.zeros((6, 0)))
+                                np.zeros((6, 0)), Placement.linear(n))
             ns = 0
         self.subo = SubOut(np.zeros(ns), np.zeros(ns), np.zeros(ns), np.zeros(ns, dtype=bool))
         b = eng.book
@@ -508,6 +519,8 @@ class StretchRunner:
         self._dir_i = np.asarray(eng.route_arrays.direction, dtype=np.int64)
         self._sbak: tuple | None = None
         self._empty: SigRec | None = None
+        self._no_hold = AuthorityHold.none(n)
+        self._hold = self._no_hold  # a station interlocking's held authorities (railnet.signalling.authority)
         self.calls = 0  # compiled calls (for the benchmarks' figures)
 
     # -- booking and buffers shared with the Python step ---------------------------------------------------------
@@ -551,8 +564,8 @@ class StretchRunner:
         state is then as before the call)."""
         from railnet.engine.signalling import SignalCommand
 
-        if self.sc is None or not self._primed():
-            return None
+        if self.sc is None or not _no_hooks(self.sc) or not self._primed():
+            return None  # a station interlocking runs in Python in the Python step's ticks
         e = self.eng
         for attempt in range(2):
             sg = self._signalling()
@@ -586,10 +599,13 @@ class StretchRunner:
 
     def _primed(self) -> bool:
         """The signalling has run once in Python (its per-train state is bound, the active speed restrictions
-        known), and no station interlocking hooks are set."""
+        known), and a station interlocking's hooks, if set, have held authorities."""
         sc = self.sc
         if not _no_hooks(sc):
-            return False
+            hold = sc.hold() if sc.hold is not None else None
+            if hold is None:
+                return False
+            self._hold = hold
         bs = sc.blocks
         return bs is None or (bs._aspects_all is not None and bs._tsr_key is not None and bs._ids_ref is sc.ids
                               and len(bs._tsr_cache) == self.eng.n and sc._tsr_version == bs._tsr_version)
@@ -603,7 +619,7 @@ class StretchRunner:
                 f1, i1, b1 = sigc.state_arrays(B, S, D)
                 smut = (f1, i1, b1, (np.zeros((0, 0)),))
                 self._empty = SigRec(B, S, D, self.sig_out, self.bev, self.sev, self.spos, smut, smut, self.exits,
-                                     self.want, self.why)
+                                     self.want, self.why, self._no_hold)
             return self._empty
         else:
             B = (sigc.block_arrays(sc.blocks, n, sc.length_m, sc.eb_decel, self._dir_i) if self.has_blocks
@@ -614,7 +630,7 @@ class StretchRunner:
         if self._sbak is None:
             self._sbak = tuple(tuple(a.copy() for a in g) for g in smut)
         return SigRec(B, S, D, self.sig_out, self.bev, self.sev, self.spos, smut, self._sbak, self.exits, self.want,
-                      self.why)
+                      self.why, self._hold)
 
     def _log_events(self) -> None:
         from railnet.units import MPS_TO_KMH
@@ -647,7 +663,7 @@ class StretchRunner:
                                   self.na, V, self.bk, Bufs(rec.buf, rec.sub_t, rec.sub_buf, self.events, self.pos),
                                   sg, int(tick + done), int(limit), float(e.cfg.dt_s), float(e.horizon_s),
                                   float(e.cfg.stall_time_s), self.network, bool(e.cfg.record), self.rheostat,
-                                  self.sc is not None, self.has_blocks)
+                                  self.sc is not None, self.has_blocks, not _no_hooks(self.sc))
             done += k
             self._store()
             if self.network:

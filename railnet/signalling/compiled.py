@@ -252,14 +252,16 @@ def _lookup(S, tk, e, sv):  # pragma: no cover - compiled
 
 @njit(cache=True, error_model="numpy")
 def signal_step(t_s, s, v, head, present, on_track, nxt, a_mis, dt, has_blocks, B, S, D, out, bev, sev, spos,
-                want):  # pragma: no cover - compiled
+                want, auth_eoa, auth_svl):  # pragma: no cover - compiled
     """The signalling of every train for the step starting at ``t_s`` (see the module docstring) into ``out``.
 
     ``s``/``v``/``head``: running position [m], speed [m/s], front chainage [m]; ``present``: trains driven
     (supervised), ``on_track``: every train occupying track; ``nxt``: next stop index; ``a_mis``: the mission's
-    acceleration command [m/s2]. Events go to ``bev``/``sev`` at ``spos``. Returns ``X_NONE`` or why Python is
-    needed; with ``X_TABLE``, ``want`` holds (1, EOA, SvL) for every train whose EOA table the Python step would
-    ask the supervisor for (0 elsewhere), in the train order it would: :func:`build_tables`."""
+    acceleration command [m/s2]; ``auth_eoa``/``auth_svl``: an interlocking's EOA and SvL [m] (inf: none), as
+    :meth:`SignallingControl.apply` takes them from its ``authority``. Events go to ``bev``/``sev`` at ``spos``.
+    Returns ``X_NONE`` or why Python is needed; with ``X_TABLE``, ``want`` holds (1, EOA, SvL) for every train
+    whose EOA table the Python step would ask the supervisor for (0 elsewhere), in the train order it would:
+    :func:`build_tables`."""
     n = s.shape[0]
     eoa = np.full(n, np.inf)
     svl = np.full(n, np.inf)
@@ -314,6 +316,10 @@ def signal_step(t_s, s, v, head, present, on_track, nxt, a_mis, dt, has_blocks, 
             if present[i]:
                 eoa[i] = s[i] + e_a[i]
                 svl[i] = s[i] + sv_a[i]
+    for i in range(n):  # red start signals of an interlocking's routes not yet set
+        if present[i]:
+            eoa[i] = _fmin(eoa[i], auth_eoa[i])
+            svl[i] = _fmin(svl[i], auth_svl[i])
     # supervision (Supervisor.update)
     act = np.empty(n, np.bool_)
     emg = np.empty(n, np.bool_)

@@ -251,6 +251,7 @@ class Interlocking:
         self._req_s = [np.inf] * len(trains)
         self._req_t = [np.inf] * len(trains)
         self._dirty = True
+        self.changes = 0  # counts every change of requests, locks and held resources
         for i in range(len(trains)):
             self._wake(i)
 
@@ -318,6 +319,7 @@ class Interlocking:
 
     def finish(self, t_s: float, i: int) -> None:
         """Train i has left the area (or its successor took it over elsewhere): release all it holds."""
+        self.changes += 1
         cleared = [res for res, _ in self.held[i]]
         self.held[i] = []
         for res in cleared:
@@ -328,6 +330,7 @@ class Interlocking:
 
     # -- the interlocking side -----------------------------------------------------------------------------------
     def _request(self, i: int, leg: int, t_s: float) -> None:
+        self.changes += 1
         self._seq += 1
         order = t_s if self.policy == FCFS else self.order_s[i]
         self.pending.append(Request(i, leg, t_s, order, self._seq))
@@ -388,6 +391,7 @@ class Interlocking:
                                  if d["resource"] == "timetable order"])
 
     def _lock(self, t_s: float, i: int, leg: int) -> None:
+        self.changes += 1
         lg = self.trains[i].legs[leg]
         for res in sorted(lg.route.resources):
             self.holder[res] = i
@@ -413,6 +417,7 @@ class Interlocking:
     def _release(self, t_s: float, i: int, res: str) -> None:
         """Free ``res`` (already removed from ``held[i]``); a route whose resources are all free is released, and
         with it the flank positions it asked for."""
+        self.changes += 1
         self._dirty = True
         if self.holder.get(res) == i:
             del self.holder[res]

@@ -29,6 +29,7 @@ from railnet.model.loader import load_topology, load_vehicle, resolve_input
 from railnet.model.scenario import Run, ScenarioFile, StopSpec, TimetableProfile
 from railnet.physics.vehicle import VehicleParams
 from railnet.scenario import Scenario
+from railnet.signalling.authority import RED_GAP_M, RED_SPEED_MPS, AuthorityHold
 from railnet.stations.graph import PathError, StationGraph, entry_port
 from railnet.stations.interlocking import Interlocking, TrainRoutes
 from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, LinePrefix, compile_itinerary, line_prefix
@@ -248,6 +249,8 @@ class StationControl:
         self.deadlock: dict | None = None
         self._next_dl = 0.0
         self._eoa = np.full(n, np.inf)
+        self._hold: AuthorityHold | None = None
+        self._hold_changes = -1
 
     def _log(self, t: float, i: int, name: str, detail: str) -> None:
         self.eng.event(t, i, name, detail)
@@ -271,7 +274,7 @@ class StationControl:
         eoa = self._eoa
         for i in on:
             eoa[i] = il.eoa_s(i, t_s)
-        red = on_track & (self.eng.state.status == RUNNING) & (v_mps < 0.05) & (eoa - s_m < 60.0)
+        red = on_track & (self.eng.state.status == RUNNING) & (v_mps < RED_SPEED_MPS) & (eoa - s_m < RED_GAP_M)
         if (red != self.at_red).any():
             for i in np.flatnonzero(red & ~self.at_red).tolist():
                 self.red_since[i] = t_s
@@ -288,7 +291,27 @@ class StationControl:
                 self.deadlock = {"t_s": float(t_s), "trains": [ids[i] for i in cyc]}
                 for i in cyc:
                     self._log(t_s, i, "deadlock", "waiting in a cycle: " + " -> ".join(ids[j] for j in cyc))
-        return eoa.copy(), eoa + self.overlap_m
+        out = eoa.copy(), eoa + self.overlap_m
+        self._hold = self._held(t_s, out, on_track, on)
+        self._hold_changes = il.changes
+        return out
+
+    def _held(self, t_s: float, out: tuple[np.ndarray, np.ndarray], on_track: np.ndarray, on: list[int]
+              ) -> AuthorityHold:
+        """What this call returned, with the interlocking's next points (railnet.signalling.authority)."""
+        il = self.il
+        clears = np.full(len(on_track), np.inf)
+        for i in on:
+            clears[i] = il.clears_at_s(i, t_s)
+        return AuthorityHold(out[0].copy(), out[1].copy(), on_track.copy(), np.array(il._rel_s, dtype=float),
+                             np.array(il._req_s, dtype=float), np.array(il._req_t, dtype=float), clears,
+                             self.at_red.copy(),
+                             np.array([self._next_dl if self.deadlock is None else np.inf], dtype=float))
+
+    def hold(self) -> AuthorityHold | None:
+        """The authorities of the last call and when they expire, for the compiled loop; None where Python must
+        run the interlocking first (it changed since that call: an entry, a train leaving, a terminal hold's end)."""
+        return self._hold if self._hold is not None and self._hold_changes == self.il.changes else None
 
     def _arrived(self, t_s: float, i: int) -> None:
         """Train i has left the engine: out at the graph's edge (its tail one length behind: released now), or
@@ -306,12 +329,14 @@ class StationControl:
         self._finish(t_arr_s + self.hold_s, i)
 
     def _finish(self, t_s: float, i: int) -> None:
+        self._hold = None
         if not self.finished[i]:
             self.il.update(t_s, i, np.inf)
             self.il.finish(t_s, i)
             self.finished[i] = True
 
     def entry_gate(self, i: int, t_s: float) -> bool:
+        self._hold = None
         p = self.parts.formed_by[i]
         if p is not None:
             if not self.done[p]:
@@ -352,6 +377,12 @@ def simulate_station(scn: StationScenario, progress: Callable[[float], None] | N
     ctl = StationControl(eng, parts)
     eng.signalling.authority = ctl.authority
     eng.signalling.entry_gate = ctl.entry_gate
+    eng.signalling.hold = ctl.hold
+    if cfg.compiled_loop:  # again, for the station's supply and hooks (ticks between interlocking work)
+        from railnet.engine import core
+        from railnet.engine.stretch import StretchRunner
+
+        eng.stretch = StretchRunner(eng) if core.compiled_loop_applies(eng) else None
     out = eng.run(progress)
     for i in np.flatnonzero(np.isfinite(out.arrival_s) & ~ctl.done):  # arrived in the last step
         ctl._arrived(float(out.arrival_s[i]), int(i))
