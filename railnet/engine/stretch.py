@@ -10,6 +10,8 @@ the tick limit Python gives it (the next simpy event or the horizon) or until a 
 - the signalling needs Python (railnet.signalling.compiled: the active speed restrictions change, a station stop's
   curve table); a new EOA without a curve table yet rolls the tick back too, but Python only builds the tables it
   asks for and the loop runs the tick again;
+- a station interlocking has work (railnet.signalling.authority: its held authorities expire at the tick's start;
+  nothing of the tick has run, so nothing is rolled back);
 - a buffer is full (trains rows, substation rows, events): Python flushes it and calls again.
 
 Events the step only logs (braking by request, a braking point; with signalling aspect changes, SPADs and
@@ -17,8 +19,8 @@ supervision events) go to event buffers that Python turns into the event logs af
 ordinary step would have logged them.
 
 The loop is used where every part of a step has a compiled form: no storage devices, no voltage limiter filter
-(tau = 0), no rail-potential model, no station interlocking hooks on the signalling. Other runs use the ordinary
-step for every tick.
+(tau = 0), no rail-potential model; with a station interlocking only if it holds its authorities
+(``SignallingControl.hold``). Other runs use the ordinary step for every tick.
 """
 
 from __future__ import annotations

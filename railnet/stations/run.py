@@ -3,8 +3,10 @@
 The services' itineraries are compiled to Routes on a virtual linear line (railnet.stations.virtual); the
 engine runs them with ETCS supervision enabled, its end of authority limited by the interlocking
 (:class:`StationControl`: each step, releases behind the trains, requests due, routes locked, red start signals
-as end of authority; entries held while the first sections are not free). Results are the engine's usual
-ones plus the ``route_occupancy``, ``section_occupancy`` and ``platform_occupancy`` tables.
+as end of authority; entries held while the first sections are not free). In the ticks where the interlocking
+has no work the engine's compiled loop runs with the authorities of its last call (:meth:`StationControl.hold`).
+Results are the engine's usual ones plus the ``route_occupancy``, ``section_occupancy`` and
+``platform_occupancy`` tables.
 """
 
 from __future__ import annotations
