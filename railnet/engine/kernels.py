@@ -214,7 +214,7 @@ def interp(x, xp, fp):  # pragma: no cover - compiled
 # -- phase kernels ----------------------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy")
 def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
-    """Latch mission triggers, compute commands and forces of every train for the phase; with ``with_loads``,
+    """Latch mission triggers, compute commands and forces of every train active in the phase; with ``with_loads``,
     also the pantograph demand of the trains present (:func:`loads`, fused to save a call).
 
     ``w.flags[i, 0]``: braking by request latched now; ``w.flags[i, 1]``: a braking curve starts now.
@@ -224,8 +224,10 @@ def plan(fl, rt, ln, st, w, with_loads, dt):  # pragma: no cover - compiled
     for i in range(st.s.shape[0]):
         w.flags[i, 0] = False
         w.flags[i, 1] = False
-        if not w.on_net[i]:
-            continue  # waiting for a later departure, or arrived: nothing acts
+        if not w.active[i]:
+            # waiting for a later departure, or arrived: nothing acts; in a second phase, a train whose step
+            # ended in the first (its state is the step's end, planned again by the next step)
+            continue
         s, v = st.s[i], st.v[i]
         if st.status[i] == RUNNING and not st.latched[i] and (
                 s >= rt.brake_at[i] - 1e-9 or (rt.on_target[i] and v >= rt.vcap[i] - 1e-6)
@@ -341,7 +343,7 @@ def move(fl, rt, st, w, J, sup, use_supply, first, stall_s):  # pragma: no cover
     applications and the stall watch. Returns ``MOVED_*`` bits (a train stopped; a train newly stalled)."""
     out = 0
     for i in range(st.s.shape[0]):
-        if not w.on_net[i]:
+        if not w.active[i]:  # off the network, or (second phase) its step ended in the first
             w.dur[i] = 0.0
             w.dur_present[i] = 0.0
             w.stopped[i] = False
