@@ -11,7 +11,6 @@ Results are the engine's usual ones plus the ``route_occupancy``, ``section_occu
 
 from __future__ import annotations
 
-import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -35,7 +34,12 @@ from railnet.signalling.authority import RED_GAP_M, RED_SPEED_MPS, AuthorityHold
 from railnet.stations.graph import PathError, StationGraph, entry_port
 from railnet.stations.interlocking import Interlocking, TrainRoutes
 from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, LinePrefix, compile_itinerary, line_prefix
-from railnet.stations.scenario import StationScenarioFile, is_station_scenario, timetable_services  # noqa: F401
+from railnet.stations.scenario import (  # noqa: F401
+    StationScenarioFile,
+    is_station_scenario,
+    timetable_field,
+    timetable_services,
+)
 from railnet.stations.virtual import VIRTUAL_TRACK, VirtualLine, virtual_line
 
 
@@ -70,38 +74,15 @@ def load_station_scenario(path: str | Path) -> StationScenario:
         raise InputError.single(file, "topology", f"{area.name} has no track_graph (a station area is needed)")
     if spec.timetable is None:
         return _load_services(spec, file, base, area, g)
-    svcs, bad = timetable_services(spec.timetable, [b.id for b in g.tg.boundaries])
+    svcs, bad, heads, n_stops = timetable_services(spec.timetable, [b.id for b in g.tg.boundaries])
     if bad:
         raise InputError([Problem(file, f, m) for f, m in bad])
-    n_stops = [len(x.stops) for x in spec.timetable.services]
     try:
         spec = validate(StationScenarioFile, {**spec.model_dump(exclude={"timetable"}),
                                               "station_services": [x.model_dump() for x in svcs]}, file)
         return _load_services(spec, file, base, area, g)
     except InputError as e:  # name the fields as the user wrote them
-        raise InputError([replace(q, path=timetable_field(q.path, n_stops)) for q in e.problems]) from None
-
-
-_SERVICE_FIELD = re.compile(r"station_services\[(\d+)\](?:\.(\w+)(?:\[(\d+)\])?)?(.*)")
-
-
-def timetable_field(path: str, n_stops: list[int]) -> str:
-    """A station_services field path as the timetable form names it (``timetable.services[i]...``): the
-    first and last stops hold the start and end platforms, the entry time and the arrival; the stops between
-    are those of station_services shifted by one."""
-    m = _SERVICE_FIELD.fullmatch(path)
-    if m is None:
-        return path
-    i, key, k, rest = int(m[1]), m[2], m[3], m[4]
-    head = f"timetable.services[{i}]"
-    last = n_stops[i] - 1 if i < len(n_stops) else 1
-    if key == "stops" and k is not None:
-        return f"{head}.stops[{int(k) + 1}]{rest}"
-    mapped = {"start_platform": "stops[0].platform", "enter": "stops[0].departure",
-              "end_platform": f"stops[{last}].platform", "arrival": f"stops[{last}].arrival"}
-    if key in mapped:
-        return f"{head}.{mapped[key]}{rest}"
-    return head + ("" if key is None else f".{key}" + ("" if k is None else f"[{k}]")) + rest
+        raise InputError([replace(q, path=timetable_field(q.path, heads, n_stops)) for q in e.problems]) from None
 
 
 def _load_services(spec: StationScenarioFile, file: str, base: Path, area: Topology, g: StationGraph

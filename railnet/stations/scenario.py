@@ -21,18 +21,29 @@
          itinerary: {signals: [X2E, BE]}}
 
 A service ``formed_by`` another starts on the platform where that one terminated, once it has arrived
-(turning back). Times are clock times or seconds.
+(turning back). Times are clock times or seconds. The same services can be written in the timetable's form
+(``timetable: services:`` with itineraries and stops in running order) and as periodic ``timetable: patterns:``
+(:class:`StationPattern`), which expand to services ``{id}_{HHMM}``.
 """
 
 from __future__ import annotations
 
+import re
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationError, model_validator
 
 from railnet.model.base import SafeId, SafeName, SignalId, Strict, bounded
 from railnet.model.scenario import MAX_TIME_S, PowerSettings, VehicleRef
-from railnet.model.timetable import ClockS, OptClockS, TimetableStop
+from railnet.model.timetable import (
+    ClockS,
+    DurationS,
+    OptClockS,
+    TimetableStop,
+    format_clock,
+    pattern_count,
+    pattern_departures,
+)
 
 
 def is_station_scenario(data: object) -> bool:
@@ -41,8 +52,9 @@ def is_station_scenario(data: object) -> bool:
     if not isinstance(data, dict):
         return False
     tt = data.get("timetable")
-    return "station_services" in data or (isinstance(tt, dict) and isinstance(tt.get("services"), list) and any(
-        isinstance(x, dict) and "itinerary" in x for x in tt["services"]))
+    return "station_services" in data or (isinstance(tt, dict) and any(
+        isinstance(tt.get(key), list) and any(isinstance(x, dict) and "itinerary" in x for x in tt[key])
+        for key in ("services", "patterns")))
 
 
 class ItinerarySpec(Strict):
@@ -93,15 +105,98 @@ class StationTimetableService(Strict):
     enter_from_km: bounded(0.0, 10_000.0, "km") | None = None  # type: ignore[valid-type]
 
 
+class StationPattern(Strict):
+    """A periodic station service: departures ``from`` + ``offset`` + k ``every`` before ``until``, each a
+    :class:`StationTimetableService` named ``{id}_{HHMM}`` whose stops' times are offsets from that departure
+    (the first stop departs at 0). ``formed_by``: another pattern with as many repetitions, whose k-th service
+    the k-th service of this one turns back."""
+
+    id: SafeId
+    vehicle: SafeId
+    itinerary: ItinerarySpec
+    every: DurationS = Field(gt=0)
+    start: ClockS = Field(alias="from")
+    until: ClockS
+    offset: DurationS = 0.0
+    stops: list[TimetableStop] = Field(min_length=2)
+    formed_by: SafeId | None = None
+    enter_from_km: bounded(0.0, 10_000.0, "km") | None = None  # type: ignore[valid-type]
+
+    @model_validator(mode="after")
+    def _window(self) -> StationPattern:
+        if self.until <= self.start:
+            raise ValueError(f"until: must be after from ({format_clock(self.start)}), got {format_clock(self.until)}")
+        return self
+
+
+MAX_STATION_SERVICES = 10_000
+
+
 class StationTimetable(Strict):
-    services: list[StationTimetableService] = Field(min_length=1, max_length=10_000)
+    services: list[StationTimetableService] = Field(default_factory=list, max_length=MAX_STATION_SERVICES)
+    patterns: list[StationPattern] = Field(default_factory=list, max_length=MAX_STATION_SERVICES)
+
+    @model_validator(mode="after")
+    def _some(self) -> StationTimetable:
+        if not (self.services or self.patterns):
+            raise ValueError("services: give services or patterns")
+        n = len(self.services) + sum(pattern_count(p) for p in self.patterns)  # before expanding them
+        if n > MAX_STATION_SERVICES:
+            raise ValueError(f"patterns: {n:,} services in all, more than {MAX_STATION_SERVICES:,}; use a "
+                             "longer every or a shorter from-until window")
+        return self
 
 
-def timetable_services(tt: StationTimetable, boundaries: list[str]) -> tuple[list[StationService], list]:
-    """The timetable form as station services, and (field, message) for each stop that cannot be placed."""
-    out, bad = [], []
-    for i, sv in enumerate(tt.services):
-        where = f"timetable.services[{i}].stops"
+def expand_station_patterns(tt: StationTimetable) -> tuple[list[StationTimetableService], list[str], list]:
+    """The timetable's services, then every pattern's repetitions, with where each was written (field path)
+    and (field, message) for a formed_by that cannot be paired."""
+    out, heads, bad = list(tt.services), [f"timetable.services[{i}]" for i in range(len(tt.services))], []
+    by_id = {p.id: p for p in tt.patterns}
+    ids = [sv.id for sv in tt.services]
+    for k, p in enumerate(tt.patterns):
+        where = f"timetable.patterns[{k}]"
+        src = by_id.get(p.formed_by) if p.formed_by is not None else None
+        if p.formed_by is not None:
+            if src is None or src is p:
+                others = ", ".join(sorted(set(by_id) - {p.id})) or "none"
+                bad.append((f"{where}.formed_by", f"must name another pattern ({others}), got {p.formed_by!r}"))
+                continue
+            if pattern_count(src) != pattern_count(p):
+                bad.append((f"{where}.formed_by", f"pattern {src.id!r} has {pattern_count(src)} services, this one "
+                                                  f"{pattern_count(p)}: each service turns back one of the other"))
+                continue
+        src_ids = _pattern_ids(src) if src is not None else []
+        for j, (t, sid) in enumerate(zip(pattern_departures(p), _pattern_ids(p), strict=True)):
+            moved = [st.model_copy(update={"arrival": None if st.arrival is None else st.arrival + t,
+                                           "departure": None if st.departure is None else st.departure + t})
+                     for st in p.stops]
+            out.append(StationTimetableService(id=sid, vehicle=p.vehicle, itinerary=p.itinerary, stops=moved,
+                                               formed_by=src_ids[j] if src is not None else None,
+                                               enter_from_km=p.enter_from_km))
+            heads.append(where)
+            ids.append(sid)
+    seen: set[str] = set()
+    for sid, head in zip(ids, heads, strict=True):
+        if sid in seen:
+            bad.append((f"{head}.id", f"duplicate service id {sid!r}" + (
+                " (a pattern's services are named {id}_{HHMM})" if ".patterns[" in head else "")))
+        seen.add(sid)
+    return out, heads, bad
+
+
+def _pattern_ids(p: StationPattern) -> list[str]:
+    first = p.stops[0].departure or 0.0
+    return [f"{p.id}_{format_clock(t + first).replace(':', '')}" for t in pattern_departures(p)]
+
+
+def timetable_services(tt: StationTimetable, boundaries: list[str]
+                       ) -> tuple[list[StationService], list, list[str], list[int]]:
+    """The timetable form (services and expanded patterns) as station services, (field, message) for each stop
+    that cannot be placed, and per service where it was written (field path) and its number of stops."""
+    svcs, heads, bad = expand_station_patterns(tt)
+    out: list[StationService] = []
+    for sv, head in zip(svcs, heads, strict=True):
+        where = f"{head}.stops"
         first, last, mid = sv.stops[0], sv.stops[-1], sv.stops[1:-1]
         for k, st in [(0, first), (len(sv.stops) - 1, last)]:
             if st.platform is None and st.stop not in boundaries:
@@ -114,14 +209,43 @@ def timetable_services(tt: StationTimetable, boundaries: list[str]) -> tuple[lis
             bad.append((f"{where}[0].departure", "the first stop needs a departure (the entry time)"))
         if bad:
             continue
-        out.append(StationService(
-            id=sv.id, vehicle=sv.vehicle, enter=first.departure, itinerary=sv.itinerary,
-            stops=[PlatformStop(platform=st.platform, arrival=st.arrival, departure=st.departure,
-                                min_dwell_s=st.min_dwell_s) for st in mid],
-            start_platform=first.platform, end_platform=last.platform,
-            arrival=last.arrival if last.platform is not None else None, formed_by=sv.formed_by,
-            enter_from_km=sv.enter_from_km))
-    return out, bad
+        try:
+            out.append(StationService(
+                id=sv.id, vehicle=sv.vehicle, enter=first.departure, itinerary=sv.itinerary,
+                stops=[{"platform": st.platform, "arrival": st.arrival, "departure": st.departure,  # type: ignore[misc]
+                        "min_dwell_s": st.min_dwell_s} for st in mid],
+                start_platform=first.platform, end_platform=last.platform,
+                arrival=last.arrival if last.platform is not None else None, formed_by=sv.formed_by,
+                enter_from_km=sv.enter_from_km))
+        except ValidationError as e:  # a platform that is not an id, a repetition's time beyond the run's bound
+            n_stops = [len(sv.stops)]
+            for err in e.errors():
+                loc = ".".join(str(x) if isinstance(x, str) else f"[{x}]" for x in err["loc"]).replace(".[", "[")
+                bad.append((timetable_field(f"station_services[0].{loc}", [head], n_stops),
+                            err["msg"].removeprefix("Value error, ")))
+    return out, bad, heads, [len(sv.stops) for sv in svcs]
+
+
+_SERVICE_FIELD = re.compile(r"station_services\[(\d+)\](?:\.(\w+)(?:\[(\d+)\])?)?(.*)")
+
+
+def timetable_field(path: str, heads: list[str], n_stops: list[int]) -> str:
+    """A station_services field path as the timetable form names it (``heads[i]``: where service i was written,
+    ``timetable.services[j]`` or ``timetable.patterns[k]``): the first and last stops hold the start and end
+    platforms, the entry time and the arrival; the stops between are those of station_services shifted by one."""
+    m = _SERVICE_FIELD.fullmatch(path)
+    if m is None:
+        return path
+    i, key, k, rest = int(m[1]), m[2], m[3], m[4]
+    head = heads[i] if i < len(heads) else f"timetable.services[{i}]"
+    last = n_stops[i] - 1 if i < len(n_stops) else 1
+    if key == "stops" and k is not None:
+        return f"{head}.stops[{int(k) + 1}]{rest}"
+    mapped = {"start_platform": "stops[0].platform", "enter": "stops[0].departure",
+              "end_platform": f"stops[{last}].platform", "arrival": f"stops[{last}].arrival"}
+    if key in mapped:
+        return f"{head}.{mapped[key]}{rest}"
+    return head + ("" if key is None else f".{key}" + ("" if k is None else f"[{k}]")) + rest
 
 
 class InterlockingSpec(Strict):
