@@ -40,6 +40,10 @@ def sw_res(switch: str) -> str:
     return f"switch:{switch}"
 
 
+def block_res(block: str) -> str:
+    return f"block:{block}"
+
+
 @dataclass(frozen=True)
 class RouteSpec:
     """A route of the station: start and end signal (None: the graph's edge), the sections it locks in
@@ -51,10 +55,12 @@ class RouteSpec:
     sections: tuple[str, ...]
     switches: tuple[tuple[str, str], ...]
     flank: tuple[tuple[str, str, str], ...] = ()  # (switch, position, the route's switch it protects)
+    blocks: tuple[str, ...] = ()  # block sections of the line before the graph (named by their entry signal)
 
     @property
     def resources(self) -> frozenset[str]:
-        return frozenset([sec_res(s) for s in self.sections] + [sw_res(w) for w, _ in self.switches])
+        return frozenset([sec_res(s) for s in self.sections] + [sw_res(w) for w, _ in self.switches]
+                         + [block_res(b) for b in self.blocks])
 
     def positions(self) -> dict[str, str]:
         return {w: p for w, p, _ in self.flank} | dict(self.switches)
@@ -130,25 +136,31 @@ class Leg:
 
     ``s_signal_m``: the start signal (authority ends here until the route is locked; -inf for the entry leg);
     request once the head is at ``request_s_m`` and the time at ``request_t_s``; ``release``: (resource, head
-    position at which the tail has cleared it)."""
+    position at which the tail has cleared it); ``automatic``: a block signal of the line, clear as soon as its
+    block is locked (no route-setting time)."""
 
     route: RouteSpec
     s_signal_m: float
     request_s_m: float
     request_t_s: float
     release: list[tuple[str, float]]
+    automatic: bool = False
 
 
 class TrainRoutes:
     """The routes of one train along its compiled itinerary (the first, ``entry``, holds the sections it starts
-    on up to its first signal)."""
+    on up to its first signal).
+
+    A train starting on the line before the graph (``it.prefix``) runs through the line's block sections on the
+    way: ``line_signals`` are the line's signals on that track in its running direction, (id, chainage [m]). Its
+    entry leg holds the blocks it stands in, each later block is a leg from its entry signal (automatic: clear
+    once locked), and the boundary is the start signal of its first route into the graph. Without line signals
+    the whole run on the line is one block."""
 
     def __init__(self, g: StationGraph, it: CompiledItinerary, train_length_m: float, approach_m: float = 1500.0,
-                 departure_lead_s: float = 30.0):
+                 departure_lead_s: float = 30.0, line_signals: list[tuple[str, float]] | None = None,
+                 boundary: str = "line"):
         self.it = it
-        # a train starting on the line enters at the boundary like at a signal: its entry leg is a route from the
-        # boundary, requested when it starts and locked when free, not an entry gate
-        self.from_line = it.prefix is not None
         sigs = []  # (s, signal, step index)
         for k, st in enumerate(it.steps):
             a, b = it.section_span(k)
@@ -163,6 +175,10 @@ class TrainRoutes:
         L = train_length_m
         bounds = [-1] + [k for _, _, k in sigs] + [n - 1]
         self.legs: list[Leg] = []
+        P = it.prefix_m
+        on_line = it.prefix is not None
+        if on_line:
+            self._line_legs(it, L, approach_m, line_signals or [], boundary)
         for j in range(len(sigs) + 1):
             k_lo, k_hi = bounds[j] + 1, bounds[j + 1]
             if j == len(sigs) and k_lo > k_hi:
@@ -176,22 +192,52 @@ class TrainRoutes:
             end = sigs[j][1] if j < len(sigs) else None
             last = it.route.stop_names[-1]  # a platform id, or "SECTION:exit" at the graph's edge
             end_label = end or (last if last.endswith(":exit") else f"platform {last}")
-            rid = f"{start or ('line' if self.from_line else 'entry')}-{end_label}"
+            rid = f"{start or (boundary if on_line else 'entry')}-{end_label}"
             spec = RouteSpec(rid, start, end, tuple(secs), tuple(sws),
                              tuple(flank_positions(g, sws)))
             if j == 0:
-                P = it.prefix_m
-                self.legs.append(Leg(spec, P, 0.0, 0.0, release) if self.from_line  # requested when it starts
-                                 else Leg(spec, -np.inf, -np.inf, 0.0, release))
+                if on_line:  # from the boundary, as from a signal at the end of the line's last block
+                    last = self.legs[-1].s_signal_m if len(self.legs) > 1 else 0.0
+                    self.legs.append(Leg(spec, P, max(last, P - approach_m, 0.0), 0.0, release))
+                else:
+                    self.legs.append(Leg(spec, -np.inf, -np.inf, 0.0, release))
                 continue
             s_sig = sigs[j - 1][0]
-            prev_sig = sigs[j - 2][0] if j >= 2 else 0.0
+            prev_sig = sigs[j - 2][0] if j >= 2 else (P if on_line else 0.0)
             req_s, req_t = max(prev_sig, s_sig - approach_m, 0.0), 0.0
             for s_stop, t_dep in stops:  # a stop before this signal (and after the previous one): at departure
                 if prev_sig <= s_stop <= s_sig:
                     req_s = max(req_s, float(s_stop) - 1.0)
                     req_t = max(req_t, float(t_dep) - departure_lead_s if np.isfinite(t_dep) else 0.0)
             self.legs.append(Leg(spec, s_signal_m=s_sig, request_s_m=req_s, request_t_s=req_t, release=release))
+
+    def _line_legs(self, it: CompiledItinerary, L: float, approach_m: float, line_signals: list[tuple[str, float]],
+                   boundary: str) -> None:
+        """The legs of the run on the line before the boundary (see the class docstring)."""
+        pre = it.prefix
+        assert pre is not None
+        P = it.prefix_m
+        track = pre.track
+        marks = sorted((pre.sign * (x - pre.start_m), sid) for sid, x in line_signals)
+        marks = [(s, sid) for s, sid in marks if s < P - 1e-9]  # the boundary ends the last block
+        behind = [m for m in marks if m[0] <= 1e-9]
+        ahead = [m for m in marks if m[0] > 1e-9]
+        # the blocks the train stands in: from the one holding its tail (entered behind -L) to its head's
+        start = [m for m in behind if m[0] > -L]
+        tail_block = [m for m in behind if m[0] <= -L][-1:]
+        standing = [sid for _, sid in tail_block + start] or [f"{track} line"]
+        exits = [s for s, _ in ahead] + [P]
+        nxt = {sid: s for (_, sid), s in zip(behind, [s for s, _ in behind[1:]] + [exits[0]], strict=True)}
+        release = [(block_res(b), nxt.get(b, exits[0]) + L) for b in standing]
+        first = ahead[0][1] if ahead else boundary
+        self.legs.append(Leg(RouteSpec(f"entry-{first}", None, first, (), (), blocks=tuple(standing)),
+                             -np.inf, -np.inf, 0.0, release, automatic=True))
+        for k, (s_k, sid) in enumerate(ahead):
+            end = ahead[k + 1][1] if k + 1 < len(ahead) else boundary
+            prev = ahead[k - 1][0] if k else 0.0
+            self.legs.append(Leg(RouteSpec(f"{sid}-{end}", sid, end, (), (), blocks=(sid,)), s_k,
+                                 max(prev, s_k - approach_m, 0.0), 0.0, [(block_res(sid), exits[k + 1] + L)],
+                                 automatic=True))
 
 
 @dataclass
@@ -266,7 +312,7 @@ class Interlocking:
     def eoa_leg(self, i: int, t_s: float = np.inf) -> int:
         """Index of train i's first leg not locked or not yet set at ``t_s`` (its start signal is at red)."""
         g = int(self.granted[i])
-        k = 0 if self.trains[i].from_line else min(g, 1)  # the entry leg has no signal to clear (but from the line)
+        k = min(g, 1)  # the entry leg has no signal to clear
         at = self.set_at[i]
         while k < g and at[k] <= t_s + 1e-9:
             k += 1
@@ -275,14 +321,14 @@ class Interlocking:
     def clears_at_s(self, i: int, t_s: float) -> float:
         """When the signal now ending train i's authority clears [s] (inf: its route is not locked yet)."""
         g = int(self.granted[i])
-        for k in range(0 if self.trains[i].from_line else min(g, 1), g):
+        for k in range(min(g, 1), g):
             if self.set_at[i][k] > t_s + 1e-9:
                 return self.set_at[i][k]
         return np.inf
 
     def can_enter(self, i: int, t_s: float) -> bool:
         """Whether train i's entry leg (the sections it starts on) is free at ``t_s`` [s]; lock it if so."""
-        if self.granted[i] > 0 or self.trains[i].from_line:  # from the line: requested on the approach
+        if self.granted[i] > 0:
             return True
         if self.requested[i] == 0:
             self._request(i, 0, t_s)
@@ -299,7 +345,7 @@ class Interlocking:
             for res in cleared:
                 self._release(t_s, i, res)
         legs = self.trains[i].legs
-        while self.requested[i] < len(legs) and (self.requested[i] > 0 or self.trains[i].from_line):
+        while 0 < self.requested[i] < len(legs):
             leg = legs[int(self.requested[i])]
             if head_s >= leg.request_s_m - 1e-9 and t_s >= leg.request_t_s - 1e-9:
                 self._request(i, int(self.requested[i]), t_s)
@@ -312,7 +358,7 @@ class Interlocking:
         self._rel_s[i] = min(s_rel for _, s_rel in held) if held else np.inf
         legs = self.trains[i].legs
         r = int(self.requested[i])
-        if (0 < r or self.trains[i].from_line) and r < len(legs):
+        if 0 < r < len(legs):
             self._req_s[i], self._req_t[i] = legs[r].request_s_m, legs[r].request_t_s
         else:
             self._req_s[i] = self._req_t[i] = np.inf
@@ -337,7 +383,7 @@ class Interlocking:
         self.requested[i] = leg + 1
         self._dirty = True
         self._wake(i)
-        if leg or self.trains[i].from_line:
+        if leg:
             self.events.append((t_s, i, "route_requested", self.trains[i].legs[leg].route.id))
 
     def settable(self, i: int, leg: int) -> bool:
@@ -407,11 +453,11 @@ class Interlocking:
         self.held[i] += lg.release
         self.granted[i] = leg + 1
         self._wake(i)
-        self.set_at[i][leg] = t_s + (self.setting_s if leg or self.trains[i].from_line else 0.0)
+        self.set_at[i][leg] = t_s + (self.setting_s if leg and not lg.automatic else 0.0)
         rec = LockRecord(i, lg.route.id, t_s, set_s=self.set_at[i][leg])
         self.locks.append(rec)
         self._open[(i, leg)] = rec
-        if leg or self.trains[i].from_line:
+        if leg:
             self.events.append((t_s, i, "route_locked", lg.route.id))
 
     def _release(self, t_s: float, i: int, res: str) -> None:

@@ -167,7 +167,8 @@ def _load_services(spec: StationScenarioFile, file: str, base: Path, area: Topol
     vl.routes = routes
     lengths = [vehicles[s.vehicle].length_m for s in spec.station_services]
     il = spec.interlocking
-    trains = [TrainRoutes(g, it, L, il.approach_m, il.departure_lead_s) for it, L in zip(its, lengths, strict=True)]
+    trains = [TrainRoutes(g, it, L, il.approach_m, il.departure_lead_s, *_line_side(area, g, it))
+              for it, L in zip(its, lengths, strict=True)]
     eng_spec = ScenarioFile(name=spec.name, description=spec.description, topology=spec.topology, dt_s=spec.dt_s,
                             until_s=spec.until_s, curve_formula=spec.curve_formula, power=spec.power,
                             vehicles=spec.vehicles, runs=runs, signalling={"enabled": True})
@@ -189,6 +190,21 @@ def _line_prefix(area: Topology, g: StationGraph, first, km: float) -> tuple[Lin
     if km > area.line.length_km:
         return None, f"beyond the end of the line (km {area.line.length_km:g}), got {km:g}"
     return line_prefix(area, b.track, km, b.km), ""
+
+
+def _line_side(area: Topology, g: StationGraph, it: CompiledItinerary) -> tuple[list[tuple[str, float]], str]:
+    """For a train starting on the line: the line's signals on its track in its running direction (id,
+    chainage [m]) and the boundary where it enters the graph; otherwise ([], "line")."""
+    pre = it.prefix
+    if pre is None:
+        return [], "line"
+    port = entry_port(it.steps[0].section, it.steps[0].direction)
+    b = next(x.id for x in g.tg.boundaries if x.port == port)
+    sig = area.line.signalling
+    want = "increasing" if pre.sign > 0 else "decreasing"
+    marks = [] if sig is None else [(sid, km * 1000.0) for t in sig.tracks if t.track == pre.track
+                                    and t.direction == want for sid, km in t.signal_list()]
+    return marks, b
 
 
 def _rename(r, names: list[str], sched_arr: np.ndarray):
@@ -412,7 +428,8 @@ def route_occupancy(ctl: StationControl, ids: list[str]) -> pd.DataFrame:
     for rec in ctl.il.locks:
         leg = next(lg for lg in ctl.il.trains[rec.train].legs if lg.route.id == rec.route)
         rows.append({"train_id": ids[rec.train], "route": rec.route, "start_signal": leg.route.start or "",
-                     "end_signal": leg.route.end or "", "sections": " ".join(leg.route.sections),
+                     "end_signal": leg.route.end or "",
+                     "sections": " ".join(list(leg.route.sections) + [f"block:{b}" for b in leg.route.blocks]),
                      "locked_s": rec.locked_s, "set_s": rec.set_s, "released_s": rec.released_s})
     return pd.DataFrame(rows, columns=["train_id", "route", "start_signal", "end_signal", "sections", "locked_s",
                                        "set_s", "released_s"])

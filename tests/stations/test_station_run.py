@@ -169,8 +169,45 @@ def test_enter_from_the_line_at_line_speed(tmp_path):
     assert on_line.pantograph_voltage_v.between(3000.0, 3900.01).all()  # on the line: solved, not 0 or NaN
     assert res.summary["trains"]["R1"]["arrival_s"] > 0
     occ = res.route_occupancy
-    assert occ.route.tolist()[0] == "line-EE" and occ.locked_s.iloc[0] == pytest.approx(0.0)
+    # the line's block sections on the way (track 2's signals at km 5.9, 3.2, 0.5), then from the boundary in
+    assert occ.route.tolist()[:5] == ["entry-2/-/B002", "2/-/B002-2/-/B001", "2/-/B001-2/-/B000",
+                                      "2/-/B000-East2", "East2-EE"]
+    assert occ.locked_s.iloc[0] == pytest.approx(0.0) and occ.sections.iloc[0] == "block:2/-/B003"
     assert abs(res.summary["energy_kwh"]["residual"]) < 1e-6
+
+
+def test_trains_on_the_line_kept_apart_by_its_blocks(tmp_path):
+    """Three trains start on the Direttissima's track 2 towards the station: R2 1 km behind R1 in the block R1's
+    tail stands in (its departure is held until R1 has left it), R3 further out. The line's block sections are
+    locked as the station's sections are: never two trains in one block, each locked only once the train ahead
+    has released it."""
+    sv = [{"id": "R1", "vehicle": "e464", "enter": 0, "enter_from_km": 6.0, "itinerary": {"signals": ["EE", "X3W"]},
+           "end_platform": "3"},
+          {"id": "R2", "vehicle": "e464", "enter": 10, "enter_from_km": 7.0,
+           "itinerary": {"signals": ["EE", "X6W"]}, "end_platform": "6"},
+          {"id": "R3", "vehicle": "e464", "enter": 20, "enter_from_km": 12.0,
+           "itinerary": {"signals": ["EE", "X3W"]}, "end_platform": "3"}]
+    res = simulate(load_scenario(scenario(tmp_path, sv, until_s=2400)), supply="ideal")
+    s = res.summary
+    assert s["end_reason"] == "all trains arrived" and not s["stalled_trains"]
+    ev = res.events
+    held = ev[(ev.train_id == "R2") & (ev.event == "departure_held")]
+    assert len(held) == 1
+    so = res.section_occupancy
+    blocks = so[so.resource.str.startswith("block:")]
+    r1_b003 = blocks[(blocks.train_id == "R1") & (blocks.resource == "block:2/-/B003")].released_s.iloc[0]
+    r2_dep = ev[(ev.train_id == "R2") & (ev.event == "depart")].t_s.iloc[0]
+    assert r2_dep >= r1_b003 - 1e-9 and r2_dep < r1_b003 + 1.0  # left as soon as R1's tail had left the block
+    for _, g in blocks.groupby("resource"):
+        iv = sorted(zip(g.locked_s, g.released_s, g.train_id, strict=True))
+        assert len({t for *_, t in iv}) == len(iv)
+        for a, b in zip(iv[:-1], iv[1:], strict=True):
+            assert b[0] >= a[1] - 1e-9, (a, b)
+    # the trains keep their order on the line and at the boundary
+    tr = res.trains
+    at_boundary = {i: tr[(tr.train_id == i) & (tr.position_m - res.trains[tr.train_id == i].position_m.min()
+                                                 >= d * 1000.0)].t_s.min() for i, d in (("R1", 6), ("R2", 7))}
+    assert at_boundary["R1"] < at_boundary["R2"]
 
 
 def test_sections_released_when_the_tail_leaves_the_edge(res, tmp_path):
