@@ -37,7 +37,8 @@ BUNDLED_DIRS = ("topologies", "timetables", "railnet/rollingstock")
 # ENTRY -> the files it reads beside it (mutated too; validate runs on the entry with its companions in place)
 EXTRA = "tests/hardening/data"
 EXTRA_SETS = {"outages_csv.yaml": ("services.csv",),
-              "gtfs.yaml": ("feed/stops.txt", "feed/trips.txt", "feed/stop_times.txt", "feed/calendar.txt")}
+              "gtfs.yaml": ("feed/stops.txt", "feed/trips.txt", "feed/stop_times.txt", "feed/calendar.txt"),
+              "station_patterns.yaml": ()}
 Loc = tuple[str | int, ...]
 _MISSING = object()
 FREE_TEXT = {"notes", "description", "note", "source"}  # prose: only wrong types are tried
