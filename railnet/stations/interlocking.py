@@ -154,12 +154,15 @@ class TrainRoutes:
     A train starting on the line before the graph (``it.prefix``) runs through the line's block sections on the
     way: ``line_signals`` are the line's signals on that track in its running direction, (id, chainage [m]). Its
     entry leg holds the blocks it stands in, each later block is a leg from its entry signal (automatic: clear
-    once locked), and the boundary is the start signal of its first route into the graph. Without line signals
-    the whole run on the line is one block."""
+    once locked), and the boundary is the start signal of its first route into the graph. A train leaving onto
+    the line (``it.suffix``) takes the line's blocks from the boundary on in the same way (``exit_signals``; the
+    boundary is the entry signal of the first); the block it stops in is held until it leaves the area. Without
+    line signals the whole run on the line is one block."""
 
     def __init__(self, g: StationGraph, it: CompiledItinerary, train_length_m: float, approach_m: float = 1500.0,
                  departure_lead_s: float = 30.0, line_signals: list[tuple[str, float]] | None = None,
-                 boundary: str = "line"):
+                 boundary: str = "line", exit_signals: list[tuple[str, float]] | None = None,
+                 exit_boundary: str = "line"):
         self.it = it
         sigs = []  # (s, signal, step index)
         for k, st in enumerate(it.steps):
@@ -193,7 +196,7 @@ class TrainRoutes:
             last = it.route.stop_names[-1]  # a platform id, or "SECTION:exit" at the graph's edge
             end_label = end or (last if last.endswith(":exit") else f"platform {last}")
             rid = f"{start or (boundary if on_line else 'entry')}-{end_label}"
-            spec = RouteSpec(rid, start, end, tuple(secs), tuple(sws),
+            spec = RouteSpec(rid, start or (boundary if on_line else None), end, tuple(secs), tuple(sws),
                              tuple(flank_positions(g, sws)))
             if j == 0:
                 if on_line:  # from the boundary, as from a signal at the end of the line's last block
@@ -210,6 +213,27 @@ class TrainRoutes:
                     req_s = max(req_s, float(s_stop) - 1.0)
                     req_t = max(req_t, float(t_dep) - departure_lead_s if np.isfinite(t_dep) else 0.0)
             self.legs.append(Leg(spec, s_signal_m=s_sig, request_s_m=req_s, request_t_s=req_t, release=release))
+        if it.suffix is not None:
+            self._exit_legs(it, L, approach_m, exit_signals or [], exit_boundary)
+
+    def _exit_legs(self, it: CompiledItinerary, L: float, approach_m: float, line_signals: list[tuple[str, float]],
+                   boundary: str) -> None:
+        """The legs of the run on the line beyond the boundary (see the class docstring)."""
+        post = it.suffix
+        assert post is not None
+        s_edge = it.route.length_m - it.runout_m
+        marks = sorted((s_edge + post.sign * (x - post.start_m), sid) for sid, x in line_signals)
+        ahead = [(s, sid) for s, sid in marks if s_edge + 1e-9 < s < it.route.length_m - 1e-9]
+        starts = [(s_edge, boundary)] + ahead
+        for k, (s_k, sid) in enumerate(starts):
+            end = starts[k + 1][1] if k + 1 < len(starts) else "line stop"
+            exit_s = starts[k + 1][0] if k + 1 < len(starts) else np.inf  # the last block: held to the end
+            prev = self.legs[-1].s_signal_m if k == 0 else starts[k - 1][0]
+            name = f"{post.track} after {boundary}" if k == 0 else sid
+            self.legs.append(Leg(RouteSpec(f"{sid}-{end}", sid, None if k + 1 == len(starts) else end, (), (),
+                                           blocks=(name,)), s_k,
+                                 max(prev if np.isfinite(prev) else 0.0, s_k - approach_m, 0.0), 0.0,
+                                 [(block_res(name), exit_s + L)], automatic=True))
 
     def _line_legs(self, it: CompiledItinerary, L: float, approach_m: float, line_signals: list[tuple[str, float]],
                    boundary: str) -> None:

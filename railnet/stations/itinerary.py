@@ -88,6 +88,7 @@ class CompiledItinerary:
     electrical_sections: list[str]  # per step
     prefix: LinePrefix | None = None  # the run on the line before the graph (s < prefix.length_m)
     runout_m: float = 0.0  # the run beyond the graph's edge at the end (s > route.length_m - runout_m)
+    suffix: LinePrefix | None = None  # the run-out on the line's track joined at the edge (its s from the edge)
 
     @property
     def prefix_m(self) -> float:
@@ -123,8 +124,8 @@ class CompiledItinerary:
 
 def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryStop], train_length_m: float,
                       vmax_mps: float, start_platform: str | None = None, end_platform: str | None = None,
-                      track_label: str | None = None, prefix: LinePrefix | None = None, runout_m: float = 0.0
-                      ) -> CompiledItinerary:
+                      track_label: str | None = None, prefix: LinePrefix | None = None, runout_m: float = 0.0,
+                      suffix: LinePrefix | None = None) -> CompiledItinerary:
     """Compile ``steps`` into a Route.
 
     The train starts at ``start_platform``'s stopping point (on the first step's section) or else at the entry
@@ -134,7 +135,11 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
     when a platform is not on the path in its running direction. With a ``prefix`` the train starts that far out
     on the line (s = 0 there) and enters the graph at s = prefix.length_m. ``runout_m``: a train leaving at the
     graph's edge runs on this far (level, at its last section's limit) and stops there, its tail clear of the edge.
+    With a ``suffix`` (the run on the line's track joined at the edge, from the boundary on) it runs on the line
+    instead, with the line's limits, gradients and curves, and stops at its end (``runout_m`` is its length).
     """
+    if suffix is not None:
+        runout_m = suffix.length_m
     n = len(steps)
     sign = np.array([1.0 if st.direction == UP else -1.0 for st in steps])
     lengths = np.array([g.sections[st.section].length_m for st in steps])
@@ -190,7 +195,7 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
         v_l += list(prefix.lim_v_mps)
     for k, st in enumerate(steps):
         a = s0[k] if (k or prefix is not None) else -np.inf
-        b = s0[k + 1] if k + 1 < n else np.inf
+        b = s0[k + 1] if k + 1 < n else (total if suffix is not None else np.inf)
         lim = g.sections[st.section].speed_limit_kmh
         lo_l.append(a)
         hi_l.append(b)
@@ -202,6 +207,10 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
             lo_l.append(s0[k] - w.length_m)
             hi_l.append(s0[k] + w.length_m)
             v_l.append(w.diverging_speed_kmh * KMH)
+    if suffix is not None:
+        lo_l += list(total + np.maximum(suffix.lim_lo_m, 0.0))
+        hi_l += list(total + suffix.lim_hi_m)
+        v_l += list(suffix.lim_v_mps)
     ms, mv = mrsp_with_train_length(np.array(lo_l), np.array(hi_l), np.array(v_l), train_length_m, vmax_mps)
     ts, tv = braking_targets(ms, mv, np.array(stop_s))
 
@@ -225,7 +234,14 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
             if cb > ca:
                 cs += [ca, cb]
                 rs += [c.radius_m, np.inf]
-    if runout_m > 0.0:
+    if suffix is not None:
+        z_edge = zs[-1]
+        xs += [float(total + x) for x in suffix.elev_s_m[1:]]
+        zs += [float(z_edge + z) for z in suffix.elev_z_m[1:]]
+        for a, b, r in suffix.curves:
+            cs += [total + a, total + b]
+            rs += [r, np.inf]
+    elif runout_m > 0.0:
         xs.append(end_s)
         zs.append(zs[-1])
     order = np.argsort(np.array(cs), kind="stable")
@@ -237,7 +253,7 @@ def compile_itinerary(g: StationGraph, steps: list[Step], stops: list[ItineraryS
                              elev_s_m=np.array(xs), elev_z_m=np.array(zs), curve_s_m=np.array(cs)[order],
                              curve_r_m=np.array(rs)[order],
                              electrical_sections=[g.sections[st.section].electrical_section for st in steps],
-                             prefix=prefix, runout_m=float(runout_m))
+                             prefix=prefix, runout_m=float(runout_m), suffix=suffix)
 
 
 def _platform_on(g: StationGraph, pid: str, step: Step, index: int):

@@ -125,9 +125,15 @@ def _load_services(spec: StationScenarioFile, file: str, base: Path, area: Topol
         # a train leaving at a boundary runs on one train length, so its tail clears the graph before it stops
         out_port = f"{steps[-1].section}:{'end' if steps[-1].direction == 'up' else 'start'}"
         runout = q.length_m if s.end_platform is None and any(b.port == out_port for b in g.tg.boundaries) else 0.0
+        suffix = None
+        if s.exit_to_km is not None:
+            suffix, msg = _line_suffix(area, g, out_port, float(s.exit_to_km))
+            if msg:
+                probs.append(Problem(file, f"{where}.exit_to_km", msg))
+                continue
         try:
             its.append(compile_itinerary(g, steps, stops, q.length_m, q.max_speed_mps, s.start_platform,
-                                         s.end_platform, prefix=prefix, runout_m=runout))
+                                         s.end_platform, prefix=prefix, runout_m=runout, suffix=suffix))
         except PathError as e:
             fld = f"stops[{e.index}].platform" if e.index >= 0 else (
                 "start_platform" if s.start_platform and "start" not in str(e) and s.end_platform is None
@@ -192,19 +198,37 @@ def _line_prefix(area: Topology, g: StationGraph, first, km: float) -> tuple[Lin
     return line_prefix(area, b.track, km, b.km), ""
 
 
-def _line_side(area: Topology, g: StationGraph, it: CompiledItinerary) -> tuple[list[tuple[str, float]], str]:
-    """For a train starting on the line: the line's signals on its track in its running direction (id,
-    chainage [m]) and the boundary where it enters the graph; otherwise ([], "line")."""
-    pre = it.prefix
-    if pre is None:
-        return [], "line"
-    port = entry_port(it.steps[0].section, it.steps[0].direction)
-    b = next(x.id for x in g.tg.boundaries if x.port == port)
-    sig = area.line.signalling
-    want = "increasing" if pre.sign > 0 else "decreasing"
-    marks = [] if sig is None else [(sid, km * 1000.0) for t in sig.tracks if t.track == pre.track
-                                    and t.direction == want for sid, km in t.signal_list()]
-    return marks, b
+def _line_side(area: Topology, g: StationGraph, it: CompiledItinerary) -> tuple:
+    """The line's signals (id, chainage [m]) on the track in the running direction of a train's run on the line
+    before the graph and after it, with the boundaries where it enters and leaves (``[]``, "line" without)."""
+    def marks(run) -> list[tuple[str, float]]:
+        sig = area.line.signalling
+        want = "increasing" if run.sign > 0 else "decreasing"
+        return [] if sig is None else [(sid, km * 1000.0) for t in sig.tracks if t.track == run.track
+                                       and t.direction == want for sid, km in t.signal_list()]
+
+    def edge(port: str) -> str:
+        return next(x.id for x in g.tg.boundaries if x.port == port)
+
+    pre, post = it.prefix, it.suffix
+    return ([] if pre is None else marks(pre), "line" if pre is None else
+            edge(entry_port(it.steps[0].section, it.steps[0].direction)),
+            [] if post is None else marks(post), "line" if post is None else edge(_exit_port(it)))
+
+
+def _line_suffix(area: Topology, g: StationGraph, port: str, km: float) -> tuple[LinePrefix | None, str]:
+    """The run from the boundary at ``port`` to ``km`` on the line track joined there, or a message."""
+    b = next((x for x in g.tg.boundaries if x.port == port), None)
+    if b is None or b.track is None or b.km is None:
+        return None, (f"the itinerary leaves at {port.replace(':', ' ')}, which is not a boundary joined to a "
+                      "track of the line")
+    up = b.line_towards == "increasing"
+    if (km <= b.km) if up else (km >= b.km):
+        return None, (f"must be {'beyond' if up else 'before'} the boundary {b.id} at km {b.km:g} on the line "
+                      f"side ({'greater' if up else 'smaller'} km), got {km:g}")
+    if km > area.line.length_km:
+        return None, f"beyond the end of the line (km {area.line.length_km:g}), got {km:g}"
+    return line_prefix(area, b.track, b.km, km), ""
 
 
 def _rename(r, names: list[str], sched_arr: np.ndarray):

@@ -90,6 +90,9 @@ class StationService(Strict):
     enter_from_km: bounded(0.0, 10_000.0, "km") | None = Field(  # type: ignore[valid-type]
         default=None, description="start at rest this far out on the line track joined at the itinerary's first "
                                   "boundary and run onto the itinerary at line speed")
+    exit_to_km: bounded(0.0, 10_000.0, "km") | None = Field(  # type: ignore[valid-type]
+        default=None, description="leave at the itinerary's last boundary onto the line track joined there and "
+                                  "run on to this km (stopping there)")
 
 
 class StationTimetableService(Strict):
@@ -103,6 +106,7 @@ class StationTimetableService(Strict):
     stops: list[TimetableStop] = Field(min_length=2)
     formed_by: SafeId | None = None
     enter_from_km: bounded(0.0, 10_000.0, "km") | None = None  # type: ignore[valid-type]
+    exit_to_km: bounded(0.0, 10_000.0, "km") | None = None  # type: ignore[valid-type]
 
 
 class StationPattern(Strict):
@@ -121,6 +125,7 @@ class StationPattern(Strict):
     stops: list[TimetableStop] = Field(min_length=2)
     formed_by: SafeId | None = None
     enter_from_km: bounded(0.0, 10_000.0, "km") | None = None  # type: ignore[valid-type]
+    exit_to_km: bounded(0.0, 10_000.0, "km") | None = None  # type: ignore[valid-type]
 
     @model_validator(mode="after")
     def _window(self) -> StationPattern:
@@ -172,7 +177,7 @@ def expand_station_patterns(tt: StationTimetable) -> tuple[list[StationTimetable
                      for st in p.stops]
             out.append(StationTimetableService(id=sid, vehicle=p.vehicle, itinerary=p.itinerary, stops=moved,
                                                formed_by=src_ids[j] if src is not None else None,
-                                               enter_from_km=p.enter_from_km))
+                                               enter_from_km=p.enter_from_km, exit_to_km=p.exit_to_km))
             heads.append(where)
             ids.append(sid)
     seen: set[str] = set()
@@ -216,7 +221,7 @@ def timetable_services(tt: StationTimetable, boundaries: list[str]
                         "min_dwell_s": st.min_dwell_s} for st in mid],
                 start_platform=first.platform, end_platform=last.platform,
                 arrival=last.arrival if last.platform is not None else None, formed_by=sv.formed_by,
-                enter_from_km=sv.enter_from_km))
+                enter_from_km=sv.enter_from_km, exit_to_km=sv.exit_to_km))
         except ValidationError as e:  # a platform that is not an id, a repetition's time beyond the run's bound
             n_stops = [len(sv.stops)]
             for err in e.errors():
@@ -300,6 +305,9 @@ class StationScenarioFile(Strict):
             if s.enter_from_km is not None and (s.start_platform is not None or s.formed_by is not None):
                 raise ValueError(f"station_services[{i}].enter_from_km: a service starting on the line cannot "
                                  "also start on a platform (start_platform / formed_by)")
+            if s.exit_to_km is not None and s.end_platform is not None:
+                raise ValueError(f"station_services[{i}].exit_to_km: a service ending on a platform cannot also "
+                                 "run out onto the line")
             if s.formed_by is not None and s.start_platform is None:
                 raise ValueError(f"station_services[{i}].start_platform: a service formed_by another starts on "
                                  "the platform where that one terminated")

@@ -91,6 +91,13 @@ def test_entry_from_the_line(monkeypatch, tmp_path):
     _same(monkeypatch, scenario(tmp_path, sv, until_s=1200), 0.9, supply="auto")
 
 
+def test_exit_onto_the_line(monkeypatch, tmp_path):
+    """Two trains leaving onto the line's blocks, the second held behind the first."""
+    from .test_station_run import EXIT_SERVICES
+
+    _same(monkeypatch, scenario(tmp_path, EXIT_SERVICES, until_s=2000), 0.9, supply="auto")
+
+
 def test_station_hour_first_twenty_minutes(monkeypatch):
     """The bundled station hour from 07:00 to 07:20: through, terminating and turning-back services."""
     _same(monkeypatch, paths.timetables_dir() / "firenze_station_hour.yaml", 0.8, until_s=26400.0)

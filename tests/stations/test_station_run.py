@@ -293,3 +293,61 @@ def test_both_forms_refused(tmp_path):
     f.write_text(yaml.safe_dump(d, sort_keys=False))
     r = subprocess.run([sys.executable, "-m", "cli", "validate", str(f)], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 2 and "one of them" in r.stdout + r.stderr and "Traceback" not in r.stderr
+
+
+EXIT_SERVICES = [
+    {"id": "T1", "vehicle": "e464", "enter": 0, "itinerary": {"signals": ["EW", "X1E", "BE"]},
+     "stops": [{"platform": "1", "arrival": 130, "departure": 140, "min_dwell_s": 5}], "exit_to_km": 8.0},
+    {"id": "T2", "vehicle": "e464", "enter": 60, "itinerary": {"signals": ["EW", "X1E", "BE"]},
+     "stops": [{"platform": "1", "arrival": 230, "departure": 240, "min_dwell_s": 5}], "exit_to_km": 8.0}]
+
+
+def test_leave_onto_the_line(tmp_path):
+    """Two trains leave platform 1 at the east boundary onto the Direttissima's track 1 and run on to km 8: the
+    first passes the boundary at the line's speed (no stop at the edge); both draw from the line's contact line
+    and run through its blocks (never two in one, the follower's locked only once the leader has released it:
+    the second brakes before the block at km 5.9 until the first has stopped at km 8, inside that block)."""
+    scn = load_scenario(scenario(tmp_path, EXIT_SERVICES, until_s=2000))
+    it = scn.station.itineraries[0]
+    assert it.suffix is not None and it.runout_m == pytest.approx(8000.0)
+    res = simulate(scn, supply="auto")
+    s = res.summary
+    assert s["end_reason"] == "all trains arrived" and abs(s["energy_kwh"]["residual"]) < 1e-6
+    tr = res.trains
+    for k, tid in enumerate(("T1", "T2")):
+        t = tr[tr.train_id == tid]
+        x = t.position_m - scn.station.virtual.offsets_m[k]
+        edge = scn.station.itineraries[k].route.length_m - 8000.0
+        beyond = t[(x > edge + 50.0) & (x < edge + 7500.0)]
+        if tid == "T1":  # running on, not stopping at the edge (T2 brakes for T1's block: see below)
+            assert beyond.speed_mps.min() * 3.6 > 40.0
+        assert beyond.pantograph_voltage_v.between(3000.0, 3900.01).all()
+        assert s["trains"][tid]["distance_m"] == pytest.approx(scn.station.itineraries[k].route.length_m)
+    so = res.section_occupancy
+    blocks = so[so.resource.str.startswith("block:")]
+    assert set(blocks.resource) == {"block:1 after East1", "block:1/+/B000", "block:1/+/B001", "block:1/+/B002"}
+    for _, g in blocks.groupby("resource"):
+        a, b = sorted(zip(g.locked_s, g.released_s, g.train_id, strict=True))
+        assert (a[2], b[2]) == ("T1", "T2") and b[0] >= a[1] - 1e-9
+    occ = res.route_occupancy
+    assert occ[occ.train_id == "T1"].route.tolist()[-4:] == ["East1-1/+/B000", "1/+/B000-1/+/B001",
+                                                           "1/+/B001-1/+/B002", "1/+/B002-line stop"]
+
+
+@pytest.mark.parametrize("edit, path, words", [
+    (lambda s: s[0].update(end_platform="1", stops=[]), "station_services[0].exit_to_km", "ending on a platform"),
+    (lambda s: s[0].update(exit_to_km=-1.0), "station_services[0].exit_to_km", ""),
+    (lambda s: s[0].update(itinerary={"signals": ["EE", "X4W", "BW"]}, stops=[]), "station_services[0].exit_to_km",
+     "not a boundary joined"),
+    (lambda s: s[0].update(exit_to_km=900.0), "station_services[0].exit_to_km", "beyond the end of the line"),
+])
+def test_exit_errors_exit_2(tmp_path, edit, path, words):
+    import copy
+
+    sv = copy.deepcopy(EXIT_SERVICES)
+    edit(sv)
+    f = scenario(tmp_path, sv)
+    r = subprocess.run([sys.executable, "-m", "cli", "validate", str(f)], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert f"{f}: {path}: " in r.stdout + r.stderr and words in r.stdout + r.stderr, r.stdout + r.stderr
+    assert "Traceback" not in r.stderr

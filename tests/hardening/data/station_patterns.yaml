@@ -30,4 +30,5 @@ timetable:
       from: "07:00"
       until: "07:40"
       formed_by: R
+      exit_to_km: 4.0
       stops: [{stop: Firenze, platform: "3", departure: "0:12", min_dwell_s: 60}, {stop: East1}]
