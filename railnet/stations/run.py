@@ -3,13 +3,14 @@
 The services' itineraries are compiled to Routes on a virtual linear line (railnet.stations.virtual); the
 engine runs them with ETCS supervision enabled, its end of authority limited by the interlocking
 (:class:`StationControl`: each step, releases behind the trains, requests due, routes locked, red start signals
-as end of authority; entries held while the first sections are not free). Results are the engine's usual
-ones plus the ``route_occupancy``, ``section_occupancy`` and ``platform_occupancy`` tables.
+as end of authority; entries held while the first sections are not free). In the ticks where the interlocking
+has no work the engine's compiled loop runs with the authorities of its last call (:meth:`StationControl.hold`).
+Results are the engine's usual ones plus the ``route_occupancy``, ``section_occupancy`` and
+``platform_occupancy`` tables.
 """
 
 from __future__ import annotations
 
-import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -29,10 +30,16 @@ from railnet.model.loader import load_topology, load_vehicle, resolve_input
 from railnet.model.scenario import Run, ScenarioFile, StopSpec, TimetableProfile
 from railnet.physics.vehicle import VehicleParams
 from railnet.scenario import Scenario
+from railnet.signalling.authority import RED_GAP_M, RED_SPEED_MPS, AuthorityHold
 from railnet.stations.graph import PathError, StationGraph, entry_port
 from railnet.stations.interlocking import Interlocking, TrainRoutes
 from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, LinePrefix, compile_itinerary, line_prefix
-from railnet.stations.scenario import StationScenarioFile, is_station_scenario, timetable_services  # noqa: F401
+from railnet.stations.scenario import (  # noqa: F401
+    StationScenarioFile,
+    is_station_scenario,
+    timetable_field,
+    timetable_services,
+)
 from railnet.stations.virtual import VIRTUAL_TRACK, VirtualLine, virtual_line
 
 
@@ -67,38 +74,15 @@ def load_station_scenario(path: str | Path) -> StationScenario:
         raise InputError.single(file, "topology", f"{area.name} has no track_graph (a station area is needed)")
     if spec.timetable is None:
         return _load_services(spec, file, base, area, g)
-    svcs, bad = timetable_services(spec.timetable, [b.id for b in g.tg.boundaries])
+    svcs, bad, heads, n_stops = timetable_services(spec.timetable, [b.id for b in g.tg.boundaries])
     if bad:
         raise InputError([Problem(file, f, m) for f, m in bad])
-    n_stops = [len(x.stops) for x in spec.timetable.services]
     try:
         spec = validate(StationScenarioFile, {**spec.model_dump(exclude={"timetable"}),
                                               "station_services": [x.model_dump() for x in svcs]}, file)
         return _load_services(spec, file, base, area, g)
     except InputError as e:  # name the fields as the user wrote them
-        raise InputError([replace(q, path=timetable_field(q.path, n_stops)) for q in e.problems]) from None
-
-
-_SERVICE_FIELD = re.compile(r"station_services\[(\d+)\](?:\.(\w+)(?:\[(\d+)\])?)?(.*)")
-
-
-def timetable_field(path: str, n_stops: list[int]) -> str:
-    """A station_services field path as the timetable form names it (``timetable.services[i]...``): the
-    first and last stops hold the start and end platforms, the entry time and the arrival; the stops between
-    are those of station_services shifted by one."""
-    m = _SERVICE_FIELD.fullmatch(path)
-    if m is None:
-        return path
-    i, key, k, rest = int(m[1]), m[2], m[3], m[4]
-    head = f"timetable.services[{i}]"
-    last = n_stops[i] - 1 if i < len(n_stops) else 1
-    if key == "stops" and k is not None:
-        return f"{head}.stops[{int(k) + 1}]{rest}"
-    mapped = {"start_platform": "stops[0].platform", "enter": "stops[0].departure",
-              "end_platform": f"stops[{last}].platform", "arrival": f"stops[{last}].arrival"}
-    if key in mapped:
-        return f"{head}.{mapped[key]}{rest}"
-    return head + ("" if key is None else f".{key}" + ("" if k is None else f"[{k}]")) + rest
+        raise InputError([replace(q, path=timetable_field(q.path, heads, n_stops)) for q in e.problems]) from None
 
 
 def _load_services(spec: StationScenarioFile, file: str, base: Path, area: Topology, g: StationGraph
@@ -141,9 +125,15 @@ def _load_services(spec: StationScenarioFile, file: str, base: Path, area: Topol
         # a train leaving at a boundary runs on one train length, so its tail clears the graph before it stops
         out_port = f"{steps[-1].section}:{'end' if steps[-1].direction == 'up' else 'start'}"
         runout = q.length_m if s.end_platform is None and any(b.port == out_port for b in g.tg.boundaries) else 0.0
+        suffix = None
+        if s.exit_to_km is not None:
+            suffix, msg = _line_suffix(area, g, out_port, float(s.exit_to_km))
+            if msg:
+                probs.append(Problem(file, f"{where}.exit_to_km", msg))
+                continue
         try:
             its.append(compile_itinerary(g, steps, stops, q.length_m, q.max_speed_mps, s.start_platform,
-                                         s.end_platform, prefix=prefix, runout_m=runout))
+                                         s.end_platform, prefix=prefix, runout_m=runout, suffix=suffix))
         except PathError as e:
             fld = f"stops[{e.index}].platform" if e.index >= 0 else (
                 "start_platform" if s.start_platform and "start" not in str(e) and s.end_platform is None
@@ -183,7 +173,8 @@ def _load_services(spec: StationScenarioFile, file: str, base: Path, area: Topol
     vl.routes = routes
     lengths = [vehicles[s.vehicle].length_m for s in spec.station_services]
     il = spec.interlocking
-    trains = [TrainRoutes(g, it, L, il.approach_m, il.departure_lead_s) for it, L in zip(its, lengths, strict=True)]
+    trains = [TrainRoutes(g, it, L, il.approach_m, il.departure_lead_s, *_line_side(area, g, it))
+              for it, L in zip(its, lengths, strict=True)]
     eng_spec = ScenarioFile(name=spec.name, description=spec.description, topology=spec.topology, dt_s=spec.dt_s,
                             until_s=spec.until_s, curve_formula=spec.curve_formula, power=spec.power,
                             vehicles=spec.vehicles, runs=runs, signalling={"enabled": True})
@@ -205,6 +196,39 @@ def _line_prefix(area: Topology, g: StationGraph, first, km: float) -> tuple[Lin
     if km > area.line.length_km:
         return None, f"beyond the end of the line (km {area.line.length_km:g}), got {km:g}"
     return line_prefix(area, b.track, km, b.km), ""
+
+
+def _line_side(area: Topology, g: StationGraph, it: CompiledItinerary) -> tuple:
+    """The line's signals (id, chainage [m]) on the track in the running direction of a train's run on the line
+    before the graph and after it, with the boundaries where it enters and leaves (``[]``, "line" without)."""
+    def marks(run) -> list[tuple[str, float]]:
+        sig = area.line.signalling
+        want = "increasing" if run.sign > 0 else "decreasing"
+        return [] if sig is None else [(sid, km * 1000.0) for t in sig.tracks if t.track == run.track
+                                       and t.direction == want for sid, km in t.signal_list()]
+
+    def edge(port: str) -> str:
+        return next(x.id for x in g.tg.boundaries if x.port == port)
+
+    pre, post = it.prefix, it.suffix
+    return ([] if pre is None else marks(pre), "line" if pre is None else
+            edge(entry_port(it.steps[0].section, it.steps[0].direction)),
+            [] if post is None else marks(post), "line" if post is None else edge(_exit_port(it)))
+
+
+def _line_suffix(area: Topology, g: StationGraph, port: str, km: float) -> tuple[LinePrefix | None, str]:
+    """The run from the boundary at ``port`` to ``km`` on the line track joined there, or a message."""
+    b = next((x for x in g.tg.boundaries if x.port == port), None)
+    if b is None or b.track is None or b.km is None:
+        return None, (f"the itinerary leaves at {port.replace(':', ' ')}, which is not a boundary joined to a "
+                      "track of the line")
+    up = b.line_towards == "increasing"
+    if (km <= b.km) if up else (km >= b.km):
+        return None, (f"must be {'beyond' if up else 'before'} the boundary {b.id} at km {b.km:g} on the line "
+                      f"side ({'greater' if up else 'smaller'} km), got {km:g}")
+    if km > area.line.length_km:
+        return None, f"beyond the end of the line (km {area.line.length_km:g}), got {km:g}"
+    return line_prefix(area, b.track, b.km, km), ""
 
 
 def _rename(r, names: list[str], sched_arr: np.ndarray):
@@ -248,6 +272,8 @@ class StationControl:
         self.deadlock: dict | None = None
         self._next_dl = 0.0
         self._eoa = np.full(n, np.inf)
+        self._hold: AuthorityHold | None = None
+        self._hold_changes = -1
 
     def _log(self, t: float, i: int, name: str, detail: str) -> None:
         self.eng.event(t, i, name, detail)
@@ -271,7 +297,7 @@ class StationControl:
         eoa = self._eoa
         for i in on:
             eoa[i] = il.eoa_s(i, t_s)
-        red = on_track & (self.eng.state.status == RUNNING) & (v_mps < 0.05) & (eoa - s_m < 60.0)
+        red = on_track & (self.eng.state.status == RUNNING) & (v_mps < RED_SPEED_MPS) & (eoa - s_m < RED_GAP_M)
         if (red != self.at_red).any():
             for i in np.flatnonzero(red & ~self.at_red).tolist():
                 self.red_since[i] = t_s
@@ -288,7 +314,27 @@ class StationControl:
                 self.deadlock = {"t_s": float(t_s), "trains": [ids[i] for i in cyc]}
                 for i in cyc:
                     self._log(t_s, i, "deadlock", "waiting in a cycle: " + " -> ".join(ids[j] for j in cyc))
-        return eoa.copy(), eoa + self.overlap_m
+        out = eoa.copy(), eoa + self.overlap_m
+        self._hold = self._held(t_s, out, on_track, on)
+        self._hold_changes = il.changes
+        return out
+
+    def _held(self, t_s: float, out: tuple[np.ndarray, np.ndarray], on_track: np.ndarray, on: list[int]
+              ) -> AuthorityHold:
+        """What this call returned, with the interlocking's next points (railnet.signalling.authority)."""
+        il = self.il
+        clears = np.full(len(on_track), np.inf)
+        for i in on:
+            clears[i] = il.clears_at_s(i, t_s)
+        return AuthorityHold(out[0].copy(), out[1].copy(), on_track.copy(), np.array(il._rel_s, dtype=float),
+                             np.array(il._req_s, dtype=float), np.array(il._req_t, dtype=float), clears,
+                             self.at_red.copy(),
+                             np.array([self._next_dl if self.deadlock is None else np.inf], dtype=float))
+
+    def hold(self) -> AuthorityHold | None:
+        """The authorities of the last call and when they expire, for the compiled loop; None where Python must
+        run the interlocking first (it changed since that call: an entry, a train leaving, a terminal hold's end)."""
+        return self._hold if self._hold is not None and self._hold_changes == self.il.changes else None
 
     def _arrived(self, t_s: float, i: int) -> None:
         """Train i has left the engine: out at the graph's edge (its tail one length behind: released now), or
@@ -306,12 +352,14 @@ class StationControl:
         self._finish(t_arr_s + self.hold_s, i)
 
     def _finish(self, t_s: float, i: int) -> None:
+        self._hold = None
         if not self.finished[i]:
             self.il.update(t_s, i, np.inf)
             self.il.finish(t_s, i)
             self.finished[i] = True
 
     def entry_gate(self, i: int, t_s: float) -> bool:
+        self._hold = None
         p = self.parts.formed_by[i]
         if p is not None:
             if not self.done[p]:
@@ -352,6 +400,12 @@ def simulate_station(scn: StationScenario, progress: Callable[[float], None] | N
     ctl = StationControl(eng, parts)
     eng.signalling.authority = ctl.authority
     eng.signalling.entry_gate = ctl.entry_gate
+    eng.signalling.hold = ctl.hold
+    if cfg.compiled_loop:  # again, for the station's supply and hooks (ticks between interlocking work)
+        from railnet.engine import core
+        from railnet.engine.stretch import StretchRunner
+
+        eng.stretch = StretchRunner(eng) if core.compiled_loop_applies(eng) else None
     out = eng.run(progress)
     for i in np.flatnonzero(np.isfinite(out.arrival_s) & ~ctl.done):  # arrived in the last step
         ctl._arrived(float(out.arrival_s[i]), int(i))
@@ -398,7 +452,8 @@ def route_occupancy(ctl: StationControl, ids: list[str]) -> pd.DataFrame:
     for rec in ctl.il.locks:
         leg = next(lg for lg in ctl.il.trains[rec.train].legs if lg.route.id == rec.route)
         rows.append({"train_id": ids[rec.train], "route": rec.route, "start_signal": leg.route.start or "",
-                     "end_signal": leg.route.end or "", "sections": " ".join(leg.route.sections),
+                     "end_signal": leg.route.end or "",
+                     "sections": " ".join(list(leg.route.sections) + [f"block:{b}" for b in leg.route.blocks]),
                      "locked_s": rec.locked_s, "set_s": rec.set_s, "released_s": rec.released_s})
     return pd.DataFrame(rows, columns=["train_id", "route", "start_signal", "end_signal", "sections", "locked_s",
                                        "set_s", "released_s"])
