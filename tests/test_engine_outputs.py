@@ -165,3 +165,19 @@ def test_results_are_deterministic(files):
     b = railnet.simulate(railnet.load_scenario(p))
     pd.testing.assert_frame_equal(a.trains, b.trains)
     assert a.summary["energy_kwh"] == b.summary["energy_kwh"]
+
+
+def test_chunks_held_in_memory_keep_their_rows(files):
+    """The recorder hands each full trains buffer to the table store as it is and takes a new one: chunks held in
+    memory keep their own rows (a reused buffer would overwrite them with later steps)."""
+    from railnet.io.tables import TableStore
+
+    scn = railnet.load_scenario(files.scenario([
+        timetable_run("A1", depart_s=0.0), timetable_run("R1", track="2", origin="C", destination="A", depart_s=30.0)]))
+    ref = railnet.simulate(scn)
+    store = TableStore(chunk_rows=64, memory_limit_bytes=2**40)
+    res = railnet.simulate(scn, tables=store)
+    chunks = [c["t_s"].to_numpy() for c in res.iter_chunks("trains", ["t_s"])]
+    assert store.directory is None and len(chunks) > 10  # held in memory, many flushes
+    assert all(a[-1] <= b[0] for a, b in zip(chunks, chunks[1:], strict=False))  # time order across chunks
+    pd.testing.assert_frame_equal(ref.trains, res.trains)
