@@ -2,16 +2,37 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from pathlib import Path
 from typing import Annotated
+
+
+def _memory_settings() -> None:
+    """Keep a long run's peak memory flat (issue 8: a whole day within 10 % of 3 h). Arrow's buffers come from the
+    C library's allocator (its default mimalloc pool keeps freed pages: 45-75 MB of a day run's peak), and glibc's
+    mmap threshold is fixed at 1 MB: by default it rises each time a large block is freed, after which the
+    streamed tables' 8 MB buffers come from the heap and their pages stay (tens of MB, varying run to run).
+    Workers started from here inherit both through the environment; a value the user set is kept."""
+    os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
+    os.environ.setdefault("MALLOC_MMAP_THRESHOLD_", "1048576")
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL("libc.so.6").mallopt(-3, int(os.environ["MALLOC_MMAP_THRESHOLD_"]))  # M_MMAP_THRESHOLD
+        except (OSError, AttributeError, ValueError):
+            pass  # not glibc: its default stays
+
 
 if Path(sys.argv[0]).name == "railnet":
     # the console script starting: a SIGINT/SIGTERM during the imports ends it quietly (nothing is written yet);
     # main() then installs the handlers that clean a run's temporary files
     for _sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(_sig, lambda signum, _frame: sys.exit(128 + signum))
+
+_memory_settings()
 
 import typer  # noqa: E402
 

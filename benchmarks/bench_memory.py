@@ -6,9 +6,11 @@ hours from 06:00, runs `railnet run` on it in a child process for each duration 
 resident memory (``ru_maxrss`` from ``os.wait4``), wall time and table sizes. With streamed outputs the peak
 should not grow with simulated time (issue 8: whole day <= 500 MB, 3 h and 16 h within 10 %).
 
-Measured 2026-12-15 on the 2-core development machine (dt 1 s, DC network, Parquet, no signalling): 3 h
-(72 runs) 405 MB, 16 h (384 runs) 418 MB peak RSS, +3.2 %; before streaming, 3 h took 604 MB. About 210 MB of it
-is the interpreter with numpy/pandas/pyarrow/numba/scipy imported, about 50 MB matplotlib for speed_forces.png.
+Measured 2026-12-16 on the 2-core development machine (dt 1 s, DC network, Parquet, no signalling), three runs
+each: 3 h (72 runs) 363-369 MB, 16 h (384 runs) 375-382 MB peak RSS, +3.0-3.5 % (before this: 3 h 459-490 MB,
+16 h 488-529 MB, +0 to +10 % from run to run: see docs/performance.md, "Peak memory of a day"); before
+streaming, 3 h took 604 MB. About 210 MB of it is the interpreter with numpy/pandas/pyarrow/numba/scipy imported,
+about 180 MB numba's runtime and the loaded compiled code, about 20 MB matplotlib for speed_forces.png.
 
     python benchmarks/bench_memory.py                      # 3 h and 16 h, every 5 min, DC network, parquet
     python benchmarks/bench_memory.py --hours 3 16 --format csv --signalling

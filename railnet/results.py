@@ -227,16 +227,67 @@ def _chunks(res: Results, name: str, columns: Sequence[str]) -> Iterator[pd.Data
     return src.iter_chunks(None if isinstance(src, MemoryTable) else columns)
 
 
-def stream_supply_quality(res: Results, dt_s: float) -> dict[str, Any]:
+SERIES_BUDGET_BYTES = 8 * 2**20  # substation series gathered at once (time, power, current: 24 B a row)
+
+
+def _substation_figures(res: Results, dt_s: float, sub_cols: list[str], series_rows: int) -> dict[str, Any]:
+    """Each substation's figures from its whole series, gathering as many substations per pass over the table as
+    fit in :data:`SERIES_BUDGET_BYTES` with at most ``series_rows`` rows each (one pass for a few hours, a few
+    for a day), in the order the substations first appear; ``series_rows`` 0: all in one pass."""
+    from railnet.report.supply_quality import substation_series_figures
+
+    per_pass = max(1, SERIES_BUDGET_BYTES // (24 * series_rows)) if series_rows > 0 else 1 << 30
+    subs: dict[str, Any] = {}
+    more = True
+    while more:
+        more = False
+        parts: dict[str, list[list[np.ndarray]]] = {}  # without a row bound: (t_s, power_w, current_a) parts
+        filled: dict[str, list] = {}  # with one: [rows so far, (3, series_rows) array]
+        for chunk in _chunks(res, "substations", sub_cols):
+            if not len(chunk):
+                continue
+            for sid, part in _by_key(chunk["id"], chunk["t_s"], chunk["power_w"], chunk["current_a"]):
+                if sid in subs:
+                    continue
+                if sid not in parts and sid not in filled:
+                    if len(parts) + len(filled) == per_pass:
+                        more = True  # a later pass
+                        continue
+                    if series_rows > 0:
+                        filled[sid] = [0, np.empty((3, series_rows))]
+                    else:
+                        parts[sid] = []
+                if sid in filled:
+                    k, a = filled[sid]
+                    m = len(part[0])
+                    if k + m > a.shape[1]:  # more rows than the bound said: grow (never seen)
+                        a = filled[sid][1] = np.concatenate([a, np.empty((3, max(m, a.shape[1])))], axis=1)
+                    for r in range(3):
+                        a[r, k:k + m] = part[r]
+                    filled[sid][0] = k + m
+                else:
+                    parts[sid].append(part)
+        series = {sid: (a[0, :k], a[1, :k], a[2, :k]) for sid, (k, a) in filled.items()}
+        series.update({sid: tuple(np.concatenate(x) for x in zip(*p, strict=True)) for sid, p in parts.items()})
+        for sid in list(series):
+            t, p, i = series.pop(sid)
+            filled.pop(sid, None)
+            t0, t1 = float(np.nanmin(t)), float(np.nanmax(t))
+            subs[sid] = substation_series_figures(t, p, i, t0, int(round((t1 - t0) / dt_s)) + 1, dt_s)
+    return subs
+
+
+def stream_supply_quality(res: Results, dt_s: float, series_rows: int = 0) -> dict[str, Any]:
     """``railnet.report.supply_quality.supply_quality`` of a run, reading its tables chunk by chunk.
 
     Each train's figures are computed once the train has left the network (its rows are contiguous in time),
-    the zone mean is the traction-sample-weighted mean of the trains' means (the same samples), and each
-    substation's series is gathered alone: memory follows the trains on the line, not the simulated time. The
-    chunks are split by train / substation with one sort each (no per-group pandas frames), and the figures are
-    those of the whole-table functions, computed on the same arrays.
+    the zone mean is the traction-sample-weighted mean of the trains' means (the same samples), and the
+    substations' series are gathered a bounded number at a time (``series_rows``: an upper bound of the rows of
+    one substation, e.g. the run's steps; 0: all at once): memory follows the trains on the line, not the
+    simulated time. The chunks are split by train / substation with one sort each (no per-group pandas frames),
+    and the figures are those of the whole-table functions, computed on the same arrays.
     """
-    from railnet.report.supply_quality import substation_series_figures, supply_quality, train_series_figures
+    from railnet.report.supply_quality import supply_quality, train_series_figures
 
     cols = ["train_id", "t_s", "power_pantograph_w", "pantograph_voltage_v", "pantograph_current_a"]
     sub_cols = ["t_s", "id", "power_w", "current_a"]
@@ -261,16 +312,7 @@ def stream_supply_quality(res: Results, dt_s: float) -> dict[str, Any]:
             finish(tid)
     for tid in list(pending):
         finish(tid)
-    series: dict[str, list[list[np.ndarray]]] = {}  # per substation: (t_s, power_w, current_a) parts
-    for chunk in _chunks(res, "substations", sub_cols):
-        if len(chunk):
-            for sid, part in _by_key(chunk["id"], chunk["t_s"], chunk["power_w"], chunk["current_a"]):
-                series.setdefault(sid, []).append(part)
-    subs = {}
-    for sid in list(series):
-        t, p, i = (np.concatenate(a) for a in zip(*series.pop(sid), strict=True))
-        t0, t1 = float(np.nanmin(t)), float(np.nanmax(t))
-        subs[sid] = substation_series_figures(t, p, i, t0, int(round((t1 - t0) / dt_s)) + 1, dt_s)
+    subs = _substation_figures(res, dt_s, sub_cols, series_rows)
     out = supply_quality(res.source("trains").empty(cols), pd.DataFrame(columns=sub_cols), dt_s)
     n = {t: int(round(f["traction_s"] / dt_s)) for t, f in figs.items()}  # type: ignore[operator]
     n_all = sum(n.values())

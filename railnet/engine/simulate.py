@@ -164,7 +164,7 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
     if out.storage_summary:
         summary["storage"] = out.storage_summary
     if out.network and out.trains.columns and any(len(c) for c in res.iter_chunks("trains", ["t_s"])):
-        summary["supply_quality"] = stream_supply_quality(res, eng.cfg.dt_s)
+        summary["supply_quality"] = stream_supply_quality(res, eng.cfg.dt_s, series_rows=eng.steps)
     from railnet.report.energy import add_energy_figures
 
     add_energy_figures(summary, res.iter_chunks("substations") if out.network else None, scn.topology,

@@ -94,8 +94,10 @@ class FileTable(TableSource):
         cols = list(columns) if columns is not None else None
         if self.fmt == "parquet":
             f = pq.ParquetFile(self.path)
-            for batch in f.iter_batches(batch_size=rows, columns=cols):
-                yield batch.to_pandas()
+            # one thread: a chunk is small, and reader threads' allocations scatter over the C allocator's
+            # per-thread arenas (the peak memory of a run then varies by tens of MB from run to run)
+            for batch in f.iter_batches(batch_size=rows, columns=cols, use_threads=False):
+                yield batch.to_pandas(use_threads=False)
         else:
             strings = {f.name: str for f in self.schema
                        if pa.types.is_string(f.type) or pa.types.is_large_string(f.type)}
