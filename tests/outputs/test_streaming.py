@@ -78,10 +78,13 @@ def test_memory_store_spills_to_a_temporary_directory(network_scenario):
     assert not spill.exists()  # removed with the last table referring to it
 
 
-def test_streamed_supply_quality_equals_the_whole_table_figures(network_scenario):
-    res = railnet.simulate(network_scenario, tables=TableStore(chunk_rows=50))
+@pytest.mark.parametrize("series_rows", [0, "steps", 1])  # all substations in one pass, a bounded number, one each
+def test_streamed_supply_quality_equals_the_whole_table_figures(network_scenario, tmp_path, series_rows):
+    (tmp_path / "t").mkdir()
+    res = railnet.simulate(network_scenario, tables=TableStore(tmp_path / "t", chunk_rows=50))
     whole = supply_quality(res.trains, res.substations, network_scenario.spec.dt_s)
-    streamed = stream_supply_quality(res, network_scenario.spec.dt_s)
+    rows = res.summary["steps"] if series_rows == "steps" else series_rows
+    streamed = stream_supply_quality(res, network_scenario.spec.dt_s, rows)
     assert streamed["trains"] == whole["trains"] and streamed["substations"] == whole["substations"]
     assert list(streamed["substations"]) == list(whole["substations"])
     zs, zw = streamed["zone"], whole["zone"]
