@@ -104,45 +104,67 @@ def run_bench(counts: tuple[int, ...] = COUNTS, engine: bool = False) -> dict[st
     out = {name: {n: time_solves(t, n) for n in counts}
            for name, t in (("direttissima", direttissima()), ("synthetic_4track", synthetic_4track()))}
     if engine:
-        out["engine_direttissima"] = {n: {"ms_per_solve": engine_step_ms(n), "newton_iterations_per_solve": 0.0,
-                                          "curtailed_snapshots": 0, "min_train_v": 0.0, "fixed_nodes": 0}
-                                      for n in (25, 200)}
+        for name, topo, kw in ENGINE_CASES:
+            out[name] = {}
+            for n in (25, 200):
+                ms, curt, vmin = engine_step_ms(n, topology=topo, power_kw=kw)
+                out[name][n] = {"ms_per_solve": ms, "newton_iterations_per_solve": 0.0, "curtailed_snapshots": curt,
+                                "min_train_v": vmin, "fixed_nodes": 0}
     return out
 
 
-def engine_step_ms(n_trains: int, until_s: float = 600.0, dt_s: float = 1.0) -> float:
-    """Whole engine step [ms] on the Direttissima with the network on: ``n_trains`` ETR 1000 (at 2 MW, so that the
-    substations are not overloaded) start at once spread over both tracks and run to 200 km/h. The marginal cost:
-    (best time to ``until_s`` - best time to half of it, of three runs each) / steps in between, so set-up and
-    output do not count. Process CPU time, not wall time: on a shared machine waiting for a core would count."""
+# whole-step cases: (name, bundled topology, traction power of every train [kW]). The issue's synthetic network
+# at 600 kW a train (200 trains: 120 MW on 14 substations, the lowest pantograph voltage about 2,900 V, nothing
+# curtailed) and at 2 MW (the 200-train line overloaded: nearly every step curtailed, down to about 2,300 V, where
+# the solve's curtailment search dominates); the Direttissima at 2 MW (not overloaded on two tracks).
+ENGINE_CASES = (("engine_direttissima_2MW", "direttissima", 2000),
+                ("engine_synthetic_4track_600kW", "synthetic_4track", 600),
+                ("engine_synthetic_4track_2MW", "synthetic_4track", 2000))
+
+
+def engine_step_ms(n_trains: int, until_s: float = 600.0, dt_s: float = 1.0, topology: str = "direttissima",
+                   power_kw: float = 2000.0) -> tuple[float, int, float]:
+    """Whole engine step [ms] on a bundled topology with the network on: ``n_trains`` ETR 1000 at ``power_kw``
+    start at once spread evenly over every track (a quarter each on four tracks) and run to 200 km/h (150 on
+    tracks 3 and 4). The marginal cost: (best time to ``until_s`` - best time to half of it, of three runs each) /
+    steps in between, so set-up and output do not count. Process CPU time, not wall time: on a shared machine
+    waiting for a core would count. Returns (ms per step, curtailed steps, lowest pantograph voltage [V])."""
     import tempfile
 
     import yaml
 
     import railnet
+    from railnet.model.loader import load_topology
     from railnet.scenario import load_scenario
 
-    length_km = direttissima().line.length_km
+    topo = load_topology(ROOT / "topologies" / f"{topology}.yaml")
+    length_km = topo.line.length_km
+    tracks = [t.id for t in topo.line.tracks]
+    k = len(tracks)
     runs = []
     for i in range(n_trains):
-        up = i % 2 == 0
-        km = (i // 2 + 0.5) * (length_km - 20.0) / ((n_trains + 1) // 2) + (5.0 if up else 15.0)
+        tr = topo.line.tracks[i % k]
+        up = tr.direction == "increasing"
+        km = (i // k + 0.5) * (length_km - 20.0) / ((n_trains + k - 1) // k) + (5.0 if up else 15.0)
         brake = min(km + 150.0, length_km - 2.0) if up else max(km - 150.0, 2.0)
-        runs.append({"id": f"T{i}", "vehicle": "t", "track": "1" if up else "2",
-                     "profile": {"kind": "mission", "start_km": round(km, 3), "target_speed_kmh": 200.0,
+        runs.append({"id": f"T{i}", "vehicle": "t", "track": tr.id,
+                     "profile": {"kind": "mission", "start_km": round(km, 3),
+                                 "target_speed_kmh": 200.0 if i % k < 2 else 150.0,
                                  "direction": "increasing" if up else "decreasing", "brake_at_km": round(brake, 3)}})
     walls: dict[float, float] = {}
+    summary: dict = {}
     with tempfile.TemporaryDirectory() as d:
         for end_s in (until_s / 2, until_s / 2, until_s, until_s / 2, until_s, until_s / 2, until_s):  # 1st: caches
-            scen = {"name": f"bench-{n_trains}", "topology": "direttissima", "dt_s": dt_s, "until_s": end_s,
-                    "vehicles": {"t": {"file": "etr1000", "traction_power_kw": 2000}}, "runs": runs}
+            scen = {"name": f"bench-{n_trains}", "topology": topology, "dt_s": dt_s, "until_s": end_s,
+                    "vehicles": {"t": {"file": "etr1000", "traction_power_kw": power_kw}}, "runs": runs}
             path = Path(d) / "s.yaml"
             path.write_text(yaml.safe_dump(scen))
             sc = load_scenario(path)
             t0 = time.process_time()
-            railnet.simulate(sc)
+            summary = railnet.simulate(sc).summary
             walls[end_s] = min(walls.get(end_s, np.inf), time.process_time() - t0)
-    return (walls[until_s] - walls[until_s / 2]) / (until_s / 2 / dt_s) * 1e3
+    ms = (walls[until_s] - walls[until_s / 2]) / (until_s / 2 / dt_s) * 1e3
+    return ms, int(summary["solver"]["curtailed_steps"]), float(summary["min_pantograph_voltage_v"] or 0.0)
 
 
 def _against(path: str) -> dict:
