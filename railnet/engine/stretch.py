@@ -425,12 +425,14 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
 
 
 def _mutable(st, w, J) -> tuple:
-    """The arrays a step writes, grouped by type (float, int, bool 1-D; float 2-D): what a rollback restores."""
-    f1 = (st.s, st.v, st.pending, st.vmax_seen, st.anchor_s, st.anchor_t, w.head, w.grade, w.curve, w.remaining,
-          w.elapsed, w.now, w.dur, w.dur_present, w.eta, w.t_move, w.v_start, w.demand, w.trac_el, w.regen_offer)
+    """The arrays a step writes that outlive it, grouped by type (float, int, bool 1-D; float 2-D): what a
+    rollback restores. The step's scratch arrays (``StepWork``: commands, forces, phase times, demand, ...) are
+    not among them: every step writes each of them before it reads it (begin_step, next_phase, plan, loads,
+    move), so the Python step re-running a rolled-back tick starts from the same state."""
+    f1 = (st.s, st.v, st.pending, st.vmax_seen, st.anchor_s, st.anchor_t)
     i1 = (st.status, st.next_stop, st.brake_count)
-    b1 = (st.latched, st.braking, st.brake_on, st.stalled, w.active, w.stopped, w.on_net)
-    f2 = (w.cmd, w.force, w.acc, J)
+    b1 = (st.latched, st.braking, st.brake_on, st.stalled)
+    f2 = (J,)
     return f1, i1, b1, f2
 
 
