@@ -67,6 +67,12 @@ def parse_duration(value: Any) -> float:
                          f"got {value!r}") from None
 
 
+def check_window(start_s: float, until_s: float) -> None:
+    """A pattern's ``from`` .. ``until`` window [s] must not be empty (ValueError naming ``until``)."""
+    if until_s <= start_s:
+        raise ValueError(f"until: must be after from ({format_clock(start_s)}), got {format_clock(until_s)}")
+
+
 def format_clock(t_s: float) -> str:
     """``HH:MM`` or ``HH:MM:SS`` of a time in seconds (for service names and messages)."""
     t = int(round(t_s))
@@ -179,8 +185,7 @@ class Pattern(Strict):
 
     @model_validator(mode="after")
     def _window(self) -> Pattern:
-        if self.until <= self.start:
-            raise ValueError(f"until: must be after from ({format_clock(self.start)}), got {format_clock(self.until)}")
+        check_window(self.start, self.until)
         return self
 
 

@@ -184,10 +184,20 @@ def _load_services(spec: StationScenarioFile, file: str, base: Path, area: Topol
 
 def _line_prefix(area: Topology, g: StationGraph, first, km: float) -> tuple[LinePrefix | None, str]:
     """The run from ``km`` on the line track joined at the boundary where the itinerary enters, or a message."""
-    port = entry_port(first.section, first.direction)
+    return _line_run(area, g, entry_port(first.section, first.direction), km, "enters")
+
+
+def _line_suffix(area: Topology, g: StationGraph, port: str, km: float) -> tuple[LinePrefix | None, str]:
+    """The run from the boundary at ``port`` to ``km`` on the line track joined there, or a message."""
+    return _line_run(area, g, port, km, "leaves")
+
+
+def _line_run(area: Topology, g: StationGraph, port: str, km: float, how: str) -> tuple[LinePrefix | None, str]:
+    """The run between ``km`` and the boundary at ``port`` on the line track joined there (towards the boundary
+    when the itinerary ``how`` = "enters" there, away from it when it "leaves"), or a message."""
     b = next((x for x in g.tg.boundaries if x.port == port), None)
     if b is None or b.track is None or b.km is None:
-        return None, (f"the itinerary enters at {port.replace(':', ' ')}, which is not a boundary joined to a "
+        return None, (f"the itinerary {how} at {port.replace(':', ' ')}, which is not a boundary joined to a "
                       "track of the line")
     up = b.line_towards == "increasing"
     if (km <= b.km) if up else (km >= b.km):
@@ -195,7 +205,7 @@ def _line_prefix(area: Topology, g: StationGraph, first, km: float) -> tuple[Lin
                       f"side ({'greater' if up else 'smaller'} km), got {km:g}")
     if km > area.line.length_km:
         return None, f"beyond the end of the line (km {area.line.length_km:g}), got {km:g}"
-    return line_prefix(area, b.track, km, b.km), ""
+    return (line_prefix(area, b.track, km, b.km) if how == "enters" else line_prefix(area, b.track, b.km, km)), ""
 
 
 def _line_side(area: Topology, g: StationGraph, it: CompiledItinerary) -> tuple:
@@ -214,21 +224,6 @@ def _line_side(area: Topology, g: StationGraph, it: CompiledItinerary) -> tuple:
     return ([] if pre is None else marks(pre), "line" if pre is None else
             edge(entry_port(it.steps[0].section, it.steps[0].direction)),
             [] if post is None else marks(post), "line" if post is None else edge(_exit_port(it)))
-
-
-def _line_suffix(area: Topology, g: StationGraph, port: str, km: float) -> tuple[LinePrefix | None, str]:
-    """The run from the boundary at ``port`` to ``km`` on the line track joined there, or a message."""
-    b = next((x for x in g.tg.boundaries if x.port == port), None)
-    if b is None or b.track is None or b.km is None:
-        return None, (f"the itinerary leaves at {port.replace(':', ' ')}, which is not a boundary joined to a "
-                      "track of the line")
-    up = b.line_towards == "increasing"
-    if (km <= b.km) if up else (km >= b.km):
-        return None, (f"must be {'beyond' if up else 'before'} the boundary {b.id} at km {b.km:g} on the line "
-                      f"side ({'greater' if up else 'smaller'} km), got {km:g}")
-    if km > area.line.length_km:
-        return None, f"beyond the end of the line (km {area.line.length_km:g}), got {km:g}"
-    return line_prefix(area, b.track, b.km, km), ""
 
 
 def _rename(r, names: list[str], sched_arr: np.ndarray):

@@ -40,6 +40,7 @@ from railnet.model.timetable import (
     DurationS,
     OptClockS,
     TimetableStop,
+    check_window,
     format_clock,
     pattern_count,
     pattern_departures,
@@ -129,8 +130,7 @@ class StationPattern(Strict):
 
     @model_validator(mode="after")
     def _window(self) -> StationPattern:
-        if self.until <= self.start:
-            raise ValueError(f"until: must be after from ({format_clock(self.start)}), got {format_clock(self.until)}")
+        check_window(self.start, self.until)
         return self
 
 

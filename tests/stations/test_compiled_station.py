@@ -106,15 +106,7 @@ def test_station_hour_first_twenty_minutes(monkeypatch):
 @pytest.mark.slow
 def test_deadlock(monkeypatch, tmp_path):
     """Two trains each holding what the other needs: the deadlock check runs every 10 s while they stand."""
-    from .helpers import line_with
+    from .test_station_run import deadlock_file
 
-    topo = tmp_path / "small.yaml"
-    topo.write_text(yaml.safe_dump(line_with()))
-    sv = [{"id": "IN", "vehicle": "e464", "enter": 0, "itinerary": {"sections": ["B", "P1"]}, "end_platform": "1"},
-          {"id": "OUT", "vehicle": "e464", "enter": 0, "start_platform": "1", "itinerary": {"sections": ["P1", "B"]}}]
-    f = scenario(tmp_path, sv, until_s=20_000)
-    d = yaml.safe_load(f.read_text())
-    d["topology"] = str(topo)
-    f.write_text(yaml.safe_dump(d))
-    res = _same(monkeypatch, f, 0.0)
+    res = _same(monkeypatch, deadlock_file(tmp_path), 0.0)
     assert res.summary["station"]["deadlock"] is not None

@@ -105,9 +105,14 @@ def test_turnback_takes_over_the_platform(res):
     (lambda s: s[2].update(enter_from_km=3.0), "station_services[2].enter_from_km", "cannot also start on a"),
 ])
 def test_errors_exit_2(tmp_path, edit, path, words):
+    refused(tmp_path, SERVICES, edit, path, words)
+
+
+def refused(tmp_path: Path, services: list[dict], edit, path: str, words: str) -> None:
+    """``railnet validate`` of the services after ``edit`` exits 2 naming ``path`` with ``words``, no traceback."""
     import copy
 
-    sv = copy.deepcopy(SERVICES)
+    sv = copy.deepcopy(services)
     edit(sv)
     f = scenario(tmp_path, sv)
     r = subprocess.run([sys.executable, "-m", "cli", "validate", str(f)], capture_output=True, text=True, cwd=ROOT)
@@ -116,11 +121,9 @@ def test_errors_exit_2(tmp_path, edit, path, words):
     assert "Traceback" not in r.stderr
 
 
-@pytest.mark.slow
-def test_deadlock_reported_not_run_to_the_limit(tmp_path):
-    """On the small station (single track B both ways), a train leaving platform 1 for B and a train entering
-    B for platform 1 at the same time hold what the other needs: reported, and the run ends by the stall watch
-    (600 s), not at until_s."""
+def deadlock_file(tmp_path: Path) -> Path:
+    """The small station (single track B both ways): a train leaving platform 1 for B and one entering B for
+    platform 1 at the same time."""
     from .helpers import line_with
 
     topo = tmp_path / "small.yaml"
@@ -131,7 +134,15 @@ def test_deadlock_reported_not_run_to_the_limit(tmp_path):
     d = yaml.safe_load(f.read_text())
     d["topology"] = str(topo)
     f.write_text(yaml.safe_dump(d))
-    res = simulate(load_scenario(f))
+    return f
+
+
+@pytest.mark.slow
+def test_deadlock_reported_not_run_to_the_limit(tmp_path):
+    """On the small station (single track B both ways), a train leaving platform 1 for B and a train entering
+    B for platform 1 at the same time hold what the other needs: reported, and the run ends by the stall watch
+    (600 s), not at until_s."""
+    res = simulate(load_scenario(deadlock_file(tmp_path)))
     s = res.summary
     assert s["station"]["deadlock"] is not None and sorted(s["station"]["deadlock"]["trains"]) == ["IN", "OUT"]
     assert s["station"]["deadlock"]["t_s"] < 200.0
@@ -342,12 +353,4 @@ def test_leave_onto_the_line(tmp_path):
     (lambda s: s[0].update(exit_to_km=900.0), "station_services[0].exit_to_km", "beyond the end of the line"),
 ])
 def test_exit_errors_exit_2(tmp_path, edit, path, words):
-    import copy
-
-    sv = copy.deepcopy(EXIT_SERVICES)
-    edit(sv)
-    f = scenario(tmp_path, sv)
-    r = subprocess.run([sys.executable, "-m", "cli", "validate", str(f)], capture_output=True, text=True, cwd=ROOT)
-    assert r.returncode == 2, r.stdout + r.stderr
-    assert f"{f}: {path}: " in r.stdout + r.stderr and words in r.stdout + r.stderr, r.stdout + r.stderr
-    assert "Traceback" not in r.stderr
+    refused(tmp_path, EXIT_SERVICES, edit, path, words)
