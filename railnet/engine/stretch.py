@@ -5,8 +5,8 @@ network's compiled solve, the booking and the recording into preallocated buffer
 the tick limit Python gives it (the next simpy event or the horizon) or until a tick needs Python:
 
 - a status change is due in it (departure, dwell end), a train stops (arrival, end of a braking mission) or is
-  newly stalled: the tick's state is restored to its start (every array the kernels write) and Python runs that
-  tick with the ordinary step, so the result is the same as if every tick had been run in Python;
+  newly stalled: the tick's state is restored to its start (what outlives a step: see :func:`_mutable`) and
+  Python runs that tick with the ordinary step, so the result is the same as if every tick had been run in Python;
 - the signalling needs Python (railnet.signalling.compiled: the active speed restrictions change, a station stop's
   curve table); a new EOA without a curve table yet rolls the tick back too, but Python only builds the tables it
   asks for and the loop runs the tick again;
