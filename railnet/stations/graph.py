@@ -65,6 +65,11 @@ class StationGraph:
         self.platforms = {p.id: p for p in tg.platforms}
         self.switches = {w.id: w for w in tg.switches}
         self.boundaries = {b.id: b for b in tg.boundaries}
+        self._boundary_at = {b.port: b for b in tg.boundaries}
+
+    def boundary_at(self, port: str):
+        """The line boundary at section end ``port`` (``SECTION:start|end``), or None."""
+        return self._boundary_at.get(port)
 
     @cached_property
     def layout(self) -> nx.MultiGraph:

@@ -31,7 +31,7 @@ from railnet.model.scenario import Run, ScenarioFile, StopSpec, TimetableProfile
 from railnet.physics.vehicle import VehicleParams
 from railnet.scenario import Scenario
 from railnet.signalling.authority import RED_GAP_M, RED_SPEED_MPS, AuthorityHold
-from railnet.stations.graph import PathError, StationGraph, entry_port
+from railnet.stations.graph import PathError, StationGraph, entry_port, exit_port
 from railnet.stations.interlocking import Interlocking, TrainRoutes
 from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, LinePrefix, compile_itinerary, line_prefix
 from railnet.stations.scenario import (  # noqa: F401
@@ -123,8 +123,8 @@ def _load_services(spec: StationScenarioFile, file: str, base: Path, area: Topol
                 probs.append(Problem(file, f"{where}.enter_from_km", msg))
                 continue
         # a train leaving at a boundary runs on one train length, so its tail clears the graph before it stops
-        out_port = f"{steps[-1].section}:{'end' if steps[-1].direction == 'up' else 'start'}"
-        runout = q.length_m if s.end_platform is None and any(b.port == out_port for b in g.tg.boundaries) else 0.0
+        out_port = exit_port(steps[-1].section, steps[-1].direction)
+        runout = q.length_m if s.end_platform is None and g.boundary_at(out_port) is not None else 0.0
         suffix = None
         if s.exit_to_km is not None:
             suffix, msg = _line_suffix(area, g, out_port, float(s.exit_to_km))
@@ -195,7 +195,7 @@ def _line_suffix(area: Topology, g: StationGraph, port: str, km: float) -> tuple
 def _line_run(area: Topology, g: StationGraph, port: str, km: float, how: str) -> tuple[LinePrefix | None, str]:
     """The run between ``km`` and the boundary at ``port`` on the line track joined there (towards the boundary
     when the itinerary ``how`` = "enters" there, away from it when it "leaves"), or a message."""
-    b = next((x for x in g.tg.boundaries if x.port == port), None)
+    b = g.boundary_at(port)
     if b is None or b.track is None or b.km is None:
         return None, (f"the itinerary {how} at {port.replace(':', ' ')}, which is not a boundary joined to a "
                       "track of the line")
@@ -217,13 +217,10 @@ def _line_side(area: Topology, g: StationGraph, it: CompiledItinerary) -> tuple:
         return [] if sig is None else [(sid, km * 1000.0) for t in sig.tracks if t.track == run.track
                                        and t.direction == want for sid, km in t.signal_list()]
 
-    def edge(port: str) -> str:
-        return next(x.id for x in g.tg.boundaries if x.port == port)
-
     pre, post = it.prefix, it.suffix
     return ([] if pre is None else marks(pre), "line" if pre is None else
-            edge(entry_port(it.steps[0].section, it.steps[0].direction)),
-            [] if post is None else marks(post), "line" if post is None else edge(_exit_port(it)))
+            g.boundary_at(entry_port(it.steps[0].section, it.steps[0].direction)).id,
+            [] if post is None else marks(post), "line" if post is None else g.boundary_at(_exit_port(it)).id)
 
 
 def _rename(r, names: list[str], sched_arr: np.ndarray):
@@ -231,14 +228,12 @@ def _rename(r, names: list[str], sched_arr: np.ndarray):
 
 
 def _exit_port(it: CompiledItinerary) -> str:
-    st = it.steps[-1]
-    return f"{st.section}:{'end' if st.direction == 'up' else 'start'}"
+    return exit_port(it.steps[-1].section, it.steps[-1].direction)
 
 
 def _edge_name(g: StationGraph, port: str) -> str:
-    for b in g.tg.boundaries:
-        if b.port == port:
-            return b.id
+    if (b := g.boundary_at(port)) is not None:
+        return b.id
     for b in g.tg.buffer_stops:
         if b.port == port:
             return b.id
@@ -347,8 +342,7 @@ class StationControl:
         self._finish(t_arr_s + self.hold_s, i)
 
     def _finish(self, t_s: float, i: int) -> None:
-        self._hold = None
-        if not self.finished[i]:
+        if not self.finished[i]:  # changes the interlocking: withdraws the held authorities (hold())
             self.il.update(t_s, i, np.inf)
             self.il.finish(t_s, i)
             self.finished[i] = True

@@ -6,6 +6,7 @@ import numpy as np
 
 from railnet.engine.placement import Placement, place_all
 from railnet.engine.supply import NetworkSupply
+from railnet.stations.graph import exit_port
 
 
 class StationSupply(NetworkSupply):
@@ -38,9 +39,8 @@ class StationSupply(NetworkSupply):
         if it.runout_m <= 0.0:
             return None
         st = it.steps[-1]
-        port = f"{st.section}:{'end' if st.direction == 'up' else 'start'}"
         s_edge = it.route.length_m - it.runout_m
-        b = next(x for x in self.parts.graph.tg.boundaries if x.port == port)
+        b = self.parts.graph.boundary_at(exit_port(st.section, st.direction))
         if b.track is not None and b.km is not None:
             return (s_edge, int(self.net.track_index([b.track])[0]), b.km * 1000.0,
                     1.0 if b.line_towards == "increasing" else -1.0)
