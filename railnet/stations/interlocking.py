@@ -230,10 +230,8 @@ class TrainRoutes:
             exit_s = starts[k + 1][0] if k + 1 < len(starts) else np.inf  # the last block: held to the end
             prev = self.legs[-1].s_signal_m if k == 0 else starts[k - 1][0]
             name = f"{post.track} after {boundary}" if k == 0 else sid
-            self.legs.append(Leg(RouteSpec(f"{sid}-{end}", sid, None if k + 1 == len(starts) else end, (), (),
-                                           blocks=(name,)), s_k,
-                                 max(prev if np.isfinite(prev) else 0.0, s_k - approach_m, 0.0), 0.0,
-                                 [(block_res(name), exit_s + L)], automatic=True))
+            self.legs.append(_block_leg(f"{sid}-{end}", sid, None if k + 1 == len(starts) else end, name, s_k,
+                                        prev, exit_s + L, approach_m))
 
     def _line_legs(self, it: CompiledItinerary, L: float, approach_m: float, line_signals: list[tuple[str, float]],
                    boundary: str) -> None:
@@ -259,9 +257,16 @@ class TrainRoutes:
         for k, (s_k, sid) in enumerate(ahead):
             end = ahead[k + 1][1] if k + 1 < len(ahead) else boundary
             prev = ahead[k - 1][0] if k else 0.0
-            self.legs.append(Leg(RouteSpec(f"{sid}-{end}", sid, end, (), (), blocks=(sid,)), s_k,
-                                 max(prev, s_k - approach_m, 0.0), 0.0, [(block_res(sid), exits[k + 1] + L)],
-                                 automatic=True))
+            self.legs.append(_block_leg(f"{sid}-{end}", sid, end, sid, s_k, prev, exits[k + 1] + L, approach_m))
+
+
+def _block_leg(rid: str, start: str, end: str | None, block: str, s_signal_m: float, prev_signal_m: float,
+               release_s_m: float, approach_m: float) -> Leg:
+    """A block section of the line as an automatic route from its entry signal at ``s_signal_m``: requested
+    ``approach_m`` before it (not before the previous signal), released when the head is at ``release_s_m``."""
+    return Leg(RouteSpec(rid, start, end, (), (), blocks=(block,)), s_signal_m,
+               max(prev_signal_m, s_signal_m - approach_m, 0.0), 0.0, [(block_res(block), release_s_m)],
+               automatic=True)
 
 
 @dataclass
@@ -344,11 +349,8 @@ class Interlocking:
 
     def clears_at_s(self, i: int, t_s: float) -> float:
         """When the signal now ending train i's authority clears [s] (inf: its route is not locked yet)."""
-        g = int(self.granted[i])
-        for k in range(min(g, 1), g):
-            if self.set_at[i][k] > t_s + 1e-9:
-                return self.set_at[i][k]
-        return np.inf
+        k = self.eoa_leg(i, t_s)
+        return self.set_at[i][k] if k < self.granted[i] else np.inf
 
     def can_enter(self, i: int, t_s: float) -> bool:
         """Whether train i's entry leg (the sections it starts on) is free at ``t_s`` [s]; lock it if so."""
