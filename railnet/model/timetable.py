@@ -289,6 +289,18 @@ def pattern_departures(p: Pattern) -> list[float]:
     return [p.start + p.offset + k * p.every for k in range(pattern_count(p))]
 
 
+def shifted_stops(stops: list[TimetableStop], t_s: float) -> list[TimetableStop]:
+    """A pattern's stops (times as offsets) for the repetition departing at ``t_s`` [s]."""
+    return [st.model_copy(update={"arrival": None if st.arrival is None else st.arrival + t_s,
+                                  "departure": None if st.departure is None else st.departure + t_s})
+            for st in stops]
+
+
+def repetition_id(pattern_id: str, t_dep_s: float) -> str:
+    """The service id of a pattern's repetition whose first stop departs at ``t_dep_s`` [s]: ``{id}_{HHMM}``."""
+    return f"{pattern_id}_{format_clock(t_dep_s).replace(':', '')}"
+
+
 def expand_pattern(p: Pattern, file: str, where: str) -> tuple[list[Service], list[Origin]]:
     """Services of one pattern (both directions when it has a return), named ``{id}_{HHMM}``."""
     out: list[Service] = []
@@ -302,12 +314,10 @@ def expand_pattern(p: Pattern, file: str, where: str) -> tuple[list[Service], li
     for leg_id, route, vehicle, stops, shift, loc in legs:
         for t in pattern_departures(p):
             t = t + shift
-            moved = [st.model_copy(update={"arrival": None if st.arrival is None else st.arrival + t,
-                                           "departure": None if st.departure is None else st.departure + t})
-                     for st in stops]
+            moved = shifted_stops(stops, t)
             t_dep = moved[0].departure if moved[0].departure is not None else t
-            out.append(Service(id=f"{leg_id}_{format_clock(t_dep).replace(':', '')}", vehicle=vehicle,
-                               route=route, stops=moved, style=p.style))
+            out.append(Service(id=repetition_id(leg_id, t_dep), vehicle=vehicle, route=route, stops=moved,
+                               style=p.style))
             origins.append(Origin(file, loc, tuple(f"{loc}.stops[{j}]" for j in range(len(stops)))))
     return out, origins
 

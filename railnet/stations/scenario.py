@@ -41,9 +41,10 @@ from railnet.model.timetable import (
     OptClockS,
     TimetableStop,
     check_window,
-    format_clock,
     pattern_count,
     pattern_departures,
+    repetition_id,
+    shifted_stops,
 )
 
 
@@ -172,10 +173,8 @@ def expand_station_patterns(tt: StationTimetable) -> tuple[list[StationTimetable
                 continue
         src_ids = _pattern_ids(src) if src is not None else []
         for j, (t, sid) in enumerate(zip(pattern_departures(p), _pattern_ids(p), strict=True)):
-            moved = [st.model_copy(update={"arrival": None if st.arrival is None else st.arrival + t,
-                                           "departure": None if st.departure is None else st.departure + t})
-                     for st in p.stops]
-            out.append(StationTimetableService(id=sid, vehicle=p.vehicle, itinerary=p.itinerary, stops=moved,
+            out.append(StationTimetableService(id=sid, vehicle=p.vehicle, itinerary=p.itinerary,
+                                               stops=shifted_stops(p.stops, t),
                                                formed_by=src_ids[j] if src is not None else None,
                                                enter_from_km=p.enter_from_km, exit_to_km=p.exit_to_km))
             heads.append(where)
@@ -191,7 +190,7 @@ def expand_station_patterns(tt: StationTimetable) -> tuple[list[StationTimetable
 
 def _pattern_ids(p: StationPattern) -> list[str]:
     first = p.stops[0].departure or 0.0
-    return [f"{p.id}_{format_clock(t + first).replace(':', '')}" for t in pattern_departures(p)]
+    return [repetition_id(p.id, t + first) for t in pattern_departures(p)]
 
 
 def timetable_services(tt: StationTimetable, boundaries: list[str]
