@@ -241,37 +241,28 @@ def _substation_figures(res: Results, dt_s: float, sub_cols: list[str], series_r
     more = True
     while more:
         more = False
-        parts: dict[str, list[list[np.ndarray]]] = {}  # without a row bound: (t_s, power_w, current_a) parts
-        filled: dict[str, list] = {}  # with one: [rows so far, (3, series_rows) array]
+        series: dict[str, list] = {}  # this pass's substations: [rows so far, (t_s, power_w, current_a) x rows]
         for chunk in _chunks(res, "substations", sub_cols):
             if not len(chunk):
                 continue
             for sid, part in _by_key(chunk["id"], chunk["t_s"], chunk["power_w"], chunk["current_a"]):
                 if sid in subs:
                     continue
-                if sid not in parts and sid not in filled:
-                    if len(parts) + len(filled) == per_pass:
+                if sid not in series:
+                    if len(series) == per_pass:
                         more = True  # a later pass
                         continue
-                    if series_rows > 0:
-                        filled[sid] = [0, np.empty((3, series_rows))]
-                    else:
-                        parts[sid] = []
-                if sid in filled:
-                    k, a = filled[sid]
-                    m = len(part[0])
-                    if k + m > a.shape[1]:  # more rows than the bound said: grow (never seen)
-                        a = filled[sid][1] = np.concatenate([a, np.empty((3, max(m, a.shape[1])))], axis=1)
-                    for r in range(3):
-                        a[r, k:k + m] = part[r]
-                    filled[sid][0] = k + m
-                else:
-                    parts[sid].append(part)
-        series = {sid: (a[0, :k], a[1, :k], a[2, :k]) for sid, (k, a) in filled.items()}
-        series.update({sid: tuple(np.concatenate(x) for x in zip(*p, strict=True)) for sid, p in parts.items()})
+                    series[sid] = [0, np.empty((3, series_rows))]
+                k, a = series[sid]
+                m = len(part[0])
+                if k + m > a.shape[1]:  # no bound given, or more rows than it: grow
+                    a = series[sid][1] = np.concatenate([a[:, :k], np.empty((3, max(m, k)))], axis=1)
+                for r in range(3):
+                    a[r, k:k + m] = part[r]
+                series[sid][0] = k + m
         for sid in list(series):
-            t, p, i = series.pop(sid)
-            filled.pop(sid, None)
+            k, a = series.pop(sid)
+            t, p, i = a[0, :k], a[1, :k], a[2, :k]
             t0, t1 = float(np.nanmin(t)), float(np.nanmax(t))
             subs[sid] = substation_series_figures(t, p, i, t0, int(round((t1 - t0) / dt_s)) + 1, dt_s)
     return subs
