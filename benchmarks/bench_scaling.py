@@ -122,20 +122,11 @@ ENGINE_CASES = (("engine_direttissima_2MW", "direttissima", 2000),
                 ("engine_synthetic_4track_2MW", "synthetic_4track", 2000))
 
 
-def engine_step_ms(n_trains: int, until_s: float = 600.0, dt_s: float = 1.0, topology: str = "direttissima",
-                   power_kw: float = 2000.0) -> tuple[float, int, float]:
-    """Whole engine step [ms] on a bundled topology with the network on: ``n_trains`` ETR 1000 at ``power_kw``
-    start at once spread evenly over every track (a quarter each on four tracks) and run to 200 km/h (150 on
-    tracks 3 and 4). The marginal cost: (best time to ``until_s`` - best time to half of it, of three runs each) /
-    steps in between, so set-up and output do not count. Process CPU time, not wall time: on a shared machine
-    waiting for a core would count. Returns (ms per step, curtailed steps, lowest pantograph voltage [V])."""
-    import tempfile
-
-    import yaml
-
-    import railnet
+def engine_scenario(n_trains: int, until_s: float, dt_s: float = 1.0, topology: str = "direttissima",
+                    power_kw: float = 2000.0) -> dict:
+    """The scenario (a dict) of :func:`engine_step_ms`: ``n_trains`` ETR 1000 at ``power_kw`` starting at once,
+    spread evenly over every track of a bundled topology."""
     from railnet.model.loader import load_topology
-    from railnet.scenario import load_scenario
 
     topo = load_topology(ROOT / "topologies" / f"{topology}.yaml")
     length_km = topo.line.length_km
@@ -151,14 +142,31 @@ def engine_step_ms(n_trains: int, until_s: float = 600.0, dt_s: float = 1.0, top
                      "profile": {"kind": "mission", "start_km": round(km, 3),
                                  "target_speed_kmh": 200.0 if i % k < 2 else 150.0,
                                  "direction": "increasing" if up else "decreasing", "brake_at_km": round(brake, 3)}})
+    return {"name": f"bench-{n_trains}", "topology": topology, "dt_s": dt_s, "until_s": until_s,
+            "vehicles": {"t": {"file": "etr1000", "traction_power_kw": power_kw}}, "runs": runs}
+
+
+def engine_step_ms(n_trains: int, until_s: float = 600.0, dt_s: float = 1.0, topology: str = "direttissima",
+                   power_kw: float = 2000.0, repeats: int = 5) -> tuple[float, int, float]:
+    """Whole engine step [ms] on a bundled topology with the network on: ``n_trains`` ETR 1000 at ``power_kw``
+    start at once spread evenly over every track (a quarter each on four tracks) and run to 200 km/h (150 on
+    tracks 3 and 4). The marginal cost: (best time to ``until_s`` - best time to half of it, of ``repeats`` runs
+    each, alternated) / steps in between, so set-up does not count (results assembly and output per row do).
+    Process CPU time, not wall time: on a shared machine waiting for a core would count. Returns (ms per step,
+    curtailed steps, lowest pantograph voltage [V])."""
+    import tempfile
+
+    import yaml
+
+    import railnet
+    from railnet.scenario import load_scenario
+
     walls: dict[float, float] = {}
     summary: dict = {}
     with tempfile.TemporaryDirectory() as d:
-        for end_s in (until_s / 2, until_s / 2, until_s, until_s / 2, until_s, until_s / 2, until_s):  # 1st: caches
-            scen = {"name": f"bench-{n_trains}", "topology": topology, "dt_s": dt_s, "until_s": end_s,
-                    "vehicles": {"t": {"file": "etr1000", "traction_power_kw": power_kw}}, "runs": runs}
+        for end_s in (until_s / 2,) + (until_s / 2, until_s) * repeats:  # the first fills the caches
             path = Path(d) / "s.yaml"
-            path.write_text(yaml.safe_dump(scen))
+            path.write_text(yaml.safe_dump(engine_scenario(n_trains, end_s, dt_s, topology, power_kw)))
             sc = load_scenario(path)
             t0 = time.process_time()
             summary = railnet.simulate(sc).summary

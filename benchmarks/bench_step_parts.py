@@ -1,13 +1,16 @@
 """Benchmark: what one compiled step costs, part by part, on the Direttissima peak (cProfile sees the compiled
 multi-step loop as one call, so its inside is timed here).
 
-The peak of bench_engine.py is run to ``--at`` seconds (default 3000 s, about 25 trains on the line); from that
-state each part of a step is called ``--repeat`` times from compiled loops (no Python between calls; 7 interleaved
-rounds, the best kept), the state restored before each call: ``plan`` (commands, forces, pantograph demand), the
-network solve (``solve_core``), ``move`` (supply limits, phase durations, exact advance, ledger) and the rollback
-save. Prints one JSON line, in microseconds per call. No timing is asserted anywhere.
+The peak of bench_engine.py is run to ``--at`` seconds (default 3000 s, about 25 trains on the line), or with
+``--synthetic N`` the whole-step scaling case of bench_scaling.py (N trains on the synthetic 4-track line at 600 kW;
+``--at`` 300 s there is a good choice); from that state each part of a step is called ``--repeat`` times from compiled
+loops (no Python between calls; 7 interleaved rounds, the best kept), the state restored before each call: ``plan``
+(commands, forces, pantograph demand), the network solve (``solve_core``, from each train's warm start as in the loop),
+``move`` (supply limits, phase durations, exact advance, ledger) and the rollback save. Prints one JSON line, in
+microseconds per call. No timing is asserted anywhere.
 
     python benchmarks/bench_step_parts.py
+    python benchmarks/bench_step_parts.py --synthetic 200 --at 300
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from numba import njit
 sys.path.insert(0, str(Path(__file__).parent))
 
 import bench_engine  # noqa: E402
+import bench_scaling  # noqa: E402
 
 import railnet  # noqa: E402
 import railnet.engine.core as core  # noqa: E402
@@ -53,18 +57,22 @@ def _save_n(mut, bak, n):  # pragma: no cover - compiled
 
 
 @njit
-def _solve_n(na, V, ti, x, p, n):  # pragma: no cover - compiled
+def _solve_n(na, V, ti, x, p, s0, n):  # pragma: no cover - compiled
     for _ in range(n):
         solve_core(na.seg_f, na.seg_i, na.sub_f, na.sub_node, na.fe_a, na.fe_b, na.fe_g, na.fix_order, na.fix_pos,
-                   na.b, na.opt_f, V, ti, x, p, na.vmax, na.inj, na.ci, na.cf)
+                   na.b, na.opt_f, V, ti, x, p, na.vmax, na.inj, na.ci, na.cf, s0)
 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--at", type=float, default=3000.0, help="simulated time of the state timed [s]")
     ap.add_argument("--repeat", type=int, default=2000)
+    ap.add_argument("--synthetic", type=int, default=0, help="trains on the synthetic 4-track line (0: the peak)")
     a = ap.parse_args(argv)
-    scn = bench_engine.load(bench_engine.peak_scenario())
+    if a.synthetic:
+        scn = bench_engine.load(bench_scaling.engine_scenario(a.synthetic, 2.0 * a.at, 1.0, "synthetic_4track", 600.0))
+    else:
+        scn = bench_engine.load(bench_engine.peak_scenario())
     grab = {}
     run = core.Engine.run
 
@@ -88,12 +96,13 @@ def main(argv: list[str] | None = None) -> None:
     ti = np.ascontiguousarray(e.supply.track_index[idx])
     x, p = np.ascontiguousarray(w.head[idx]), np.ascontiguousarray(w.demand[idx])
     V = e.supply.net._V
+    s0 = np.ascontiguousarray(e.supply.port_s[idx])  # before the solve below moves it on
     V1, _, _, _, _, _ = S.net_solve(runner.na, V, present, w.head, w.demand, runner.sup1, runner.subo)
     S._save(mut, bak)
     parts = {
         "plan": lambda n: _plan_n(fl, rt, ln, st, w, mut, bak, n, dt),
         "move": lambda n: _move_n(fl, rt, st, w, e.ledger.J, runner.sup1, mut, bak, n),
-        "solve_core": lambda n: _solve_n(runner.na, V, ti, x, p, n),
+        "solve_core": lambda n: _solve_n(runner.na, V, ti, x, p, s0, n),
         "save_or_restore": lambda n: _save_n(mut, bak, n),
     }
     out = {"trains_on_line": int(n_on), "t_s": t0}

@@ -69,7 +69,8 @@ class NetArrays(NamedTuple):
     track index of every train, and empty voltage-limit, injection and converter arrays.
 
     ``track_index`` is the very array ``NetworkSupply.track_index`` (int64, one per train): the one place a train
-    is mapped to its contact line, read by both the Python and the compiled step. ``pl``: trains that change
+    is mapped to its contact line, read by both the Python and the compiled step; so is ``port_s``, each train's
+    port parameter in its last solve (Newton's start for it, written by every solve). ``pl``: trains that change
     contact line along an itinerary (a station area), placed by :func:`railnet.engine.placement.place`."""
 
     seg_f: np.ndarray
@@ -89,6 +90,7 @@ class NetArrays(NamedTuple):
     ci: np.ndarray
     cf: np.ndarray
     pl: Placement
+    port_s: np.ndarray
 
 
 class SubOut(NamedTuple):
@@ -164,12 +166,14 @@ def net_solve(na, V, on_net, head, power, out, sub):  # pragma: no cover - compi
     ti = np.empty(m, np.int64)
     x = np.empty(m)
     p = np.empty(m)
+    s0 = np.empty(m)
     for k in range(m):
         i = idx[k]
         ti[k], x[k] = place(na.pl, na.track_index, i, head[i])
         p[k] = power[i]
+        s0[k] = na.port_s[i]
     fb, ib, Vn = solve_core(na.seg_f, na.seg_i, na.sub_f, na.sub_node, na.fe_a, na.fe_b, na.fe_g, na.fix_order,
-                            na.fix_pos, na.b, na.opt_f, V, ti, x, p, na.vmax, na.inj, na.ci, na.cf)
+                            na.fix_pos, na.b, na.opt_f, V, ti, x, p, na.vmax, na.inj, na.ci, na.cf, s0)
     for i in range(n):
         out.accepted_w[i] = 0.0
         out.rheostat_w[i] = 0.0
@@ -191,6 +195,10 @@ def net_solve(na, V, on_net, head, power, out, sub):  # pragma: no cover - compi
         sub.power_w[k] = fb[o + 2 * ns + k]
         sub.conducting[k] = ib[2 * m + k] != 0
     q = o + 3 * ns  # no converters
+    for i in range(n):
+        na.port_s[i] = np.nan
+    for k in range(m):
+        na.port_s[idx[k]] = fb[q + 7 + k]
     return Vn, fb[q], fb[q + 1], fb[q + 2], fb[q + 3], fb[q + 4] != 0.0
 
 
@@ -424,12 +432,13 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
     return k - k0, END_LIMIT, V
 
 
-def _mutable(st, w, J) -> tuple:
+def _mutable(st, w, J, port_s) -> tuple:
     """The arrays a step writes that outlive it, grouped by type (float, int, bool 1-D; float 2-D): what a
-    rollback restores. The step's scratch arrays (``StepWork``: commands, forces, phase times, demand, ...) are
-    not among them: every step writes each of them before it reads it (begin_step, next_phase, plan, loads,
-    move), so the Python step re-running a rolled-back tick starts from the same state."""
-    f1 = (st.s, st.v, st.pending, st.vmax_seen, st.anchor_s, st.anchor_t)
+    rollback restores (``port_s``: the network solves' warm start per train, ``NetArrays.port_s``). The step's
+    scratch arrays (``StepWork``: commands, forces, phase times, demand, ...) are not among them: every step writes
+    each of them before it reads it (begin_step, next_phase, plan, loads, move), so the Python step re-running a
+    rolled-back tick starts from the same state."""
+    f1 = (st.s, st.v, st.pending, st.vmax_seen, st.anchor_s, st.anchor_t, port_s)
     i1 = (st.status, st.next_stop, st.brake_count)
     b1 = (st.latched, st.braking, st.brake_on, st.stalled)
     f2 = (J,)
@@ -471,7 +480,8 @@ class StretchRunner:
         self.eng = eng
         n = eng.n
         st, w = eng.state, eng.work
-        self.mut = _mutable(st, w, eng.ledger.J)
+        supply = eng.supply
+        self.mut = _mutable(st, w, eng.ledger.J, supply.port_s if supply is not None else np.zeros(0))
         self.bak = tuple(tuple(a.copy() for a in group) for group in self.mut)
 
         def sup_rec():
@@ -480,7 +490,6 @@ class StretchRunner:
         self.no_supply = eng.stepper.no_supply
         self.sup1, self.sup2 = sup_rec(), sup_rec()
         self.head0 = np.zeros(n)
-        supply = eng.supply
         self.network = supply is not None
         if supply is not None:
             net = supply.net
@@ -488,14 +497,15 @@ class StretchRunner:
                                 net._fix_order, net._fix_pos, net._b, net._opt_f,
                                 supply.track_index, np.zeros(0), np.zeros(0),
                                 np.zeros((2, 0), np.int64), np.zeros((6, 0)),
-                                supply.placement if supply.placement is not None else Placement.linear(n))
+                                supply.placement if supply.placement is not None else Placement.linear(n),
+                                supply.port_s)
             ns = len(net.sub_ids)
         else:
             self.na = NetArrays(np.zeros((0, 1)), np.zeros((0, 1), np.int64), np.zeros((0, 1)),
                                 np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0),
                                 np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(1),
                                 np.zeros(n, np.int64), np.zeros(0), np.zeros(0), np.zeros((2, 0), np.int64),
-                                np.zeros((6, 0)), Placement.linear(n))
+                                np.zeros((6, 0)), Placement.linear(n), np.zeros(0))
             ns = 0
         self.subo = SubOut(np.zeros(ns), np.zeros(ns), np.zeros(ns), np.zeros(ns, dtype=bool))
         b = eng.book

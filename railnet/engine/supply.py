@@ -71,6 +71,9 @@ class NetworkSupply:
         self.tau_s = limiter_tau_s
         self.gain = limiter_gain
         self.filtered_w = np.zeros(self.n)  # limiter filter state: returned power [W] >= 0
+        # each train's port parameter in the last solve (NaN: not on the network then), Newton's start for it in the
+        # next; written in place (the compiled loop shares this array and its rollback restores it)
+        self.port_s = np.full(self.n, np.nan)
 
     def commit(self, dt_s: float) -> None:
         """Close the step with its last solve: the storage devices take that solve's converter powers for dt_s."""
@@ -98,7 +101,7 @@ class NetworkSupply:
             plan = self.bank.prepare(dt_s, ti, x, p_line, speed_mps[idx], direction[idx], list(self.train_ids[idx]))
             self.onboard_w[idx] = p_line - plan.power_w
             p_line, ports = plan.power_w, plan.ports
-        st = self.net.solve(ti, x, p_line, converters=ports)
+        st = self.net.solve(ti, x, p_line, converters=ports, port_s=self.port_s[idx])
         acc, rh, cu = np.zeros(n), np.zeros(n), np.zeros(n)
         acc[idx], rh[idx], cu[idx] = st.accepted_power_w, st.rheostat_w, st.curtailed_w
         if self.tau_s > 0.0:
@@ -113,9 +116,11 @@ class NetworkSupply:
             if lag.any():
                 rh = np.where(lag, rh + target - self.filtered_w, rh)
                 acc = np.where(lag, -self.filtered_w, acc)
-                st = self.net.solve(ti, x, acc[idx], converters=ports)
+                st = self.net.solve(ti, x, acc[idx], converters=ports, port_s=st.port_s)
                 acc[idx] = st.accepted_power_w
         self._state = st
+        self.port_s[:] = np.nan
+        self.port_s[idx] = st.port_s
         volt, cur = np.full(n, np.nan), np.zeros(n)
         volt[idx], cur[idx] = st.voltage_v, st.current_a
         return SupplyResult(TrainSupply(acc, rh, cu, volt, cur), st.sub_voltage_v, st.sub_current_a,

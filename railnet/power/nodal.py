@@ -275,6 +275,31 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
 
 
 @njit(cache=True, error_model="numpy")
+def _load_start(s_nodes, s_load, cidx, P, vmax, mt):  # pragma: no cover - compiled
+    """Port parameters to start Newton from: each connected train's own from its last solve ``s_load`` (by load;
+    NaN: none, then ``s_nodes``'s), put on the branch of its mode now (a train clamped then and not regenerating
+    now starts at its Vmax; one regenerating now starts clamped if within WARM_CLAMP_V of its Vmax, or where it
+    was on its clamp if that is still inside the clamp's span for its power now); the other ports from
+    ``s_nodes`` (the start from the fixed nodes' voltages)."""
+    s = s_nodes.copy()
+    for q in range(mt):
+        sq = s_load[cidx[q]]
+        if not np.isfinite(sq):
+            continue
+        vm = vmax[q]
+        q0 = -P[q] / (vm * G0)  # the clamp's span at this power
+        if P[q] >= 0.0:
+            sq = min(sq, vm)
+        elif sq > vm:  # on its clamp then
+            if sq - vm >= q0:
+                sq = vm + 0.5 * q0
+        elif sq >= vm - WARM_CLAMP_V:
+            sq = vm + 0.5 * q0
+        s[q] = sq
+    return s
+
+
+@njit(cache=True, error_model="numpy")
 def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, sub_f, rhs_fixed,
               pa, pt, pseg, m):  # pragma: no cover - compiled
     """The snapshot's nodal system (a tuple, items named by the NOD_* indices): G's symmetric banded L D L'
@@ -393,14 +418,16 @@ def _assemble(n, seg_f, seg_i, fe_a, fe_b, fe_g, fix_order, fix_pos, sub_node, s
 
 @njit(cache=True, error_model="numpy")
 def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_pos, b, opt_f, Vw,
-               ti, pos, P_in, vmax_in, inj, ci, cf):  # pragma: no cover - compiled
+               ti, pos, P_in, vmax_in, inj, ci, cf, s_load):  # pragma: no cover - compiled
     """One snapshot (see :meth:`railnet.power.solver.PowerNetwork.solve`). Converters: ``ci`` = (node, track
     index) and ``cf`` = (position_m, v_charge_v, v_discharge_v, p_charge_w, p_discharge_w, droop_ohm), one column
-    per converter.
+    per converter. Warm start: the fixed-node voltages ``Vw`` of the last solve and, per load, its port parameter
+    in its own last solve ``s_load`` (empty, or NaN for a load: none; see :func:`_load_start`).
 
     Returns (fb, ib, V): fb = [voltage, current, accepted, rheostat, curtailed (n_loads each); busbar voltage,
     current, power (n_subs each); converter voltage, current, power (n_conv each); source, grid return,
-    substation losses, line losses, converged, scale, iterations], ib (int8) = [connected, clamped (n_loads);
+    substation losses, line losses, converged, scale, iterations; each load's port parameter (NaN if not
+    connected: the ``s_load`` of its next solve)], ib (int8) = [connected, clamped (n_loads);
     conducting, limited (n_subs); converter connected, mode (n_conv)], V = fixed-node voltages. Packed because
     boxing each returned array costs ~0.6 us.
     """
@@ -546,8 +573,14 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
     # ---------------------------------------------------------------- Newton attempts
     total_it = 0
     u0 = np.empty(0)  # no-load port voltages, computed if the warm start fails
-    conv, s, it, V_n, j_n = _newton(1.0, s_init, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
-    total_it += it
+    conv = False
+    if len(s_load) == nl:  # each train from its own last solve (a step earlier: a closer start than the nodes')
+        s_tr = _load_start(s_init, s_load, cidx, P, vmax, mt)
+        conv, s, it, V_n, j_n = _newton(1.0, s_tr, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+        total_it += it
+    if not conv:  # from the last solve's fixed-node voltages
+        conv, s, it, V_n, j_n = _newton(1.0, s_init, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+        total_it += it
     if not conv:  # cold start from no load
         V_nl = _g_solve(nod, rhs0)
         u0 = np.empty(m)
@@ -602,6 +635,11 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
         scale = lo
         s = s_lo
         conv = ok0
+        if hi == 1.0:  # every scale converged, up to 1 - 2^-bisections: continue from there to the full demand
+            ok1, s1, it, V1, j1 = _newton(1.0, s_lo.copy(), P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
+            total_it += it
+            if ok1:  # an operating point the starts above missed (no curtailment)
+                scale, s, V_n, j_n, conv = 1.0, s1, V1, j1, True
     # ---------------------------------------------------------------- final injections and node voltages
     Ps = P.copy()
     for p in range(mt):
@@ -702,7 +740,7 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
     Vf = V[:n].copy()
     if has_inj:
         line_loss += np.dot(Vf, inj)
-    fb = np.empty(5 * nl + 3 * ns + 3 * ncv + 7)
+    fb = np.empty(6 * nl + 3 * ns + 3 * ncv + 7)
     fb[0:nl] = volt
     fb[nl:2 * nl] = cur
     fb[2 * nl:3 * nl] = acc_w
@@ -724,6 +762,9 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
     fb[o + 4] = 1.0 if conv else 0.0
     fb[o + 5] = scale
     fb[o + 6] = total_it
+    fb[o + 7:] = np.nan
+    for q in range(mt):
+        fb[o + 7 + cidx[q]] = s[q]
     ib = np.zeros(2 * nl + 2 * ns + 2 * ncv, np.int8)
     for k in range(nl):
         ib[k] = ok[k]

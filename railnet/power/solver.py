@@ -3,17 +3,18 @@
 API. :class:`PowerNetwork` is built once per line (graph, merged electrical nodes, packed arrays);
 :meth:`PowerNetwork.solve` solves one snapshot of loads at (track, chainage) and returns a :class:`NetworkState`.
 
-Method (railnet.power.nodal). The fixed network plus one node per train on its contact-line segment (the segment
-split by position) is a sparse nodal system; every nonlinear element (train, storage converter, substation) is a
-port at its node with the laws of railnet.power.laws, written on a parameter s so that the on-board voltage limiter
-(a regenerating train clamped at Vmax, the rest to its rheostat) is exact. Nodes are ordered by chainage, so the
-conductance matrix and the Newton matrix are banded (bandwidth about the number of tracks) and each Newton
-iteration costs a banded LU linear in the nodes (railnet.power.banded). Newton starts from the previous solution
-(warm start), is damped by backtracking, and must end on the physical (high-voltage) root, checked by the sign of
-the Jacobian's determinant (positive on the branch continued from no load). Where no operating point is found,
+Method (railnet.power.nodal). The fixed network plus one node per train on its contact-line segment (the segment split
+by position) is a sparse nodal system; every nonlinear element (train, storage converter, substation) is a port at its
+node with the laws of railnet.power.laws, written on a parameter s so that the on-board voltage limiter (a regenerating
+train clamped at Vmax, the rest to its rheostat) is exact. Nodes are ordered by chainage, so the conductance matrix and
+the Newton matrix are banded (bandwidth about the number of tracks) and each Newton iteration costs a banded LU linear
+in the nodes (railnet.power.banded). Newton starts from the previous solution (warm start: the fixed nodes' voltages
+and, where the caller keeps them, each train's port parameter in its own last solve, which is closer where trains sit
+between fixed nodes), is damped by backtracking, and must end on the physical (high-voltage) root, checked by the sign
+of the Jacobian's determinant (positive on the branch continued from no load). Where no operating point is found,
 traction demand is scaled by bisection on a factor in [0, 1] and the shortfall reported as curtailed. The whole
-per-snapshot solve is one numba-compiled call (``nodal.solve_core``, ``cache=True``); only the NetworkState is
-built in Python.
+per-snapshot solve is one numba-compiled call (``nodal.solve_core``, ``cache=True``); only the NetworkState is built in
+Python.
 """
 
 from __future__ import annotations
@@ -118,6 +119,7 @@ class NetworkState:
     curtailed: bool  # demand was scaled down (scale < 1)
     scale: float  # factor applied to traction demand
     iterations: int
+    port_s: np.ndarray = field(default_factory=lambda: _EMPTY)  # per load: its port parameter (the next warm start)
     extra: dict = field(default_factory=dict)
     # storage converters (ConverterPorts order; empty without converters). Current/power > 0: absorbed from the line
     conv_voltage_v: np.ndarray = field(default_factory=lambda: _EMPTY)  # line-side terminal voltage [V]
@@ -259,7 +261,7 @@ class PowerNetwork:
     # ------------------------------------------------------------------ solve
     def solve(self, track_index: np.ndarray, position_m: np.ndarray, power_w: np.ndarray,
               max_voltage_v: np.ndarray | None = None, injection_a: np.ndarray | None = None,
-              converters: ConverterPorts | None = None) -> NetworkState:
+              converters: ConverterPorts | None = None, port_s: np.ndarray | None = None) -> NetworkState:
         """Solve one snapshot.
 
         track_index: int per load (index into ``track_ids``); position_m: chainage [m]; power_w: demand at the
@@ -268,6 +270,8 @@ class PowerNetwork:
         n_nodes); converters: storage converters as controlled sources solved together with everything else
         (:class:`ConverterPorts`; results in the state's ``conv_*`` fields). With a rail resistance in the
         topology the state also carries the rail potentials (``rail_*`` fields, :mod:`railnet.power.rail`).
+        port_s: each load's port parameter in its last solve (the state's ``port_s`` then; NaN: none), to start
+        Newton from; without it, loads start from the fixed nodes' voltages interpolated along their segment.
         """
         ti = _i64(track_index)
         pos = _f64(position_m)
@@ -291,12 +295,13 @@ class PowerNetwork:
             ncv, ci, cf = 0, _NO_CI, _NO_CF
         fb, ib, V = solve_core(self._seg_f, self._seg_i, self._sub_f, self._sub_node, self._fe_a, self._fe_b,
                                self._fe_g, self._fix_order, self._fix_pos, self._b, self._opt_f, self._V,
-                               ti, pos, pw, vm, inj, ci, cf)
+                               ti, pos, pw, vm, inj, ci, cf, _EMPTY if port_s is None else _f64(port_s))
         self._V = V
         nl, ns = len(pw), len(self._sub_node)
         bb = ib.view(np.bool_)
         o, p = 5 * nl, 5 * nl + 3 * ns
-        src, grid, sub_loss, line_loss, conv, scale, total_it = fb[p + 3 * ncv:].tolist()
+        f = p + 3 * ncv  # the network totals, then each load's port parameter
+        src, grid, sub_loss, line_loss, conv, scale, total_it = fb[f:f + 7].tolist()
         st = NetworkState(
             voltage_v=fb[:nl], current_a=fb[nl:2 * nl], accepted_power_w=fb[2 * nl:3 * nl],
             rheostat_w=fb[3 * nl:4 * nl], curtailed_w=fb[4 * nl:o], connected=bb[:nl], clamped=bb[nl:2 * nl],
@@ -304,6 +309,7 @@ class PowerNetwork:
             sub_conducting=bb[2 * nl:2 * nl + ns], sub_limited=bb[2 * nl + ns:2 * nl + 2 * ns], node_voltage_v=V,
             source_power_w=src, grid_return_w=grid, substation_losses_w=sub_loss, line_losses_w=line_loss,
             converged=conv != 0.0, curtailed=scale < 1.0, scale=scale, iterations=int(total_it),
+            port_s=fb[f + 7:],
         )
         if ncv:
             q = 2 * nl + 2 * ns

@@ -52,9 +52,17 @@ def _compare(a, b, where: str) -> None:
 def _check_curtailed(a, b, new, old, args, where: str) -> None:
     """Curtailed snapshots: the bisection on the scale factor is not monotone beyond the network's limit, so a
     round-off difference can make one trial converge in one implementation and not in the other. Both must
-    curtail, and each result must be the operating point of its own scaled demand (solved again from cold)."""
-    assert a.curtailed and a.converged == b.converged, where
+    curtail, and each result must be the operating point of its own scaled demand (solved again from cold).
+    Where every trial converged up to the search's top (1 - 2^-bisections), the compiled core continues from
+    there to the full demand: it must find that point without curtailing, next to the reference's."""
     ti, x, p, vmax, conv = args
+    top = 1.0 - 2.0 ** -new.options.bisections
+    if not a.curtailed and b.scale == top:
+        assert a.converged and a.scale == 1.0 and a.curtailed_w.max() < 1e-3, where
+        np.testing.assert_allclose(a.voltage_v, b.voltage_v, atol=0.05, err_msg=where)
+        new._V, old._V = a.node_voltage_v.copy(), b.node_voltage_v.copy()
+        return
+    assert a.curtailed and a.converged == b.converged, where
     for net, st in ((new, a), (old, b)):
         net.reset()
         again = net.solve(ti, x, np.where(p > 0, p * st.scale, p), vmax, converters=conv)

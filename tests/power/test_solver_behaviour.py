@@ -132,6 +132,50 @@ def test_warm_start_matches_cold_and_state_has_no_nan():
         assert abs(_balance(warm)) < 1e-3
 
 
+def test_per_train_warm_start_matches_cold_through_mode_changes():
+    """Each train started from its own port parameter of the step before (``port_s``, as the engine does) gives
+    the cold solve's operating point, also where trains switch between drawing, idle, regeneration and the
+    limiter's clamp from one step to the next (the start is put on the branch of the mode now)."""
+    t = topo(TWO_TRACK, 36.0, ("1", "2"))
+    net = PowerNetwork(t, PowerOptions(max_voltage_v=3800.0))
+    rng = np.random.default_rng(11)
+    n = 10
+    ti = np.arange(n) % 2
+    x = rng.uniform(1000.0, 35000.0, n)
+    s_prev = None
+    modes = set()
+    for _ in range(40):
+        x = np.clip(x + rng.uniform(30.0, 80.0, n) * np.where(ti == 0, 1.0, -1.0), 0.0, 36000.0)
+        p = rng.choice([-5e6, -1e6, 0.0, 2e6, 6e6], n) * rng.uniform(0.5, 1.0, n)
+        warm = net.solve(ti, x, p, port_s=s_prev)
+        cold = PowerNetwork(t, PowerOptions(max_voltage_v=3800.0)).solve(ti, x, p)
+        assert warm.converged and warm.scale == cold.scale
+        np.testing.assert_allclose(warm.voltage_v, cold.voltage_v, atol=1e-5)
+        np.testing.assert_allclose(warm.accepted_power_w, cold.accepted_power_w, atol=1e-2)
+        np.testing.assert_array_equal(warm.clamped, cold.clamped)
+        assert np.isfinite(warm.port_s).all()
+        modes.update(zip(np.sign(p).tolist(), warm.clamped.tolist(), strict=True))
+        s_prev = warm.port_s
+    assert {(1.0, False), (-1.0, False), (-1.0, True), (0.0, False)} <= modes  # every branch was crossed
+
+
+def test_blocked_line_fed_by_a_clamped_train_is_not_curtailed():
+    """Rimini - Bologna, every rectifier blocked: a train regenerating 447 kW at its 3900 V clamp feeds, 104 km
+    away, a train at a platform drawing 250 kW of auxiliaries. Newton misses that point from the no-load start
+    and from the nodes' voltages; the curtailment search then converges at every scale up to 1 - 2^-14 and
+    continues from there to the full demand, so nothing is curtailed (it used to report 15 W)."""
+    from railnet.model.loader import load_topology
+
+    net = PowerNetwork(load_topology("topologies/rimini_bologna.yaml"))
+    st = net.solve(np.array([0, 1]), np.array([2758.0, 106862.03607048]), np.array([250000.0, -447266.03422111]))
+    assert st.converged and st.scale == 1.0 and not st.curtailed
+    assert st.curtailed_w.max() < 1e-6
+    np.testing.assert_array_equal(st.clamped, [False, True])
+    assert not st.sub_conducting.any()
+    assert st.accepted_power_w[0] == pytest.approx(250000.0, abs=1e-3)
+    assert abs(_balance(st)) < 1e-3
+
+
 def test_simplified_topology_folds_positions():
     t = topo(TWO_TRACK, 36.0, ("1", "2"))
     simp = PowerNetwork(t, PowerOptions(simplified=True))
