@@ -274,6 +274,13 @@ def _newton(scale, s0, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod):  # pra
     return conv, s, it, V, j
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _clamp_start(p_w, vmax_v):  # pragma: no cover - compiled
+    """A regenerating train's start on its limiter clamp: half-way along the clamp's span, whose width in the
+    parameter s is the offered power over Vmax G0 (``p_w`` < 0: offered) [V]."""
+    return vmax_v + 0.5 * (-p_w) / (vmax_v * G0)
+
+
 @njit(cache=True, error_model="numpy")
 def _load_start(s_nodes, s_load, cidx, P, vmax, mt):  # pragma: no cover - compiled
     """Port parameters to start Newton from: each connected train's own from its last solve ``s_load`` (by load;
@@ -287,14 +294,13 @@ def _load_start(s_nodes, s_load, cidx, P, vmax, mt):  # pragma: no cover - compi
         if not np.isfinite(sq):
             continue
         vm = vmax[q]
-        q0 = -P[q] / (vm * G0)  # the clamp's span at this power
         if P[q] >= 0.0:
             sq = min(sq, vm)
-        elif sq > vm:  # on its clamp then
-            if sq - vm >= q0:
-                sq = vm + 0.5 * q0
+        elif sq > vm:  # on its clamp then: kept if still inside the clamp's span at this power
+            if sq - vm >= -P[q] / (vm * G0):
+                sq = _clamp_start(P[q], vm)
         elif sq >= vm - WARM_CLAMP_V:
-            sq = vm + 0.5 * q0
+            sq = _clamp_start(P[q], vm)
         s[q] = sq
     return s
 
@@ -569,7 +575,7 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
         s_init[p] = min(s_init[p], cap)
     for p in range(mt):  # at its Vmax in the last solve (within WARM_CLAMP_V): start it on its clamp branch
         if P[p] < 0.0 and s_init[p] >= vmax[p] - WARM_CLAMP_V:
-            s_init[p] = vmax[p] + 0.5 * (-P[p]) / (vmax[p] * G0)
+            s_init[p] = _clamp_start(P[p], vmax[p])
     # ---------------------------------------------------------------- Newton attempts
     total_it = 0
     u0 = np.empty(0)  # no-load port voltages, computed if the warm start fails
@@ -596,7 +602,7 @@ def solve_core(seg_f, seg_i, sub_f, sub_node, fe_a, fe_b, fe_g, fix_order, fix_p
         s_c = u0.copy()
         for p in range(mt):
             if P[p] < 0.0:
-                s_c[p] = vmax[p] + 0.5 * (-P[p]) / (vmax[p] * G0)
+                s_c[p] = _clamp_start(P[p], vmax[p])
         conv, s, it, V_n, j_n = _newton(1.0, s_c, P, kind, vmax, conv_f, sub_f, opt_f, mt, mp, nod)
         total_it += it
     if not conv and any_rg and mp > mt:  # regeneration into a converter that regulates the line at its threshold
