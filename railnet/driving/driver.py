@@ -129,7 +129,7 @@ def command_one(mrsp_s, mrsp_v, lim_s, lim_v, stop_s, coast_s, request, d, s, v,
     if on_curve:
         a_curve = -(v * v - tv * tv) / (2.0 * dist) if dist > _EPS else -np.inf
         a_cmd = min(a_curve, a_track)
-    coast = (s >= coast_s[k]) and (not on_curve) and v <= v_lim and not hold
+    coast = (s >= coast_s[k]) and (not on_curve) and v <= v_lim and not hold and v > 0.0  # nobody coasts standing
     # braking by request gives way to the braking curve of the next stop (the end of the line for a mission)
     # once the request is too weak to stop there
     by_request = latched and not on_curve

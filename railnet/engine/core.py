@@ -28,12 +28,15 @@ from railnet.engine.kernels import LineArrays, StepWork, TrainState
 from railnet.engine.ledger import Ledger
 from railnet.engine.recorder import Recorder
 from railnet.engine.recording import EngineOutput, EventLog, StalledTrain, TrainEvent
+from railnet.engine.safety import SafetyMonitor
 from railnet.engine.step import Stepper
 from railnet.engine.stretch import StretchRunner, compiled_loop_applies
 from railnet.engine.supply import NetworkSupply
 from railnet.model.line import Topology
 from railnet.physics.resistance import curve_resistance_per_mille
 from railnet.physics.vehicle import Fleet, VehicleParams
+from railnet.signalling.clearance import Fleet as ClearanceFleet
+from railnet.signalling.clearance import train_ahead
 
 ARRIVAL_TOLERANCE_M = 1.0
 
@@ -120,6 +123,7 @@ class Engine:
             self.signalling = SignallingControl(topo, routes, vehicles, ids, sig, cfg.storage_source)
         self.log = EventLog(ids, self.route_arrays.start_c, self.route_arrays.direction)
         tracks = [r.track for r in routes]
+        self._tracks = np.array([str(t) for t in tracks], dtype=object)
         use_net = cfg.supply == "auto" and topo.line.electrical is not None
         # no network: the ideal receptive supply is integrated by the compiled advance itself
         self.supply: NetworkSupply | None = (
@@ -133,6 +137,8 @@ class Engine:
                                  substation_ids=self.supply.sub_ids if self.supply is not None else ())
         self.book = (SupplyBook(self.supply, n, cfg.record, self.fleet.rheostat, self.recorder)
                      if self.supply is not None else None)
+        self.safety = SafetyMonitor(ids, tracks, self.route_arrays.direction, self.fleet.length_m,
+                                    self.fleet.service_decel, self.signalling is not None)
         self.stepper = Stepper(self)
         self.stretch = StretchRunner(self) if cfg.compiled_loop and compiled_loop_applies(self) else None
         self.env = simpy.Environment()
@@ -192,9 +198,10 @@ class Engine:
         st, book = self.state, self.book
         not_departed = [self.ids[i] for i in np.flatnonzero(st.status == WAITING)]
         tables = self.recorder.close()
+        events = sorted(self.log.events + self.signalling_events(), key=lambda e: e.t_s)
         return EngineOutput(
             trains=tables["trains"], ledger=self.ledger,
-            events=sorted(self.log.events + self.signalling_events(), key=lambda e: e.t_s),
+            events=events, safety=self.safety.summary([e.event for e in events]),
             steps=self.steps, simulated_s=self.env.now * self.cfg.dt_s, arrival_s=self.arrival,
             depart_s=self.depart, stop_times=self.stop_times, max_speed_mps=st.vmax_seen, distance_m=st.s.copy(),
             wall_s=time.perf_counter() - t0, substations=tables["substations"],
@@ -226,34 +233,87 @@ class Engine:
     def event(self, t: float, i: int, name: str, detail: str = "") -> None:
         self.log.add(t, i, name, self.state.s[i], self.state.v[i], detail)
 
-    def stalls(self, t: float) -> None:
-        """Trains newly flagged by the stall watch stop taking part: status STALLED, an event, a summary entry."""
-        st = self.state
-        for i in np.flatnonzero(st.stalled & (st.status == RUNNING)):
-            i = int(i)
-            st.status[i] = STALLED
-            since = float(st.anchor_t[i])
-            if self.book is not None and self.book.last_curtailed_t[i] >= since:
-                reason = (f"traction curtailed by the supply (lowest pantograph voltage of the run "
-                          f"{self.book.v_pant[0]:.0f} V): no progress for {t - since:.0f} s")
-            elif st.v[i] <= 0.0:
-                reason = f"at standstill outside a stop for {t - since:.0f} s: traction does not overcome " \
-                         f"resistance and gradient"
-            else:
-                reason = f"advanced less than 1 m in {t - since:.0f} s"
-            self.event(t, i, "stalled", reason)
-            chain = float(self.route_arrays.start_c[i] + self.route_arrays.direction[i] * st.s[i])
-            self.stalled.append(StalledTrain(self.ids[i], t, chain, reason))
+    def fleet_view(self) -> ClearanceFleet:
+        """Where every train is now, for the interlocking's start and wait questions (railnet.signalling.clearance)."""
+        st, rt = self.state, self.route_arrays
+        k = st.status
+        return ClearanceFleet(self._tracks, rt.direction, rt.start_c + rt.direction * st.s, self.fleet.length_m,
+                              st.v, self.fleet.service_decel, (k == RUNNING) | (k == DWELL) | (k == STALLED))
 
-    def never_departed(self, i: int, t: float) -> None:
-        """Train ``i``'s departure has been held for the stall time (its start stays occupied): it is given up
-        (status DONE without an arrival) and reported as stalled at its start."""
+    def stalls(self, t: float) -> None:
+        """Trains newly flagged by the stall watch: a train held by the train ahead, itself moving or waiting,
+        is waiting, not stalled (its watch starts again); any other stops taking part: status STALLED, an event,
+        a summary entry with its cause (a deadlock when the trains holding each other close a circle)."""
+        st = self.state
+        new = [int(i) for i in np.flatnonzero(st.stalled & (st.status == RUNNING))]
+        if not new:
+            return
+        fleet = self.fleet_view() if self.signalling is not None else None
+        for i in new:
+            if st.status[i] != RUNNING:  # already stopped as a member of a deadlock found before it
+                continue
+            since = float(st.anchor_t[i])
+            cause, reason, members = self._stall_cause(i, t, since, fleet)
+            if cause == "waiting":
+                st.stalled[i] = False
+                st.anchor_s[i], st.anchor_t[i] = st.s[i], t
+                continue
+            for k in members:
+                st.status[k] = STALLED
+                st.stalled[k] = True
+                self.event(t, k, "stalled", reason)
+                chain = float(self.route_arrays.start_c[k] + self.route_arrays.direction[k] * st.s[k])
+                self.stalled.append(StalledTrain(self.ids[k], t, chain, reason, cause))
+
+    def _stall_cause(self, i: int, t: float, since: float, fleet: ClearanceFleet | None
+                     ) -> tuple[str, str, list[int]]:
+        """(cause, reason, trains to stop) for train ``i``'s lack of progress since ``since`` [s]: cause
+        ``waiting`` when it only waits behind a train that can still move; a deadlock stops its whole circle."""
+        st = self.state
+        if fleet is not None and st.v[i] <= 0.0:
+            path = [i]
+            j = train_ahead(self.signalling.blocks, fleet, i)
+            while j >= 0 and j not in path:
+                if st.status[j] == STALLED:
+                    return "blocked", (f"held for {t - since:.0f} s behind stalled train {self.ids[j]}, which "
+                                       f"cannot move"), [i]
+                if not (st.v[j] <= 0.0 and st.status[j] == RUNNING):
+                    return "waiting", "", []  # the train ahead moves or dwells: this one only waits its turn
+                path.append(j)
+                j = train_ahead(self.signalling.blocks, fleet, j)
+            if j >= 0:  # the links close a circle: nobody in it can ever move
+                circle = path[path.index(j):]
+                who = " -> ".join(self.ids[k] for k in circle + [j])
+                face = any(fleet.direction[a] != fleet.direction[b] for a, b in zip(circle, circle[1:] + [j],
+                                                                                    strict=True))
+                kind = "trains facing each other on one track" if face else "trains holding each other"
+                return ("deadlock", f"deadlock: {kind}, each held by the next ({who}) for {t - since:.0f} s",
+                        [k for k in circle if st.status[k] == RUNNING] + ([] if i in circle else [i]))
+            if len(path) > 1:
+                return "waiting", "", []  # queued behind a train standing at a signal, whose own watch decides
+        if self.book is not None and self.book.last_curtailed_t[i] >= since:
+            return "supply", (f"traction curtailed by the supply (lowest pantograph voltage of the run "
+                              f"{self.book.v_pant[0]:.0f} V): no progress for {t - since:.0f} s"), [i]
+        if st.v[i] <= 0.0:
+            if fleet is not None and self.signalling.last is not None and self.signalling.last.a_cmd_mps2[i] <= 0.0:
+                return ("held_at_signal", f"held at standstill by its signal or authority for {t - since:.0f} s",
+                        [i])
+            return "traction", (f"at standstill outside a stop for {t - since:.0f} s: traction does not overcome "
+                                f"resistance and gradient"), [i]
+        return "traction", f"advanced less than 1 m in {t - since:.0f} s", [i]
+
+    def never_departed(self, i: int, t: float, j: int = -1) -> None:
+        """Train ``i``'s departure has been held and what holds it will not move (train ``j``, stalled, or a station
+        gate shut for the stall time): it is given up (status DONE without an arrival), reported as stalled at its
+        start."""
         st = self.state
         st.status[i] = DONE
         st.pending[i] = np.inf
-        reason = f"never departed: start occupied for {t - self.depart[i]:.0f} s"
+        reason = (f"never departed: start held for {t - self.depart[i]:.0f} s by stalled train {self.ids[j]}"
+                  if j >= 0 else f"never departed: start held for {t - self.depart[i]:.0f} s")
         self.event(t, i, "stalled", reason)
-        self.stalled.append(StalledTrain(self.ids[i], t, float(self.route_arrays.start_c[i]), reason))
+        self.stalled.append(StalledTrain(self.ids[i], t, float(self.route_arrays.start_c[i]), reason,
+                                         "never_departed"))
 
     def arrive(self, i: int, t: float) -> None:
         """Train ``i`` came to a stop at ``t`` [s]: end of a braking mission, a stop (dwell or arrival), or a
@@ -269,6 +329,10 @@ class Engine:
                     pk.brake_at_t[j] = min(pk.brake_at_t[j], t)
             return
         if k >= pk.n_stops[i] or abs(st.s[i] - pk.stop_s[i, k]) > ARRIVAL_TOLERANCE_M:
+            if not np.isinf(pk.coast_s[i, min(k, pk.n_stops[i] - 1)]):
+                # stopped at a signal: the section's time is lost, the driver drives on without coasting (coasting
+                # from a restart would crawl, or roll away standing on a falling gradient)
+                pk.coast_s[i, min(k, pk.n_stops[i] - 1)] = np.inf
             self.event(t, i, "standstill", "stopped away from a stopping point")
             return
         name = pk.routes[i].stop_names[k]

@@ -27,9 +27,11 @@ class StalledTrain:
     t_s: float
     position_m: float
     reason: str
+    cause: str = "traction"  # supply | traction | deadlock | blocked | held_at_signal | never_departed
 
     def as_dict(self) -> dict:
-        return {"id": self.train_id, "t_s": self.t_s, "position_m": self.position_m, "reason": self.reason}
+        return {"id": self.train_id, "t_s": self.t_s, "position_m": self.position_m, "reason": self.reason,
+                "cause": self.cause}
 
 
 class EventLog:
@@ -73,3 +75,4 @@ class EngineOutput:
     stalled: list[StalledTrain] = field(default_factory=list)
     not_departed: list[str] = field(default_factory=list)
     end_reason: str = ""
+    safety: dict = field(default_factory=dict)

@@ -152,6 +152,7 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         "end_reason": out.end_reason,
         "stalled_trains": [s.as_dict() for s in out.stalled],
         "not_departed": list(out.not_departed),
+        "safety": out.safety,
     }
     if scn.spec.outages:
         summary["outages"] = [o.model_dump() for o in scn.spec.outages]

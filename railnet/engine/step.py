@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from railnet.driving.coasting import retime_section
-from railnet.driving.driver import C_TS, C_TV, DONE, RUNNING, WAITING
+from railnet.driving.driver import C_TS, C_TV, DONE, RUNNING, STALLED, WAITING
 from railnet.engine.kernels import (
     A_PP,
     A_RH,
@@ -30,6 +30,7 @@ from railnet.engine.kernels import (
 )
 from railnet.engine.stretch import apply_signal
 from railnet.engine.supply import SupplyResult, TrainLoads
+from railnet.signalling.clearance import start_blocker
 from railnet.signalling.compiled import SigOut
 from railnet.units import MPS_TO_KMH
 
@@ -107,29 +108,54 @@ class Stepper:
                 w.acc[:, A_RH] += np.where(on_net & e.fleet.rheostat, sup.trains.rheostat_w, 0.0) * dt
             e.recorder.record(on_net, t0 + dt, head, st.v, w.v_start, w.acc, dt,
                               None if sup is None else (sup.trains.voltage_v, sup.trains.current_a))
+        e.safety.tick(t0 + dt, st.status, rt.start_c, st.s, st.v)
 
     def _departures(self, t0: float, dt: float) -> None:
-        """Status changes due now: departures (held while the start is occupied, with signalling) and dwell ends."""
+        """Status changes due now: departures (held while the start zone is not clear, with signalling) and dwell
+        ends. At a shared start the train scheduled first goes first."""
         e, st, w = self.eng, self.eng.state, self.eng.work
-        due = w.active & (st.pending <= w.now + 1e-9)
-        for i in np.flatnonzero(due):
-            if st.status[i] == WAITING and e.signalling is not None and (self._start_occupied(int(i))
-                                                                         or self._gate_closed(int(i), t0)):
-                # a train can only enter once its start is clear of the train before it (interlocking)
-                if not e.held[i]:
-                    e.event(float(st.pending[i]), int(i), "departure_held", "start occupied")
-                    e.held[i] = True
-                if t0 + dt - e.depart[i] >= e.cfg.stall_time_s - 1e-9:
-                    e.never_departed(int(i), t0 + dt)  # held for the stall time: it will not leave
+        due = np.flatnonzero(w.active & (st.pending <= w.now + 1e-9))
+        for i in due[np.argsort(e.depart[due], kind="stable")]:
+            i = int(i)
+            if st.status[i] == WAITING and e.signalling is not None:
+                blocked = self._start_blocked(i, t0)
+                if blocked is not None:
+                    # a train can only enter once its start zone is clear and protected (interlocking)
+                    j, why = blocked
+                    if not e.held[i]:
+                        e.event(float(st.pending[i]), i, "departure_held", why)
+                        e.held[i] = True
+                    if self._gives_up(i, j, t0 + dt):
+                        e.never_departed(i, t0 + dt, j)
+                        continue
+                    st.pending[i] = t0 + dt
                     continue
-                st.pending[i] = t0 + dt
-                continue
             if e.held[i] and st.status[i] == WAITING:  # left its start late: plan the first section's time left
-                retime_section(e.pack, int(i), 0, float(st.pending[i]))
+                retime_section(e.pack, i, 0, float(st.pending[i]))
             st.status[i] = RUNNING
             st.anchor_s[i], st.anchor_t[i] = st.s[i], st.pending[i]  # the stall watch starts at the departure
-            e.event(float(st.pending[i]), int(i), "depart")
+            e.event(float(st.pending[i]), i, "depart")
             st.pending[i] = np.inf
+
+    def _gives_up(self, i: int, j: int, t_s: float) -> bool:
+        """A held departure is given up only when what holds it will never move: a stalled train, or a station
+        gate closed for the stall time (a capacity queue at a start is a delay, never a stall)."""
+        e = self.eng
+        if j >= 0:
+            return bool(e.state.status[j] == STALLED)
+        return t_s - e.depart[i] >= e.cfg.stall_time_s - 1e-9
+
+    def _start_blocked(self, i: int, t0: float) -> tuple[int, str] | None:
+        """What keeps train ``i`` from entering at its start: (blocking train or -1, reason), None when clear."""
+        e = self.eng
+        gate = e.signalling.entry_gate
+        if gate is not None and not gate(i, t0):  # a station interlocking keeps it out (railnet.stations)
+            return -1, "station interlocking: its first sections are not free"
+        found = start_blocker(e.signalling.blocks, e.fleet_view(), i)
+        if found is None:
+            return None
+        j, why = found
+        return j, f"{why} ({e.ids[j]})"
 
     def _signal(self, phase: int, t0: float, dt: float) -> None:
         """Let ETCS and the driver override the mission commands (supervised once per step, kept in phase 2)."""
@@ -156,28 +182,6 @@ class Stepper:
         self.apply_signal(e.fleet_arrays, st, w, SigOut(
             np.ascontiguousarray(c.a_cmd_mps2, dtype=float), np.ascontiguousarray(c.brake_request, dtype=float),
             np.ascontiguousarray(c.emergency, dtype=bool), np.ascontiguousarray(c.changed, dtype=bool)))
-
-    def _gate_closed(self, i: int, t_s: float) -> bool:
-        """A station interlocking keeps train ``i`` out (its first sections are not free; railnet.stations)."""
-        gate = self.eng.signalling.entry_gate
-        return gate is not None and not gate(i, t_s)
-
-    def _start_occupied(self, i: int) -> bool:
-        """Another train on the same track overlaps train ``i``'s start position (its length plus a margin)."""
-        e = self.eng
-        rt, st, L = e.route_arrays, e.state, e.fleet.length_m
-        on = (st.status == RUNNING) | (st.status == 2) | (st.status == 4)
-        on[i] = False
-        same = on & (self.track_of == self.track_of[i])
-        if not same.any():
-            return False
-        head_i = rt.start_c[i]
-        a_i, b_i = sorted((head_i, head_i - rt.direction[i] * L[i]))
-        heads = rt.start_c + rt.direction * st.s
-        tails = heads - rt.direction * L
-        lo, hi = np.minimum(heads, tails), np.maximum(heads, tails)
-        margin = 50.0
-        return bool(np.any(same & (lo < b_i + margin) & (hi > a_i - margin)))
 
     def _flag_events(self) -> None:
         e, w = self.eng, self.eng.work

@@ -44,6 +44,7 @@ from railnet.engine.kernels import (
     refresh_forces,
 )
 from railnet.engine.placement import Placement, place
+from railnet.engine.safety import monitor_tick
 from railnet.power.nodal import solve_core
 from railnet.signalling import compiled as sigc
 from railnet.signalling.authority import AuthorityHold, hold_expired
@@ -287,13 +288,14 @@ def apply_signal(fl, st, w, c):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
-def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, head0, na, V, bk, bufs, sg,
+def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, head0, na, V, bk, bufs, sg, mon,
                 k0, k1, dt, horizon_s, stall_s, network, record, rheostat, sig_on, has_blocks, held
                 ):  # pragma: no cover - compiled
     """Run ticks ``k0`` .. ``k1 - 1`` (while before ``horizon_s``) as :meth:`Stepper.step` does.
 
     ``mut``/``bak``: the arrays the step writes (tuples by type) and their backups; ``na``/``V``: the network and
-    its warm start (``network`` False: the ideal supply); ``bk``: booking; ``bufs``: output blocks; ``sg``: the
+    its warm start (``network`` False: the ideal supply); ``bk``: booking; ``bufs``: output blocks; ``mon``: the
+    safety monitor (railnet.engine.safety); ``sg``: the
     signalling (used when ``sig_on``; ``has_blocks``: the line has a block system; ``held``: a station
     interlocking's authorities ``sg.A`` hold until :func:`railnet.signalling.authority.hold_expired`).
     Returns (ticks run, why it ended: ``END_*``, the network's warm start).
@@ -428,6 +430,7 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
                     i = int(rows[r, 0])
                     rows[r, c] = sup.voltage_v[i]
                     rows[r, c + 1] = sup.current_a[i]
+        monitor_tick(mon, t0 + dt, st.status, rt.start_c, st.s, st.v)
         k += 1
     return k - k0, END_LIMIT, V
 
@@ -675,7 +678,8 @@ class StretchRunner:
             k, why, V = self._run(e.fleet_arrays, e.route_arrays, e.line_arrays, e.state, e.work, e.ledger.J,
                                   self.mut, self.bak, self.no_supply, self.sup1, self.sup2, self.subo, self.head0,
                                   self.na, V, self.bk, Bufs(rec.buf, rec.sub_t, rec.sub_buf, self.events, self.pos),
-                                  sg, int(tick + done), int(limit), float(e.cfg.dt_s), float(e.horizon_s),
+                                  sg, e.safety.arrays, int(tick + done), int(limit), float(e.cfg.dt_s),
+                                  float(e.horizon_s),
                                   float(e.cfg.stall_time_s), self.network, bool(e.cfg.record), self.rheostat,
                                   self.sc is not None, self.has_blocks, not _no_hooks(self.sc))
             done += k

@@ -70,4 +70,32 @@ def print_energy_balance(summary: dict[str, Any], out_dir: Any) -> None:
     if solver.get("non_converged_steps") or solver.get("curtailed_steps"):
         console.print(f"solver: {solver.get('non_converged_steps', 0)} non-converged steps, "
                       f"{solver.get('curtailed_steps', 0)} steps with curtailed traction")
+    for line in traffic_lines(s):
+        console.print(line)
     console.print(f"results in {out_dir}")
+
+
+def traffic_lines(summary: dict[str, Any]) -> list[str]:
+    """Terminal lines on what the traffic did: trains that shared track, the signalling's figures (held
+    departures, SPADs, interventions, smallest gap), and stalled trains by cause."""
+    from railnet.engine.safety import safety_warning
+
+    out = []
+    sf = summary.get("safety") or {}
+    warn = safety_warning(sf) if sf else None
+    if warn:
+        out.append(warn)
+    if sf.get("signalled"):
+        gap = sf.get("min_gap_m")
+        out.append(f"signalling: {sf.get('held_departures', 0)} departures held at their start, "
+                   f"{sf.get('spads', 0)} SPADs, {sf.get('eb_interventions', 0)} EB and "
+                   f"{sf.get('sb_interventions', 0)} SB interventions, smallest gap between trains "
+                   + ("-" if gap is None else f"{gap:.0f} m"))
+    stalled = summary.get("stalled_trains") or []
+    if stalled:
+        causes: dict[str, int] = {}
+        for x in stalled:
+            causes[x.get("cause", "traction")] = causes.get(x.get("cause", "traction"), 0) + 1
+        text = ", ".join(f"{k} {v}" for k, v in sorted(causes.items()))
+        out.append(f"{len(stalled)} trains stalled ({text}): see stalled_trains in summary.json")
+    return out

@@ -358,6 +358,13 @@ class BlockSystem:
                         boards.append(u)
                         ids.append(f"{lay.track}:{'+' if d > 0 else '-'}:L3@{d * u:.1f}")
                         virtual.append(True)
+        if system_at(u_start) != ETCS_L3 and not (boards and min(boards) <= u_start + 1e-6):
+            # the track before the first signal (a terminus throat, the first platform) is a block of its own,
+            # protected by an origin signal at the line's start: a train standing there occupies it, so a second
+            # train can neither start into it nor be given authority through it
+            boards.append(u_start)
+            ids.append(f"{lay.track}:{'+' if d > 0 else '-'}:origin")
+            virtual.append(True)
         order = np.argsort(boards) if boards else np.zeros(0, dtype=int)
         boards_u = np.asarray(boards, dtype=float)[order]
         ids = [ids[k] for k in order]

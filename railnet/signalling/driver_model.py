@@ -34,6 +34,9 @@ from numba import njit
 from railnet.signalling.supervision import EMERGENCY_BRAKE, INDICATION, NORMAL, SERVICE_BRAKE, WARNING, SupervisionState
 
 
+RESTART_MIN_M = 10.0  # a standing train restarts only when its stopping point lies at least this far ahead [m]
+
+
 class DriverError(ValueError):
     """Inconsistent driver data."""
 
@@ -131,6 +134,8 @@ def _drive(t_s, s, v, a_mis, tau, act, perm, perm_a, status, interv, eoa, info, 
         stop_at = eoa[i] - stop_margin[i]
         lim_now = np.sqrt(2.0 * d * max(stop_at - s[i], 0.0))
         lim_ahead = np.sqrt(2.0 * d * max(stop_at - s[i] - vi * tau, 0.0))
+        if vi <= 0.0 and stop_at - s[i] < RESTART_MIN_M:
+            lim_ahead = 0.0  # standing at his stopping point: a driver waits, he does not creep up to the signal
         own_cue = np.sqrt(2.0 * d * max(stop_at - s[i] - vi * (tau + reaction[i]), 0.0)) < vi
         st = NORMAL
         if act[i]:
