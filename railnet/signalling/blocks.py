@@ -721,6 +721,13 @@ def _layout_step(li, d, boards, l3, tc, tc_ends, blk_of_tc, sec_lo, sec_hi, sec_
                 inf_i = max(boards[k0 + 1] - sighting - u, 0.0)
             else:
                 inf_i = np.inf
+        if j_lead >= 0 and direction[j_lead] != d and sy != ETCS_L3:
+            # a train coming the other way on this track ahead: no authority beyond the next signal (a single
+            # track's automatic block does not let two trains run at each other; if both stand, it is a deadlock)
+            b = boards[k0] if k0 < nb else lead_u - margin
+            if b < e:
+                e = b
+                sv = min(sv, b + (overlap if sy == ETCS_L2 else 0.0))
         info[i] = inf_i
         eoa[i] = e - u if np.isfinite(e) else np.inf
         svl[i] = sv - u if np.isfinite(sv) else np.inf

@@ -9,9 +9,12 @@ is due or a train has stood still for the stall time, so plain numpy is enough:
   (L3) section the train's extent plus the moving-block margin on both sides. No other train may stand in the zone
   and none may be approaching it (from behind, or head-on on a single track) so close that it could not stop
   before it at its service deceleration after ``REACTION_S`` of reaction and brake build-up.
+  A train coming the other way on a single track must be able to stop at its next signal, where its authority
+  will end once this one is on the track.
 - :func:`train_ahead`: the train whose occupation holds a standing train: the nearest train ahead on the same
   track whose near end lies inside the block beyond the next signal (fixed blocks), or within the margin plus
-  ``L3_SLACK_M`` (moving block). The engine follows these links to tell waiting from deadlock.
+  ``L3_SLACK_M`` (moving block), or a train coming the other way anywhere ahead. The engine follows these links to
+  tell waiting from deadlock.
 
 Chainages in metres, speeds in m/s, decelerations in m/s2; arrays run over the trains of the run.
 """
@@ -87,9 +90,19 @@ def start_blocker(blocks: BlockSystem | None, fleet: Fleet, i: int, margin_m: fl
     stop_m = v * REACTION_S + v * v / (2.0 * np.maximum(fleet.decel_mps2, 1e-6))
     same = fleet.direction * d > 0
     behind = others & same & (hi <= lo_z) & (lo_z - hi <= stop_m)
-    facing = others & ~same & (lo >= hi_z) & (lo - hi_z <= stop_m)
-    for j in np.flatnonzero((behind | facing) & (v > 0.0)):
+    for j in np.flatnonzero(behind & (v > 0.0)):
         return int(j), "a train approaching the start zone could not stop before it"
+    # a train coming the other way on this track loses its authority beyond its next signal once this one starts
+    # (railnet.signalling.blocks): it must be able to stop there
+    Q = _layout(blocks, tr, -d)
+    for j in np.flatnonzero(others & ~same & (lo >= hi_z - 1e-6) & (v > 0.0)):
+        room = np.inf
+        if Q is not None and len(Q["boards"]):
+            u_j = -d * float(fleet.head_m[j])
+            k = int(np.searchsorted(Q["boards"], u_j - 1e-6, side="left"))
+            room = float(Q["boards"][k]) - u_j if k < len(Q["boards"]) else np.inf
+        if Q is None or stop_m[j] > room:
+            return int(j), "a train coming the other way could not stop at its next signal"
     return None
 
 
@@ -108,7 +121,8 @@ def train_ahead(blocks: BlockSystem | None, fleet: Fleet, i: int, margin_m: floa
     else:
         mb = blocks.mb.margin_m if blocks is not None else margin_m
         reach = head_u + mb + L3_SLACK_M
-    cand = np.flatnonzero(ahead & (lo <= reach))
+    # a train coming the other way holds this one wherever it is on the track (no authority towards it)
+    cand = np.flatnonzero(ahead & ((lo <= reach) | (fleet.direction * d < 0)))
     if len(cand) == 0:
         return -1
     return int(cand[np.argmin(np.abs(lo[cand] - head_u))])

@@ -33,7 +33,6 @@ from numba import njit
 
 from railnet.signalling.supervision import EMERGENCY_BRAKE, INDICATION, NORMAL, SERVICE_BRAKE, WARNING, SupervisionState
 
-
 RESTART_MIN_M = 10.0  # a standing train restarts only when its stopping point lies at least this far ahead [m]
 
 

@@ -24,11 +24,15 @@ from test_signalling_engine import signalled_line  # noqa: E402
 LENGTH_M = 200.0  # the test vehicle's length
 
 
-def table_overlaps(trains: pd.DataFrame, length_m: float = LENGTH_M) -> tuple[int, float]:
-    """(rows where two trains of one track overlap, smallest clear gap [m]) from the trains table alone."""
+def table_overlaps(trains: pd.DataFrame, length_m: float = LENGTH_M, arrived: bool = True) -> tuple[int, float]:
+    """(rows where two trains of one track overlap, smallest clear gap [m]) from the trains table alone.
+    ``arrived`` False leaves out each train's last row (the step it arrived in, after which it leaves the line)."""
     tr = trains[["t_s", "track", "train_id", "position_m"]].copy()
     first = tr.groupby("train_id")["position_m"].transform("first")
     last = tr.groupby("train_id")["position_m"].transform("last")
+    if not arrived:
+        keep = tr["t_s"] < tr.groupby("train_id")["t_s"].transform("max")
+        tr, first, last = tr[keep], first[keep], last[keep]
     d = np.sign(last - first).replace(0.0, 1.0)
     tr["lo"] = np.minimum(tr["position_m"], tr["position_m"] - d * length_m)
     tr["hi"] = np.maximum(tr["position_m"], tr["position_m"] - d * length_m)
@@ -71,14 +75,14 @@ def test_monitor_counts_an_overlap_and_measures_gaps():
     m = monitor_arrays(np.array([0, 0, 0, 1]), direction, np.full(4, 200.0), np.full(4, 0.5))
     status = np.array([1, 1, 2, 1])  # running, running, dwelling, running
     start = np.zeros(4)
-    v = np.array([10.0, 0.0, 0.0, 0.0])
+    v = np.array([10.0, 30.0, 0.0, 0.0])
     # trains 0 and 1 on track 0 overlap by 50 m; train 2 is 300 m clear ahead of train 1; train 3 is alone
     for _ in range(3):  # one overlap episode, however many steps it lasts
         monitor_tick(m, 1.0, status, start, np.array([1150.0, 1300.0, 1800.0, 1200.0]), v)
     assert int(m.i[2]) == 1 and m.log[0, 3] == pytest.approx(50.0)
     assert m.f[0] == pytest.approx(300.0)  # the clear gap between trains 1 and 2
-    # train 0 (10 m/s, 0.5 m/s2: stops in 100 m) is inside its stopping distance of the train ahead
-    assert m.f[3] >= 1
+    # train 1 (30 m/s, 0.5 m/s2: stops in 900 m) is inside its stopping distance of train 2, in each step
+    assert m.f[3] == 3
 
 
 def test_monitor_ignores_trains_not_on_track_and_other_tracks():
@@ -96,22 +100,24 @@ def test_warning_text():
 
 
 # -- whole runs ---------------------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("system", ["conventional", "etcs_l2", "etcs_l3"])
-def test_dense_timetable_gives_delays_not_collisions(tmp_path, system):
-    # 8 trains a minute apart from A: far denser than 1.5 km blocks at 160 km/h allow
-    path = _timetable(tmp_path, signalled_line(system), _dense_services(8, 60.0))
+@pytest.mark.parametrize(("system", "every_s"), [("conventional", 60.0), ("etcs_l2", 60.0), ("etcs_l3", 15.0)])
+def test_dense_timetable_gives_delays_not_collisions(tmp_path, system, every_s):
+    # 8 trains from A, denser than 1.5 km blocks at 160 km/h allow (moving block: 15 s, less than a train needs
+    # to clear its own length and the margin)
+    path = _timetable(tmp_path, signalled_line(system), _dense_services(8, every_s))
     res = railnet.simulate(railnet.load_scenario(path))
     sf = res.summary["safety"]
     assert sf["overlaps"] == 0 and sf["spads"] == 0 and sf["eoa_trips"] == 0
     n_rows, gap = table_overlaps(res.trains)
     assert n_rows == 0 and gap > 0.0
-    assert sf["min_gap_m"] == pytest.approx(gap, abs=1e-6)
+    # the monitor sees the trains occupying track after each step (an arrived train has left it)
+    assert sf["min_gap_m"] == pytest.approx(table_overlaps(res.trains, arrived=False)[1], abs=1e-6)
     assert not res.summary["stalled_trains"]
     assert all(t["arrival_s"] is not None for t in res.summary["trains"].values())  # late, not stuck
     assert sf["held_departures"] >= 5  # held at their origin until the start zone is clear
     stops = res.stops
     delays = stops.loc[stops["stop"] == "A", "departure_delay_s"].to_numpy(dtype=float)
-    assert np.nanmax(delays) > 60.0  # the hold shows as departure delay
+    assert np.nanmax(delays) > 4 * every_s  # the hold shows as departure delay
 
 
 def test_without_signalling_overlaps_are_reported(tmp_path):
@@ -119,7 +125,7 @@ def test_without_signalling_overlaps_are_reported(tmp_path):
     res = railnet.simulate(railnet.load_scenario(path))
     sf = res.summary["safety"]
     assert sf["overlaps"] == 1 and not sf["signalled"]
-    assert sf["overlap_details"][0]["trains"] == ["S00", "S01"]
+    assert sorted(sf["overlap_details"][0]["trains"]) == ["S00", "S01"]
     assert table_overlaps(res.trains)[0] > 0
     assert "without signalling" in safety_warning(sf)
 
