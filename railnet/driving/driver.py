@@ -18,6 +18,7 @@ from railnet.driving.route import Route
 # train status; STALLED: made no progress for the stall time while it should move (stays where it is)
 WAITING, RUNNING, DWELL, DONE, STALLED = 0, 1, 2, 3, 4
 _EPS = 1e-9
+COAST_MIN_MPS = 30.0 / 3.6  # below 30 km/h a driver drives on rather than coasting [m/s]
 # columns of a command row: a_cmd [m/s2], request [-] (NaN: none), coast, hold, on_curve (0/1),
 # active target position [m] and speed [m/s]
 C_ACMD, C_REQ, C_COAST, C_HOLD, C_CURVE, C_TS, C_TV = range(7)
@@ -129,7 +130,8 @@ def command_one(mrsp_s, mrsp_v, lim_s, lim_v, stop_s, coast_s, request, d, s, v,
     if on_curve:
         a_curve = -(v * v - tv * tv) / (2.0 * dist) if dist > _EPS else -np.inf
         a_cmd = min(a_curve, a_track)
-    coast = (s >= coast_s[k]) and (not on_curve) and v <= v_lim and not hold and v > 0.0  # nobody coasts standing
+    # coasting spends a timetable's supplement at speed: nobody coasts standing or at walking pace
+    coast = (s >= coast_s[k]) and (not on_curve) and v <= v_lim and not hold and v > COAST_MIN_MPS
     # braking by request gives way to the braking curve of the next stop (the end of the line for a mission)
     # once the request is too weak to stop there
     by_request = latched and not on_curve

@@ -119,8 +119,9 @@ def forces_one(P: np.ndarray, trac_row: np.ndarray, trac_tv: np.ndarray, trac_tf
         eb = 0.0
         pb = min(P[P_PNMAX], lim_all)
     acc = acceleration_mps2(ft, eb, pb, resist, grav, mi)
-    if hold or ((not moving) and acc <= 0.0):
-        # at standstill the brakes hold the train; resistance and brakes never push it backwards
+    if hold or ((not moving) and acc <= 1e-9):
+        # at standstill the brakes hold the train; resistance and brakes never push it backwards (nor does a
+        # traction force that only balances them, to rounding, move it)
         acc = ft = eb = pb = resist = grav = 0.0
     out[F_T], out[F_EB], out[F_PB], out[F_R], out[F_G], out[F_A], out[F_BAV] = ft, eb, pb, resist, grav, acc, b_av
 

@@ -153,5 +153,7 @@ def test_a_departure_held_behind_a_stalled_train_is_given_up_and_named(files):
     out = eng.run()
     named = {s.train_id: s for s in out.stalled}
     assert set(named) == {"T1", "T2"}
-    assert named["T2"].reason.startswith("never departed") and named["T2"].t_s == pytest.approx(60.0 + STALL_TIME_S)
+    # T2 waits (a queue at a start is a delay) until the train holding it is declared stalled, then is given up
+    assert named["T2"].reason.startswith("never departed") and "stalled train T1" in named["T2"].reason
+    assert named["T2"].cause == "never_departed" and named["T2"].t_s == pytest.approx(named["T1"].t_s + 1.0, abs=1.0)
     assert out.simulated_s <= 60.0 + STALL_TIME_S + 1.0 and not np.isfinite(out.arrival_s).any()

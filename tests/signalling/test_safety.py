@@ -44,7 +44,6 @@ def table_overlaps(trains: pd.DataFrame, length_m: float = LENGTH_M, arrived: bo
 
 def _timetable(tt_root: Path, line: dict, services: list[dict], signalling: bool = True) -> str:
     import yaml
-
     from conftest import SIMPLE_VEHICLE
 
     (tt_root / "line.yaml").write_text(yaml.safe_dump(line))
@@ -99,7 +98,7 @@ def test_warning_text():
     assert "without signalling" in safety_warning({"overlaps": 1, "signalled": False, "overlap_details": d})
 
 
-# -- whole runs ---------------------------------------------------------------------------------------------------------
+# -- whole runs -----------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize(("system", "every_s"), [("conventional", 60.0), ("etcs_l2", 60.0), ("etcs_l3", 15.0)])
 def test_dense_timetable_gives_delays_not_collisions(tmp_path, system, every_s):
     # 8 trains from A, denser than 1.5 km blocks at 160 km/h allow (moving block: 15 s, less than a train needs
