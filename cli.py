@@ -53,12 +53,42 @@ def _fail(exc: InputError) -> None:
     exit_with_problems(exc.problems)
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        from railnet import __version__
+
+        typer.echo(f"railnet {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(version: Annotated[bool, typer.Option("--version", is_eager=True, callback=_print_version,
+                                                   help="print railnet's version and exit")] = False) -> None:
+    pass
+
+
+def _clock_option(name: str, value: str | None) -> float | None:
+    """A time-of-day option: seconds or HH:MM[:SS] (as the scenario files take them), > 0; exit 2 otherwise."""
+    if value is None:
+        return None
+    from railnet.model.timetable import parse_clock
+
+    try:
+        t_s = parse_clock(value)
+    except ValueError as exc:
+        _fail(InputError.single(name, "", str(exc)))
+    if t_s <= 0:
+        _fail(InputError.single(name, "", f"must be > 0 s, got {value}"))
+    return t_s
+
+
 @app.command()
 def run(
     scenario: Annotated[Path, typer.Argument(help="scenario YAML file")],
     out: Annotated[Path, typer.Option("--out", help="output directory (may exist; other files are kept)")],
     dt: Annotated[float | None, typer.Option("--dt", help="time step [s], overrides the scenario's dt_s")] = None,
-    until: Annotated[float | None, typer.Option("--until", help="stop the clock at this time [s]")] = None,
+    until_text: Annotated[str | None, typer.Option(
+        "--until", help="stop the clock at this time [s] or time of day HH:MM[:SS]")] = None,
     fmt: Annotated[str, typer.Option("--format", help="table format: parquet or csv")] = "parquet",
     plot: Annotated[bool, typer.Option(help="write speed_forces.png")] = True,
 ) -> None:
@@ -76,8 +106,7 @@ def run(
         _fail(InputError.single("--format", "", f"must be parquet or csv, got {fmt!r}"))
     if dt is not None and not 0 < dt <= 10:
         _fail(InputError.single("--dt", "", f"must be in (0, 10] s, got {dt}"))
-    if until is not None and until <= 0:
-        _fail(InputError.single("--until", "", f"must be > 0 s, got {until}"))
+    until = _clock_option("--until", until_text)
     if out.exists() and not out.is_dir():
         _fail(InputError.single("--out", "", f"must be a directory, {out} is a file"))
     t0 = time.perf_counter()
@@ -198,6 +227,30 @@ try:
     app.add_typer(_etcs.app, name="etcs", help="ETCS braking curves (SUBSET-026, RFI A1/A2).")
 except ImportError:  # pragma: no cover - the ETCS commands are optional while being developed
     pass
+
+
+def _untruncated_help(t: typer.Typer) -> None:
+    """Give every command and group of ``t`` (recursively) its first help paragraph as short help, so that the
+    command lists print it whole (click otherwise cuts it with "..." at the terminal's width)."""
+    import inspect
+
+    def first(text: str | None) -> str | None:
+        return " ".join(inspect.cleandoc(text).split("\n\n")[0].split()) if text else None
+
+    for c in t.registered_commands:
+        if c.short_help is None:
+            c.short_help = first(c.help or (c.callback.__doc__ if c.callback else None))
+    def given(x: object) -> str | None:  # typer marks an option not given with a DefaultPlaceholder
+        return x if isinstance(x, str) else None
+
+    for g in t.registered_groups:
+        info = g.typer_instance.info
+        if given(g.short_help) is None and given(info.short_help) is None:
+            g.short_help = first(given(g.help) or given(info.help) or given(getattr(info.help, "value", None)))
+        _untruncated_help(g.typer_instance)
+
+
+_untruncated_help(app)
 
 
 def main() -> None:

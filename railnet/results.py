@@ -27,7 +27,7 @@ EVENT_COLUMNS = ["t_s", "train_id", "event", "position_m", "speed_mps", "detail"
 EVENT_DTYPES = {"t_s": "float64", "train_id": "str", "event": "str", "position_m": "float64",
                 "speed_mps": "float64", "detail": "str"}
 TABLES = ("trains", "substations", "storage", "events")  # written in this order, then any added ones
-PLOT_MAX_TRAINS = 12  # speed_forces.png shows at most this many trains (the first by id)
+PLOT_MAX_TRAINS = 12  # speed_forces.png shows at most this many trains (its title says which)
 PLOT_COLUMNS = ("train_id", "t_s", "position_m", "speed_mps", "tractive_force_n", "brake_electric_n",
                 "brake_pneumatic_n")
 
@@ -175,10 +175,12 @@ class Results:
         return out.path
 
     def _plot(self, path: Path) -> Path:
-        from railnet.report.plots import speed_forces_png
+        from railnet.report.plots import select_trains, speed_forces_png
 
-        ids = sorted({str(t) for c in self.iter_chunks("trains", ["train_id"]) for t in c["train_id"].unique()})
-        return speed_forces_png(self.trains_subset(PLOT_COLUMNS, ids[:PLOT_MAX_TRAINS]), path)
+        seen = {str(t) for c in self.iter_chunks("trains", ["train_id"]) for t in c["train_id"].unique()}
+        ids = [t for t in self.summary.get("trains", {}) if t in seen] or sorted(seen)
+        chosen, text = select_trains(self.summary.get("trains", {}), ids, PLOT_MAX_TRAINS)
+        return speed_forces_png(self.trains_subset(PLOT_COLUMNS, chosen), path, text)
 
 
 def read_results(run_dir: str | Path) -> Results:

@@ -43,7 +43,7 @@ SUBSTATION_INPUT_COLUMNS = ["t_s", "id", "power_w", "current_a", "conducting"]
 
 def substation_rows(substations: pd.DataFrame | Iterable[pd.DataFrame], dt_s: float, sites: list[dict[str, Any]],
                     device_stored_kwh: dict[str, float], device_site: dict[str, str]) -> list[dict[str, Any]]:
-    """One row per substation of ``sites`` (``id``, ``km``, ``reversible``, in line order) from the long
+    """One row per substation of ``sites`` (``id``, ``km`` or None, ``reversible``, in line order) from the long
     ``substations`` table (``t_s, id, power_w, current_a``, optional ``conducting``; each sample held for ``dt_s``
     [s]), given whole or as chunks (a streamed table), accumulated per substation.
 
@@ -85,7 +85,8 @@ def substation_rows(substations: pd.DataFrame | Iterable[pd.DataFrame], dt_s: fl
         e_out, e_ret = (float(a[0] / 3.6e6), float(a[1] / 3.6e6)) if a is not None else (0.0, 0.0)
         n = float(a[8]) if a is not None else 0.0
         rows.append({
-            "id": sid, "km": float(site["km"]), "reversible": bool(site.get("reversible", False)),
+            "id": sid, "km": None if site.get("km") is None else float(site["km"]),
+            "reversible": bool(site.get("reversible", False)),
             "energy_out_kwh": e_out, "energy_returned_kwh": e_ret, "storage_ids": " ".join(devs),
             "storage_stored_change_kwh": stored, "energy_net_kwh": e_out - e_ret - stored,
             "peak_power_w": _fin(float(a[2])) if n else None,
@@ -98,14 +99,21 @@ def substation_rows(substations: pd.DataFrame | Iterable[pd.DataFrame], dt_s: fl
     return rows
 
 
+def substation_sites(topology: Any) -> list[dict[str, Any]]:
+    """``id``, ``km``, ``reversible`` of the line substations of a Topology (none without a network)."""
+    el = topology.line.electrical
+    return [] if el is None else [{"id": s.id, "km": s.km, "reversible": s.reversible} for s in el.substations]
+
+
 def add_energy_figures(summary: dict[str, Any], substations: pd.DataFrame | Iterable[pd.DataFrame] | None,
-                       topology: Any, storage_devices: list[Any]) -> None:
+                       topology: Any, storage_devices: list[Any], sites: list[dict[str, Any]] | None = None) -> None:
     """The hook of ``simulate``'s assembly: adds ``energy_kwh_net`` (``storage_stored_change``,
     ``substations_net``) and ``substations`` (the per-substation rows keyed by id) to ``summary``.
 
     ``substations``: the long substations table, whole or as chunks (None or empty: no network, no rows);
-    ``topology``: the run's Topology (substation ids, km, reversibility); ``storage_devices``: the lineside
-    StorageDevice specs of the run (their ``substation`` places them at a busbar)."""
+    ``topology``: the run's Topology (substation ids, km, reversibility), or ``sites`` (:func:`substation_sites`'s
+    rows; ``km`` None for a substation not on the line, e.g. a station area's); ``storage_devices``: the
+    lineside StorageDevice specs of the run (their ``substation`` places them at a busbar)."""
     dev = summary.get("storage", {}).get("devices", {})
     stored_total = float(summary.get("storage", {}).get("ledger_kwh", {}).get("storage_stored_change", 0.0))
     summary["energy_kwh_net"] = net_energy_kwh(summary["energy_kwh"], stored_total)
@@ -114,10 +122,9 @@ def add_energy_figures(summary: dict[str, Any], substations: pd.DataFrame | Iter
         if b is not None and d.id in dev:
             dev[d.id].update(nominal_voltage_v=b.nominal_voltage_v, capacity_ah=b.capacity_ah,
                              nominal_energy_kwh=b.energy_kwh)
-    el = topology.line.electrical
-    if el is None or substations is None or summary.get("supply") != "dc network":
+    sites = substation_sites(topology) if sites is None else sites
+    if not sites or substations is None or summary.get("supply") != "dc network":
         return
-    sites = [{"id": s.id, "km": s.km, "reversible": s.reversible} for s in el.substations]
     device_site = {d.id: d.substation for d in storage_devices if getattr(d, "substation", None)}
     stored = {d: float(v.get("stored_change_kwh", 0.0)) for d, v in dev.items()}
     rows = substation_rows(substations, float(summary["dt_s"]), sites, stored, device_site)

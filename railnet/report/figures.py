@@ -113,11 +113,11 @@ def _per_train_figure(trains: pd.DataFrame, column: str, scale: float, ylabel: s
         return fig
 
 
-def speed_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
+def speed_figure(trains: pd.DataFrame, clock: bool = False, along_line: bool = True) -> Any:
     """Speed [km/h] against time [min], one line per train; above :data:`MAX_LEGEND` trains (where the lines of
-    successive trains cover each other in time) speed against position [km], one panel per track, so that the
-    trains' speed profiles lie on top of each other and an outlier shows."""
-    if trains["train_id"].nunique() <= MAX_LEGEND:
+    successive trains cover each other in time) and ``along_line``, speed against position [km], one panel per
+    track, so that the trains' speed profiles lie on top of each other and an outlier shows."""
+    if trains["train_id"].nunique() <= MAX_LEGEND or not along_line:
         return _per_train_figure(trains, "speed_mps", MPS_TO_KMH, "speed [km/h]", "Speed of every train", 3.6,
                                  clock)
     tracks = sorted(set(trains["track"].astype(str))) if "track" in trains else ["all"]
@@ -140,11 +140,19 @@ def speed_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
         return fig
 
 
-def time_distance_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
+def time_distance_figure(trains: pd.DataFrame, clock: bool = False,
+                         stations: Sequence[tuple[float, str]] = ()) -> Any:
     """Time-distance diagram: head position [km] against time [min], one line per train; above
-    :data:`MAX_LEGEND` trains coloured by track (direction), with a legend of the tracks."""
+    :data:`MAX_LEGEND` trains coloured by track (direction), with a legend of the tracks. ``stations`` (km, name)
+    are named on the right-hand axis."""
+    from railnet.report.timetable_figures import label_stations
+
     if trains["train_id"].nunique() <= MAX_LEGEND or "track" not in trains:
-        return _per_train_figure(trains, "position_m", 1e-3, "position [km]", "Time-distance diagram", 4.5, clock)
+        fig = _per_train_figure(trains, "position_m", 1e-3, "position [km]", "Time-distance diagram", 4.5, clock)
+        label_stations(fig.axes[0], list(stations))
+        if stations and fig.axes[0].get_legend() is not None:  # the legend moves right of the station names
+            fig.axes[0].legend(loc="upper left", bbox_to_anchor=(1.12, 1.0), fontsize=7, frameon=False)
+        return fig
     tracks = sorted(set(trains["track"].astype(str)))
     colour = dict(zip(tracks, _colours(len(tracks)), strict=True))
     with pyplot() as plt:
@@ -159,7 +167,8 @@ def time_distance_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
         _time_axis(ax, clock)
         ax.set_ylabel("position [km]")
         ax.set_title(f"Time-distance diagram, {sum(count.values())} trains")
-        _legend(ax, len(tracks), "tracks")
+        label_stations(ax, list(stations))
+        ax.legend(loc="upper left", bbox_to_anchor=(1.12 if stations else 1.01, 1.0), fontsize=7, frameon=False)
         return fig
 
 
@@ -169,9 +178,13 @@ def _spread(trains: pd.DataFrame, column: str) -> pd.DataFrame:
     return v.groupby("t_s")[column].agg(["min", "median", "max"])
 
 
-def pantograph_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
+def pantograph_figure(trains: pd.DataFrame, clock: bool = False,
+                      limits: Sequence[tuple[str, float]] = ()) -> Any:
     """Pantograph voltage [V] and current [A] against time [min], every train; above :data:`MAX_LEGEND` trains
-    the lowest, median and highest over the trains running at each instant instead."""
+    the lowest, median and highest over the trains running at each instant instead. ``limits`` (name, V): lines
+    on the voltage panel (EN 50163 Umin1, Umax1, Umax2)."""
+    from railnet.report.voltage_figures import draw_limits
+
     many = trains["train_id"].nunique() > MAX_LEGEND
     with pyplot() as plt:
         fig, (ax_v, ax_i) = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
@@ -191,6 +204,7 @@ def pantograph_figure(trains: pd.DataFrame, clock: bool = False) -> Any:
                 ax_v.plot(g["t_s"] / 60.0, g["pantograph_voltage_v"], lw=0.8, color=col, label=tid)
                 ax_i.plot(g["t_s"] / 60.0, g["pantograph_current_a"], lw=0.8, color=col, label=tid)
                 n += 1
+        draw_limits(ax_v, list(limits))
         ax_v.set_ylabel("pantograph voltage [V]")
         ax_i.set_ylabel("pantograph current [A]\n(+ drawn, - returned)")
         _time_axis(ax_i, clock)
@@ -265,9 +279,13 @@ def voltage_envelope(trains: pd.DataFrame, bin_m: float = 500.0) -> pd.DataFrame
                          "min_voltage_v": agg["min"], "max_voltage_v": agg["max"], "samples": agg["size"]})
 
 
-def voltage_envelope_figure(envelope: pd.DataFrame, substations: Sequence[tuple[str, float]] = ()) -> Any:
+def voltage_envelope_figure(envelope: pd.DataFrame, substations: Sequence[tuple[str, float]] = (),
+                            limits: Sequence[tuple[str, float]] = ()) -> Any:
     """Voltage envelope along the line (per track: lowest and highest pantograph voltage [V] against km) over the
-    stretch the trains ran (+ 2 km), with the substations (id, km) there as labelled vertical lines."""
+    stretch the trains ran (+ 2 km), with the substations (id, km) there as labelled vertical lines and the
+    ``limits`` (name, V) as horizontal lines."""
+    from railnet.report.voltage_figures import draw_limits
+
     with pyplot() as plt:
         fig, ax = plt.subplots(figsize=(10, 3.6))
         tracks = list(dict.fromkeys(envelope["track"]))
@@ -280,6 +298,8 @@ def voltage_envelope_figure(envelope: pd.DataFrame, substations: Sequence[tuple[
             mid = 0.5 * (lo + hi)
             lo, hi = mid - 100.0, mid + 100.0
             ax.set_ylim(lo, hi)
+        draw_limits(ax, list(limits))
+        lo, hi = ax.get_ylim()
         x0, x1 = (float(envelope["km"].min()) - 2.0, float(envelope["km"].max()) + 2.0) if len(envelope) else (0, 1)
         shown = [(sid, km) for sid, km in substations if x0 <= km <= x1]
         for k, (sid, km) in enumerate(shown):

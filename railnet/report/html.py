@@ -6,9 +6,7 @@ from __future__ import annotations
 
 import base64
 import hashlib
-import html
 import json
-import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,9 +19,18 @@ from railnet.io.rundir import record_report
 from railnet.io.writers import atomic_write
 from railnet.report import figures as F
 from railnet.report.balance import balance_rows, kwh_text
+from railnet.report.htmlparts import LONG_TABLE_ROWS, cell_text, collapsed, esc, html_table, note, num
+from railnet.report.htmlparts import clock as clock_text
+from railnet.report.sections import loading_columns, supply_section, timetable_section
 
 MAX_TRAIN_PANELS = 10  # per-train panels only for runs with at most this many trains
 TABLES = ("trains", "substations", "storage", "events", "stops")
+STATION_FIGURES = (("Platform occupation", "platform_gantt.png", "Each platform's trains over the hour."),
+                   ("Station layout", "station_layout.png", "Sections coloured by the share of the run a train held "
+                    "them; the trains named where they stood at the median route-locking time."),
+                   ("Time-distance in the station", "station_time_distance.png", "Head position of every train in "
+                    "the station's own track coordinates (the layout's positions), by itinerary."))
+__all__ = ["build_report", "cell_text", "load_run", "safe_name"]
 
 
 @dataclass
@@ -132,169 +139,202 @@ def _check_tables_match_summary(data: RunData) -> None:
 
 
 # ----------------------------------------------------------------------------- HTML pieces
-def _e(x: Any) -> str:
-    return html.escape(str(x), quote=True)
-
-
-def _num(x: Any, fmt: str = ",.1f") -> str:
-    if x is None or (isinstance(x, float) and x != x):
-        return "-"
-    if isinstance(x, bool):
-        return "yes" if x else "no"
-    if isinstance(x, int | float):
-        return format(x, fmt)
-    return _e(x)
-
-
-def cell_text(x: Any) -> str:
-    """A table cell's text: "-" for a missing value, two decimals below 100, whole numbers above, with thousands
-    separators."""
-    if x is None or (isinstance(x, float) and math.isnan(x)):
-        return "-"
-    if isinstance(x, float):
-        return f"{x:,.2f}" if abs(x) < 100 else f"{x:,.0f}"
-    return str(x)
-
-
-def _html_table(headers: list[str], rows: list[list[str]], cls: str) -> str:
-    """Cells are already escaped/formatted."""
-    head = "".join(f"<th>{_e(h)}</th>" for h in headers)
-    body = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in rows)
-    return f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
-
-
 def _balance_html(summary: dict[str, Any]) -> str:
-    rows = [[_e(label), kwh_text(kwh), _e(note)] for _, label, kwh, note in balance_rows(summary)]
-    return _html_table(["", "kWh", "note"], rows, "balance")
-
-
-def _clock(t_s: Any) -> str:
-    """HH:MM:SS of a time of day [s] (hours may pass 24); '-' when absent."""
-    if not isinstance(t_s, int | float) or t_s != t_s:
-        return "-"
-    k = int(round(float(t_s)))
-    return f"{k // 3600:02d}:{k % 3600 // 60:02d}:{k % 60:02d}"
+    rows = [[esc(label), kwh_text(kwh), esc(note_)] for _, label, kwh, note_ in balance_rows(summary)]
+    return html_table(["", "kWh", "note"], rows, "balance")
 
 
 def _trains_html(summary: dict[str, Any], clock: bool = False) -> str:
     """The per-train table; ``clock``: departure and arrival as times of day (timetabled runs)."""
     rows = []
-    when = (lambda x: _clock(x)) if clock else (lambda x: _num(x, ",.0f"))  # noqa: E731
+    when = clock_text if clock else (lambda x: num(x, ",.0f"))
     for tid, t in (summary.get("trains") or {}).items():
-        rows.append([_e(tid), _e(t.get("vehicle", "")), _e(t.get("track", "")), when(t.get("depart_s")),
-                     when(t.get("arrival_s")), _num((t.get("distance_m") or 0.0) / 1000.0, ",.2f"),
-                     _num(t.get("max_speed_kmh"), ",.0f"), _num(t.get("energy_drawn_kwh")),
-                     _num(t.get("energy_regenerated_kwh")), _num(t.get("energy_rheostat_kwh")),
-                     _num(t.get("energy_aux_kwh"))])
+        rows.append([esc(tid), esc(t.get("vehicle", "")), esc(t.get("track", "")), when(t.get("depart_s")),
+                     when(t.get("arrival_s")), num((t.get("distance_m") or 0.0) / 1000.0, ",.2f"),
+                     num(t.get("max_speed_kmh"), ",.0f"), num(t.get("energy_drawn_kwh")),
+                     num(t.get("energy_regenerated_kwh")), num(t.get("energy_rheostat_kwh")),
+                     num(t.get("energy_aux_kwh"))])
     unit = "[HH:MM:SS]" if clock else "[s]"
-    return _html_table(["train", "vehicle", "track", f"departure {unit}", f"arrival {unit}", "distance [km]",
-                        "top speed [km/h]", "drawn [kWh]", "regenerated [kWh]", "rheostat [kWh]",
-                        "auxiliaries [kWh]"], rows, "trains")
+    return html_table(["train", "vehicle", "track", f"departure {unit}", f"arrival {unit}", "distance [km]",
+                       "top speed [km/h]", "drawn [kWh]", "regenerated [kWh]", "rheostat [kWh]",
+                       "auxiliaries [kWh]"], rows, "trains")
 
 
 def _substations_html(summary: dict[str, Any]) -> str:
+    """Energy and loading per substation: summary.json ``substations`` with the sliding-window loading of
+    ``supply_quality``."""
     subs = summary.get("substations") or {}
-    rows = [[_e(sid), _num(s.get("km"), ",.2f"), _num(s.get("energy_out_kwh")), _num(s.get("energy_returned_kwh")),
-             _e(s.get("storage_ids", "")), _num(s.get("storage_stored_change_kwh")), _num(s.get("energy_net_kwh")),
-             _num((s.get("peak_power_w") or 0.0) / 1e6, ",.2f"), _num(s.get("rms_current_a"), ",.0f")]
+    heads, load, truncated = loading_columns(summary)
+    rows = [[esc(sid), num(s.get("km"), ",.2f"), num(s.get("energy_out_kwh")), num(s.get("energy_returned_kwh")),
+             esc(s.get("storage_ids", "")), num(s.get("storage_stored_change_kwh")), num(s.get("energy_net_kwh")),
+             num((s.get("peak_power_w") or 0.0) / 1e6, ",.2f"), *load.get(str(sid), ["-"] * len(heads)),
+             num(s.get("rms_current_a"), ",.0f"), num(s.get("peak_current_a"), ",.0f")]
             for sid, s in subs.items()]
-    return _html_table(["substation", "km", "energy out [kWh]", "returned [kWh]", "storage", "stored change [kWh]",
-                        "net [kWh]", "peak power [MW]", "RMS current [A]"], rows, "substations")
+    text = ("Net = energy out - returned - change of energy stored in the devices at that busbar "
+            "(docs/outputs.md); the same rows are in energy_by_substation.csv."
+            + (" Largest mean power over a sliding window of the busbar power series." if heads else "")
+            + (" *: the window is longer than the run (the run's length is used)." if truncated else ""))
+    return (html_table(["substation", "km", "energy out [kWh]", "returned [kWh]", "storage", "stored change [kWh]",
+                        "net [kWh]", "peak power [MW]", *heads, "RMS current [A]", "peak current [A]"], rows,
+                       "substations") + note(text))
 
 
 def _storage_html(summary: dict[str, Any]) -> str:
     devs = (summary.get("storage") or {}).get("devices") or {}
-    rows = [[_e(d), _num(100.0 * v.get("soc_final", 0.0), ".1f"), _num(v.get("charge_kwh")),
-             _num(v.get("discharge_kwh")), _num(v.get("stored_change_kwh")), _num(v.get("equivalent_full_cycles"),
-                                                                                     ".3f"),
-             _num(v.get("rainflow_cycles"), ".1f"), _num(100.0 * v.get("max_depth", 0.0), ".1f")]
+    rows = [[esc(d), num(100.0 * v.get("soc_final", 0.0), ".1f"), num(v.get("charge_kwh")),
+             num(v.get("discharge_kwh")), num(v.get("stored_change_kwh")),
+             num(v.get("equivalent_full_cycles"), ".3f"), num(v.get("rainflow_cycles"), ".1f"),
+             num(100.0 * v.get("max_depth", 0.0), ".1f")]
             for d, v in devs.items()]
-    return _html_table(["device", "final SOC [%]", "charged [kWh]", "discharged [kWh]", "stored change [kWh]",
-                        "equivalent full cycles", "rainflow cycles", "deepest cycle [% SOC]"], rows, "storage")
+    return html_table(["device", "final SOC [%]", "charged [kWh]", "discharged [kWh]", "stored change [kWh]",
+                       "equivalent full cycles", "rainflow cycles", "deepest cycle [% SOC]"], rows, "storage")
 
 
-CSS = """body{font-family:sans-serif;margin:2em;max-width:80em;color:#222}
-table{border-collapse:collapse;margin:0.5em 0 1.5em 0;font-size:0.9em}
-th,td{border:1px solid #ccc;padding:0.2em 0.6em;text-align:right}th{background:#f0f0f0}
-td:first-child,th:first-child{text-align:left}figure{margin:0 0 1.5em 0}img{max-width:100%}
-figcaption{font-size:0.85em;color:#555}.note{color:#555;font-size:0.9em}"""
+def _overview_html(s: dict[str, Any], n_trains: int, span_s: tuple[float, float] | None) -> str:
+    """The run in one paragraph: what, how long (``span_s``: the clock times the trains ran, for timetabled
+    runs), the supply, the energy net of storage, the voltage range, the punctuality."""
+    e = {**(s.get("energy_kwh") or {}), **(s.get("energy_kwh_net") or {})}
+    when = (f"trains running {clock_text(span_s[0])} - {clock_text(span_s[1])}" if span_s
+            else f"{num(s.get('simulated_s'), ',.0f')} s simulated")
+    bits = [f"{n_trains} train{'s' if n_trains != 1 else ''}",
+            f"{when} in {num(s.get('steps'), ',d')} steps of {num(s.get('dt_s'), 'g')} s",
+            f"supply: {esc(s.get('supply', ''))}"]
+    if "substations_net" in e:
+        bits.append(f"substations net of storage {kwh_text(float(e['substations_net']))} kWh")
+    if s.get("min_pantograph_voltage_v") is not None:
+        bits.append(f"pantograph voltage {num(s.get('min_pantograph_voltage_v'), ',.0f')} - "
+                    f"{num(s.get('max_pantograph_voltage_v'), ',.0f')} V")
+    p = s.get("punctuality") or {}
+    if p.get("within_3_min") is not None:
+        bits.append(f"{100.0 * p['within_3_min']:.1f} % of {p.get('arrivals', 0)} arrivals within 3 min")
+    out = [f"<p>Topology {esc(s.get('topology', ''))}: " + "; ".join(bits) + ".</p>"]
+    solver = s.get("solver") or {}
+    if solver.get("non_converged_steps") or solver.get("curtailed_steps"):
+        out.append(note(f"Solver: {solver.get('non_converged_steps', 0)} non-converged steps, "
+                        f"{solver.get('curtailed_steps', 0)} steps with curtailed traction."))
+    if s.get("stalled_trains"):
+        out.append(note(f"{len(s['stalled_trains'])} trains stalled (summary.json stalled_trains)."))
+    if s.get("not_departed"):
+        out.append(note(f"{len(s['not_departed'])} trains had not departed when the run ended."))
+    return "\n".join(out)
+
+
+CSS = """body{font-family:sans-serif;margin:1.5em auto;max-width:72em;padding:0 1em;color:#222;line-height:1.35}
+table{border-collapse:collapse;margin:0.5em 0 1.2em 0;font-size:0.85em;max-width:100%}
+th,td{border:1px solid #ccc;padding:0.15em 0.5em;text-align:right}th{background:#f0f0f0;vertical-align:bottom}
+td:first-child,th:first-child{text-align:left}figure{margin:0 0 1.8em 0}img{max-width:100%;height:auto}
+figcaption{font-size:0.85em;color:#555}.note{color:#555;font-size:0.9em}
+details{margin:0.4em 0 1em 0}summary{cursor:pointer;font-weight:bold;margin:0.3em 0}
+.wide{overflow-x:auto;max-width:100%}"""
+
+
+def _figures(data: RunData, add: Any) -> str:
+    """Draw the run's figures through ``add(title, name, fig, caption)``; returns a note on what is not drawn."""
+    s, trains, subs, storage = data.summary, data.table("trains"), data.table("substations"), data.table("storage")
+    stops = data.table("stops")
+    from railnet.report import timetable_figures as TF
+    from railnet.report import voltage_figures as VF
+
+    n_trains = trains["train_id"].nunique()
+    timed = not stops.empty  # timetabled: the run's clock is the time of day
+    station = bool(s.get("station"))  # station runs: positions are the virtual line's, not the station's
+    stations = TF.stop_positions_km(trains, stops) if timed and not station else []
+    limits = VF.voltage_limits(s)
+    has_v = "pantograph_voltage_v" in trains and trains["pantograph_voltage_v"].notna().any()
+    if n_trains > 1 and not station:
+        add("Time-distance diagram", "report_time_distance.png", F.time_distance_figure(trains, timed, stations),
+            "Head position of every train against time" + ("; stations named on the right." if stations else "."))
+    if timed and stops["delay_s"].notna().any():
+        add("Delays", "report_delays.png", TF.delay_figure(stops, timed),
+            "Arrival delay of every scheduled arrival against its scheduled time, by stop.")
+    if has_v and not station:
+        add("Voltage map", "report_voltage_map.png", VF.voltage_map_figure(trains, limits, timed, stations),
+            "Lowest pantograph voltage of the trains in each cell of time x position, per track (blank: no train); "
+            "colour scale from Umin1 to Umax2.")
+        sites = [(str(k), float(v["km"])) for k, v in (s.get("substations") or {}).items() if v.get("km") is not None]
+        add("Voltage envelope along the line", "report_voltage_envelope.png",
+            F.voltage_envelope_figure(F.voltage_envelope(trains), sites, limits),
+            "Lowest and highest pantograph voltage per 500 m of each track over the whole run, where trains ran; "
+            "grey lines: substations; EN 50163 limits dashed.")
+    if has_v and "pantograph_current_a" in trains:
+        add("Pantograph voltage and current", "report_pantograph.png", F.pantograph_figure(trains, timed, limits),
+            ("Lowest, median and highest over the trains running at each instant" if n_trains > F.MAX_LEGEND
+             else "Every train") + "; current positive when drawn; EN 50163 limits dashed.")
+    if not subs.empty:
+        order = list((s.get("substations") or {}).keys()) or None
+        add("Substation power", "report_substations.png", F.substations_figure(subs, order, timed),
+            f"Busbar power of every substation ({subs['id'].nunique()}).")
+    if not storage.empty and "soc" in storage:
+        add("State of charge", "report_soc.png", F.soc_figure(storage, timed),
+            f"Every storage device ({storage['id'].nunique()}).")
+    add("Speed", "report_speed.png", F.speed_figure(trains, timed, along_line=not station),
+        f"Every train ({n_trains}), speed in km/h" + (" against position, per track." if n_trains > F.MAX_LEGEND
+                                                      and not station else "."))
+    if n_trains > MAX_TRAIN_PANELS:
+        return f"Per-train panels are drawn for runs of up to {MAX_TRAIN_PANELS} trains; this run has {n_trains}."
+    groups = dict(tuple(trains.groupby(trains["train_id"].astype(str), sort=False)))
+    for tid in F._train_order(trains):
+        onboard = storage[storage["id"].astype(str) == f"{tid}:onboard"] if not storage.empty else None
+        add(f"Train {tid}", f"report_train_{safe_name(tid)}.png",
+            F.train_panels_figure(groups[tid], str(tid), onboard), "Against time since departure.")
+    return ""
+
+
+def _figure_html(title: str, path: Path, caption: str) -> str:
+    b64 = base64.b64encode(path.read_bytes()).decode("ascii")
+    return (f'<figure><img alt="{esc(title)}" src="data:image/png;base64,{b64}">'
+            f"<figcaption>{esc(title)}: {esc(caption)} ({esc(path.name)})</figcaption></figure>")
 
 
 def build_report(run_dir: Path) -> list[Path]:
-    """Write report.html and the figures' PNGs into ``run_dir``; returns the paths written (report.html last)."""
+    """Write report.html and the figures' PNGs into ``run_dir``; returns the paths written (report.html last).
+
+    Order: overview, energy balance, timetable results, supply quality, substations and storage (short tables),
+    figures, then the long tables (collapsed)."""
     data = load_run(Path(run_dir))
     out = data.run_dir
     s = data.summary
     trains = data.table("trains")
-    subs = data.table("substations")
-    storage = data.table("storage")
     figs: list[tuple[str, Path, str]] = []  # (title, path, caption)
 
     def add(title: str, name: str, fig: Any, caption: str) -> None:
         figs.append((title, F.save_png(fig, _inside(out, name)), caption))
 
+    panel_note = _figures(data, add)
     n_trains = trains["train_id"].nunique()
-    clock = not data.table("stops").empty  # timetabled: the run's clock is the time of day
-    add("Speed", "report_speed.png", F.speed_figure(trains, clock),
-        f"Every train ({n_trains}), speed in km/h" + (" against position, per track." if n_trains > F.MAX_LEGEND
-                                                      else "."))
-    if n_trains > 1:
-        add("Time-distance diagram", "report_time_distance.png", F.time_distance_figure(trains, clock),
-            "Head position of every train against time.")
-    has_v = "pantograph_voltage_v" in trains and trains["pantograph_voltage_v"].notna().any()
-    if has_v and "pantograph_current_a" in trains:
-        add("Pantograph voltage and current", "report_pantograph.png", F.pantograph_figure(trains, clock),
-            ("Lowest, median and highest over the trains running at each instant" if n_trains > F.MAX_LEGEND
-             else "Every train") + "; current positive when drawn.")
-        env = F.voltage_envelope(trains)
-        sites = [(str(k), float(v["km"])) for k, v in (s.get("substations") or {}).items() if v.get("km") is not None]
-        add("Voltage envelope along the line", "report_voltage_envelope.png", F.voltage_envelope_figure(env, sites),
-            "Lowest and highest pantograph voltage per 500 m of each track over the whole run, where trains ran; "
-            "grey lines: substations.")
-    if not subs.empty:
-        order = list((s.get("substations") or {}).keys()) or None
-        n_subs = subs["id"].nunique()
-        add("Substation power", "report_substations.png", F.substations_figure(subs, order, clock),
-            f"Busbar power of every substation ({n_subs}).")
-    if not storage.empty and "soc" in storage:
-        add("State of charge", "report_soc.png", F.soc_figure(storage, clock),
-            f"Every storage device ({storage['id'].nunique()}).")
-    panel_note = ""
-    if n_trains <= MAX_TRAIN_PANELS:
-        groups = dict(tuple(trains.groupby(trains["train_id"].astype(str), sort=False)))
-        for tid in F._train_order(trains):
-            onboard = storage[storage["id"].astype(str) == f"{tid}:onboard"] if not storage.empty else None
-            add(f"Train {tid}", f"report_train_{safe_name(tid)}.png",
-                F.train_panels_figure(groups[tid], str(tid), onboard), "Against time since departure.")
-    else:
-        panel_note = f"Per-train panels are drawn for runs of up to {MAX_TRAIN_PANELS} trains; this run has {n_trains}."
-
-    parts = [f"<h1>railnet report: {_e(s.get('scenario', ''))}</h1>",
-             f"<p>Topology {_e(s.get('topology', ''))}; supply: {_e(s.get('supply', ''))}; "
-             f"{_num(s.get('simulated_s'), ',.1f')} s simulated in {_num(s.get('steps'), ',d')} steps of "
-             f"{_num(s.get('dt_s'), 'g')} s; pantograph voltage {_num(s.get('min_pantograph_voltage_v'), ',.0f')}"
-             f" - {_num(s.get('max_pantograph_voltage_v'), ',.0f')} V.</p>"]
-    solver = s.get("solver") or {}
-    if solver.get("non_converged_steps") or solver.get("curtailed_steps"):
-        parts.append(f"<p class=\"note\">Solver: {_num(solver.get('non_converged_steps', 0), 'd')} non-converged "
-                     f"steps, {_num(solver.get('curtailed_steps', 0), 'd')} steps with curtailed traction.</p>")
-    parts += ["<h2>Energy balance</h2>", _balance_html(s), "<h2>Trains</h2>", _trains_html(s, clock)]
-    if s.get("substations"):
-        parts += ["<h2>Substations</h2>", _substations_html(s),
-                  '<p class="note">Net = energy out - returned - change of energy stored in the devices at that '
-                  "busbar (docs/outputs.md).</p>"]
+    timed = not data.table("stops").empty
+    span = (float(trains["t_s"].min()), float(trains["t_s"].max())) if timed else None
+    parts = [f"<h1>railnet report: {esc(s.get('scenario', ''))}</h1>", _overview_html(s, n_trains, span),
+             "<h2>Energy balance</h2>", _balance_html(s)]
+    long: list[str] = []
+    tt, tt_long = timetable_section(data.table("stops"))
+    sq, sq_long = supply_section(s)
+    parts += [tt, sq]
+    n_subs = len(s.get("substations") or {})
+    if n_subs:
+        if n_subs <= LONG_TABLE_ROWS:
+            parts += ["<h2>Substations</h2>", _substations_html(s)]
+        else:
+            long.append(collapsed(f"Substations ({n_subs})", _substations_html(s)))
     if (s.get("storage") or {}).get("devices"):
         parts += ["<h2>Storage devices</h2>", _storage_html(s)]
     parts.append("<h2>Figures</h2>")
-    for title, path, caption in figs:
-        b64 = base64.b64encode(path.read_bytes()).decode("ascii")
-        parts.append(f'<figure><img alt="{_e(title)}" src="data:image/png;base64,{b64}">'
-                     f"<figcaption>{_e(title)}: {_e(caption)} ({_e(path.name)})</figcaption></figure>")
+    parts += [_figure_html(*f) for f in figs]
+    own = [(t, out / n, c) for t, n, c in STATION_FIGURES if (out / n).is_file()] if s.get("station") else []
+    parts += [_figure_html(*f) for f in own]  # written by the run itself (railnet.stations.figures)
+    if s.get("station"):
+        parts.append(note("Station run: positions on the engine's chainage are those of a virtual line holding "
+                          "each itinerary in its own window, so the figures along the line are replaced by the "
+                          "station's own time-distance diagram."))
     if panel_note:
-        parts.append(f'<p class="note">{_e(panel_note)}</p>')
+        parts.append(note(panel_note))
+    long = tt_long + sq_long + long + [collapsed(f"Trains ({n_trains})", _trains_html(s, timed),
+                                                 open_=n_trains <= LONG_TABLE_ROWS)]
+    parts += ["<h2>Tables</h2>", *long]
     doc = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-           f"<title>railnet report: {_e(s.get('scenario', ''))}</title><style>{CSS}</style></head><body>\n"
-           + "\n".join(parts) + "\n</body></html>\n")
+           '<meta name="viewport" content="width=device-width, initial-scale=1">'
+           f"<title>railnet report: {esc(s.get('scenario', ''))}</title><style>{CSS}</style></head><body>\n"
+           + "\n".join(p for p in parts if p) + "\n</body></html>\n")
     report = _inside(out, "report.html")
     atomic_write(report, lambda p: p.write_text(doc, encoding="utf-8"))
     written = [p for _, p, _ in figs] + [report]

@@ -3,15 +3,39 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
 from railnet.io.writers import atomic_write
 
 
-def speed_forces_png(trains: pd.DataFrame, path: Path) -> Path:
+def select_trains(trains: dict[str, dict[str, Any]], ids: list[str], max_n: int) -> tuple[list[str], str]:
+    """At most ``max_n`` of the run's trains ``ids`` for a per-train figure, and the sentence saying which: every
+    train, or per track the same number of trains evenly spaced in order of departure (first and last included)
+    from ``trains`` (summary.json ``trains``: ``track``, ``depart_s``)."""
+    if len(ids) <= max_n:
+        return list(ids), f"all {len(ids)} trains"
+    by_track: dict[str, list[tuple[float, str]]] = {}
+    for tid in ids:
+        t = trains.get(tid) or {}
+        dep = t.get("depart_s")
+        by_track.setdefault(str(t.get("track", "")), []).append((float(dep) if dep is not None else 1e18, tid))
+    quota = max(1, max_n // len(by_track))
+    chosen: list[str] = []
+    for tr in sorted(by_track):
+        order = [tid for _, tid in sorted(by_track[tr])]
+        k = min(quota, len(order))
+        chosen += [order[int(round(j * (len(order) - 1) / max(k - 1, 1)))] for j in range(k)]
+    chosen = list(dict.fromkeys(chosen))[:max_n]
+    return chosen, (f"{len(chosen)} of {len(ids)} trains shown: {quota} per track, evenly spaced in order of "
+                    f"departure (first and last included)")
+
+
+def speed_forces_png(trains: pd.DataFrame, path: Path, selection: str = "") -> Path:
     """Speed [km/h] and forces [kN] against distance run [km] per train, one PNG. One colour per train; the
-    force panel's line styles are traction (solid), electric brake (dashed), pneumatic brake (dotted)."""
+    force panel's line styles are traction (solid), electric brake (dashed), pneumatic brake (dotted).
+    ``selection``: which trains these are (the title says so)."""
     from matplotlib.lines import Line2D
 
     from railnet.report.figures import _by_train, _legend, pyplot, save_png
@@ -27,6 +51,8 @@ def speed_forces_png(trains: pd.DataFrame, path: Path) -> Path:
             ax_f.plot(km, -g["brake_pneumatic_n"] / 1e3, color=col, lw=1.0, ls=":")
             n += 1
         ax_v.set_ylabel("speed [km/h]")
+        ax_v.set_title("Speed and forces against distance run" + (f": {selection}" if selection else ""),
+                       fontsize=10)
         ax_f.set_ylabel("force [kN]")
         ax_f.set_xlabel("distance run [km]")
         _legend(ax_v, n, "trains")

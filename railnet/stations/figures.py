@@ -185,9 +185,67 @@ def platform_gantt_png(g: StationGraph, occ: pd.DataFrame, stops: pd.DataFrame |
     return path
 
 
-def figure_writers(g: StationGraph, results) -> list:
-    """Writers ``f(directory) -> path`` of both figures of a station run (station_layout.png with the trains at
-    the median route-locking time, platform_gantt.png), for :meth:`railnet.results.Results.write`."""
+def station_positions(g: StationGraph, virtual, k: int, chainage_m: np.ndarray) -> np.ndarray:
+    """Schematic position [m of drawing, as :func:`layout_png` draws it] of train ``k``'s head at engine chainages
+    ``chainage_m`` [m] on the virtual line: its itinerary's section there, and the place along the drawn
+    section (clamped to the section where the train is beyond the graph)."""
+    xy = schematic_coordinates(g)
+    it = virtual.itineraries[k]
+    s_m = np.asarray(chainage_m, dtype=float) - float(virtual.offsets_m[k])
+    piece = np.asarray(it.piece(s_m))
+    off = it.piece_off0_m[piece] + it.piece_sign[piece] * (s_m - it.piece_s0_m[piece])
+    sec = [it.steps[j].section for j in range(len(it.steps))]
+    a = np.array([xy[x][0] for x in sec])[piece]
+    b = np.array([xy[x][1] for x in sec])[piece]
+    length = np.array([g.sections[x].length_m for x in sec])[piece]
+    return a + (b - a) * np.clip(off / np.maximum(length, 1e-9), 0.0, 1.0)
+
+
+def time_distance_png(g: StationGraph, virtual, ids: list[str], trains: pd.DataFrame, path: Path) -> Path:
+    """Time-distance diagram in the station's own coordinates: every train's head at its schematic position
+    (:func:`station_positions`) against the time of day, one colour per itinerary (the signals it runs between),
+    the platforms' extent shaded."""
+    xy = schematic_coordinates(g)
+    by_id = dict(tuple(trains.groupby(trains["train_id"].astype(str), sort=False)))
+    names = [f"{it.steps[0].section} - {it.steps[-1].section}" for it in virtual.itineraries]
+    kinds = list(dict.fromkeys(names))
+    cmap = plt.get_cmap("tab10" if len(kinds) <= 10 else "tab20")
+    fig, ax = plt.subplots(figsize=(14, 6))
+    for k, tid in enumerate(ids):
+        h = by_id.get(str(tid))
+        if h is None or not len(h):
+            continue
+        x = station_positions(g, virtual, k, h["position_m"].to_numpy(dtype=float))
+        ax.plot(h["t_s"].to_numpy(dtype=float), x, lw=1.0, color=cmap(kinds.index(names[k]) % cmap.N))
+    for j, kind in enumerate(kinds):
+        ax.plot([], [], color=cmap(j % cmap.N), label=kind)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False, title="itinerary (sections)",
+              title_fontsize=7)
+    plats = sorted(g.platforms.values(), key=lambda p: p.id)
+    if plats:
+        lo = min(xy[p.section][0] for p in plats)
+        hi = max(xy[p.section][1] for p in plats)
+        ax.axhspan(lo, hi, color="0.9", zorder=0)
+        ax.text(1.0, (lo + hi) / 2, " platforms " + ", ".join(p.id for p in plats), transform=ax.get_yaxis_transform(),
+                va="center", fontsize=8)
+    lo, hi = ax.get_xlim()
+    ax.xaxis.set_major_locator(matplotlib.ticker.MultipleLocator(
+        next((m for m in (300.0, 600.0, 900.0, 1800.0, 3600.0) if (hi - lo) / m <= 12), 7200.0)))
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(
+        lambda t, _: f"{int(t // 3600):02d}:{int(t // 60 % 60):02d}"))
+    ax.set_xlabel("time of day [HH:MM]")
+    ax.set_ylabel("schematic position [m, approaches shortened]\n(as in station_layout.png)")
+    ax.set_title(f"time-distance in the station, {len(ids)} trains, one colour per itinerary", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def figure_writers(g: StationGraph, results, virtual=None) -> list:
+    """Writers ``f(directory) -> path`` of the figures of a station run (station_layout.png with the trains at
+    the median route-locking time, platform_gantt.png and, given the ``virtual`` line, station_time_distance.png),
+    for :meth:`railnet.results.Results.write`."""
 
     def stops() -> pd.DataFrame | None:
         try:
@@ -203,4 +261,9 @@ def figure_writers(g: StationGraph, results) -> list:
     def gantt(d: Path) -> Path:
         return platform_gantt_png(g, results.section_occupancy, stops(), Path(d) / "platform_gantt.png")
 
-    return [layout, gantt]
+    def time_distance(d: Path) -> Path:
+        ids = list((results.summary.get("trains") or {}).keys())
+        trains = results.trains_subset(["train_id", "t_s", "position_m"])
+        return time_distance_png(g, virtual, ids, trains, Path(d) / "station_time_distance.png")
+
+    return [layout, gantt] + ([time_distance] if virtual is not None else [])

@@ -399,12 +399,18 @@ def simulate_station(scn: StationScenario, progress: Callable[[float], None] | N
     for i in np.flatnonzero(np.isfinite(out.arrival_s) & ~ctl.done):  # arrived in the last step
         ctl._arrived(float(out.arrival_s[i]), int(i))
     res = assemble(scn, eng, out, t_start)
+    if use_net:  # the substations are the station area's line and graph (the virtual line of assemble has none)
+        from railnet.report.energy import add_energy_figures, substation_sites
+
+        sites = substation_sites(parts.area) + [{"id": s.id, "km": None, "reversible": s.reversible}
+                                                for s in parts.graph.tg.electrical.substations]
+        add_energy_figures(res.summary, res.iter_chunks("substations"), parts.area, eng.cfg.storage_devices, sites)
     res.set_table("route_occupancy", route_occupancy(ctl, eng.ids))
     res.set_table("section_occupancy", section_occupancy(ctl, eng.ids))
     res.set_table("platform_occupancy", platform_occupancy(parts, _stops(res), out.simulated_s))
     from railnet.stations.figures import figure_writers
 
-    res.figures = figure_writers(parts.graph, res)
+    res.figures = figure_writers(parts.graph, res, parts.virtual)
     res.summary["station"] = {
         "topology": parts.area.name, "policy": parts.file.interlocking.policy,
         "routes_locked": int(sum(1 for r in ctl.il.locks if not r.route.startswith("entry"))),

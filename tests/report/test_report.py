@@ -28,6 +28,7 @@ class _Report(HTMLParser):
         super().__init__()
         self.images: list[str] = []
         self.tables: list[list[list[str]]] = []
+        self.classes: list[str] = []
         self.text: list[str] = []
         self._cell: list[str] | None = None
         self._in_body = False
@@ -38,6 +39,7 @@ class _Report(HTMLParser):
             self.images.append(a.get("src", ""))
         elif tag == "table":
             self.tables.append([])
+            self.classes.append(a.get("class", ""))
         elif tag == "tbody":
             self._in_body = True
         elif tag == "tr" and self._in_body:
@@ -79,6 +81,7 @@ def test_report_holds_every_figure_and_table_not_empty(report, run_dir):
     pngs = [p for p in written if p.suffix == ".png"]
     names = {p.name for p in pngs}
     assert {"report_speed.png", "report_time_distance.png", "report_pantograph.png", "report_voltage_envelope.png",
+            "report_voltage_map.png",
             "report_substations.png", "report_soc.png", "report_train_T1.png", "report_train_T2.png"} <= names
     assert len(r.images) == len(pngs)
     for src, p in zip(r.images, pngs, strict=True):
@@ -86,17 +89,24 @@ def test_report_holds_every_figure_and_table_not_empty(report, run_dir):
         data = base64.b64decode(src.split(",", 1)[1])
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
         assert p.parent == run_dir and p.read_bytes() == data  # the PNG beside the report is the embedded one
-    # energy balance, trains, substations, storage: each with rows and no empty cell in its first column
-    assert len(r.tables) == 4
+    # energy balance first, then supply quality, substations, storage; the per-train tables last
+    assert r.classes == ["balance", "supply", "substations", "storage", "supplytrains", "trains"]
     for t in r.tables:
         assert t and all(row and row[0].strip() for row in t)
-    balance = {row[0]: row[1] for row in r.tables[0]}
+    tables = dict(zip(r.classes, r.tables, strict=True))
+    balance = {row[0]: row[1] for row in tables["balance"]}
     s = json.loads((run_dir / "summary.json").read_text())
     assert balance["substations gave"] == f"{s['energy_kwh']['substations']:,.1f}"
     assert balance["substations net of storage"] == f"{s['energy_kwh_net']['substations_net']:,.1f}"
-    assert [row[0] for row in r.tables[1]] == ["T1", "T2"]
-    assert [row[0] for row in r.tables[2]] == ["S0", "S1", "S2", "S3"]
-    assert [row[0] for row in r.tables[3]] == ["B1"]
+    assert [row[0] for row in tables["trains"]] == ["T1", "T2"]
+    assert [row[0] for row in tables["substations"]] == ["S0", "S1", "S2", "S3"]
+    assert [row[0] for row in tables["storage"]] == ["B1"]
+    assert [row[0] for row in tables["supplytrains"]] == ["T1", "T2"]
+    u = s["supply_quality"]["trains"]["T1"]["u_mean_useful_v"]
+    assert tables["supplytrains"][0][1] == f"{u:,.0f}"
+    text = "".join(r.text)
+    assert text.index("Energy balance") < text.index("Supply quality") < text.index("Figures") < text.index(
+        "Tables")
 
 
 def test_speed_and_time_distance_figures_show_the_trains_table(run_dir):
