@@ -46,3 +46,26 @@ def test_speed_forces_png_takes_an_id_that_looks_like_mathtext(tmp_path):
                       "brake_pneumatic_n": [0.0] * 3})
     p = speed_forces_png(t, tmp_path / "speed_forces.png")
     assert p.stat().st_size > 1000
+
+
+def test_version_and_untruncated_command_lists():
+    from railnet import __version__
+
+    r = runner.invoke(app, ["--version"])
+    assert r.exit_code == 0 and r.stdout.strip() == f"railnet {__version__}"
+    for args in ([], ["study"], ["optimise"]):
+        text = runner.invoke(app, [*args, "--help"], terminal_width=80).stdout
+        cut = [ln for ln in text.splitlines() if "..." in ln and not ln.startswith("Usage:")]
+        assert not cut, cut  # click cuts a long first sentence with "..." unless given whole
+    assert "signalling (4.5)" in runner.invoke(app, ["--help"], terminal_width=80).stdout
+
+
+def test_until_takes_a_clock_time_and_refuses_nonsense_once(tmp_path):
+    scn = net_scenario(tmp_path, ("T1",))
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["run", str(scn), "--out", str(out), "--no-plot", "--until", "00:02:30"])
+    assert r.exit_code == 0, r.output
+    assert json.loads((out / "summary.json").read_text())["simulated_s"] <= 150.0 + 1e-9
+    bad = runner.invoke(app, ["run", str(scn), "--out", str(tmp_path / "o2"), "--until", "8h"])
+    assert bad.exit_code == 2 and bad.output.count("--until") == 1 and "HH:MM" in bad.output
+    assert not (tmp_path / "o2").exists()
