@@ -184,9 +184,9 @@ def traffic(
         gains = ", ".join(f"{x.battery} {x.soc_gain_pct:+.1f}" for x in b.itertuples())
         typer.echo(f"{row['scenario']}: recovered {row['recovered_kwh']:.0f} kWh, into batteries "
                    f"{row['storage_charge_kwh']:.0f} kWh, rheostat {row['rheostat_kwh']:.0f} kWh; SOC gain % {gains}")
+    files = [out / "traffic.csv", out / "traffic_batteries.csv", *figs]
     typer.echo(f"{len(table)} scenarios in {time.perf_counter() - t0:.1f} s on {runner.describe()}: "
-               f"{out / 'traffic.csv'} and "
-               f"{len(figs)} figures")
+               + ", ".join(str(f) for f in files))
 
 
 @app.command("signalling")
@@ -309,8 +309,10 @@ def signalling(
                 for x in g.itertuples():
                     typer.echo(f"{v} slowdown by {x.handled_by}: recovered {x.regen_to_line_kwh:.0f} kWh, pneumatic "
                                f"{x.pneumatic_brake_kwh:.0f} kWh")
-    typer.echo(f"{len(cases)} runs in {time.perf_counter() - t0:.1f} s on {runner.describe()}: {len(figs)} figures "
-               f"in {out}")
+    tables = [out / f"signalling_{p}.csv" for p in ("batteries", "emergency", "slowdown")
+              if (out / f"signalling_{p}.csv").is_file()]
+    typer.echo(f"{len(cases)} runs in {time.perf_counter() - t0:.1f} s on {runner.describe()}: "
+               + ", ".join(str(f) for f in [*tables, *figs]))
 
 
 def _ints(text: str, option: str, lo: int, hi: int) -> list[int]:
@@ -364,5 +366,5 @@ def contingency(
     cg.report_html(df, out / "contingency.html", str(scenario), lines, fig.name)
     for line in lines:
         typer.echo(line)
-    typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s: {out / 'contingency.csv'}, "
-               f"{out / 'contingency.html'}")
+    files = [out / "contingency.csv", out / "contingency.json", fig, out / "contingency.html"]
+    typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s: " + ", ".join(str(f) for f in files))

@@ -201,10 +201,11 @@ def summary_lines(df: pd.DataFrame) -> list[str]:
     out = []
     for st, g in df.groupby("storage", sort=False):
         i = g["recovered_kwh"].idxmax()
+        most = (f"most recovered {g.loc[i, 'recovered_kwh']:.1f} kWh at request {g.loc[i, 'braking_request']:.0%}, "
+                f"x/l {g.loc[i, 'braking_position']:.2f}" if g.loc[i, "recovered_kwh"] >= 0.05 else
+                "nothing recovered in any case")
         out.append(f"{'with' if st else 'without'} storage: voltage peak {g['peak_voltage_v'].min():.0f}.."
-                   f"{g['peak_voltage_v'].max():.0f} V; most recovered {g.loc[i, 'recovered_kwh']:.1f} kWh at request "
-                   f"{g.loc[i, 'braking_request']:.0%}, x/l {g.loc[i, 'braking_position']:.2f}; rheostat up to "
-                   f"{g['rheostat_kwh'].max():.1f} kWh")
+                   f"{g['peak_voltage_v'].max():.0f} V; {most}; rheostat up to {g['rheostat_kwh'].max():.1f} kWh")
     n = int((df["warning"].fillna("") != "").sum())
     if n:
         out.append(f"{n} case(s) with a warning (see the warning column), e.g.: "

@@ -69,3 +69,15 @@ def test_until_takes_a_clock_time_and_refuses_nonsense_once(tmp_path):
     bad = runner.invoke(app, ["run", str(scn), "--out", str(tmp_path / "o2"), "--until", "8h"])
     assert bad.exit_code == 2 and bad.output.count("--until") == 1 and "HH:MM" in bad.output
     assert not (tmp_path / "o2").exists()
+
+
+def test_feasibility_summary_says_nothing_recovered_without_storage():
+    from railnet.studies.feasibility import summary_lines
+
+    df = pd.DataFrame({"storage": [True, True, False, False], "braking_request": [0.1, 0.5, 0.1, 0.5],
+                       "braking_position": [0.5] * 4, "recovered_kwh": [1.0, 3.0, 0.0, 0.0],
+                       "peak_voltage_v": [3800.0, 3900.0, 3900.0, 3900.0], "rheostat_kwh": [0.0, 1.0, 2.0, 5.0],
+                       "warning": [None] * 4})
+    with_, without = summary_lines(df)
+    assert "most recovered 3.0 kWh at request 50%" in with_
+    assert "nothing recovered in any case" in without and "most recovered" not in without
