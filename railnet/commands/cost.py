@@ -127,6 +127,9 @@ def cost(
     runs_per_day: Annotated[float | None, typer.Option(
         help="with --from-run: how many times a day the simulated service repeats (one battery cycle each)")] = None,
     device: Annotated[str | None, typer.Option(help="with --from-run: one battery id (default: all)")] = None,
+    baseline: Annotated[Path | None, typer.Option(
+        help="with --from-run: the same scenario run without the batteries; the saving is then the drop of the "
+             "substations' energy net of stored energy, as railnet optimise storage counts it")] = None,
     voltage_v: Annotated[float, typer.Option(help="nominal battery voltage V_0 [V]")] = 3700.0,
     stack_ah: Annotated[float, typer.Option(help="capacity of one stack [Ah]")] = 53.0,
     stacks: Annotated[int, typer.Option(help="stacks in parallel (C_0 = stacks x stack capacity)")] = 4,
@@ -159,8 +162,8 @@ def cost(
     if from_run is None:
         missing = [Problem("railnet cost", o, "required (or give --from-run RUN_DIR)")
                    for o, v in (("--recovered-mj", recovered_mj), ("--cycles-per-day", cycles_per_day)) if v is None]
-        if runs_per_day is not None or device is not None:
-            missing.append(Problem("railnet cost", "--runs-per-day/--device", "only with --from-run"))
+        if runs_per_day is not None or device is not None or baseline is not None:
+            missing.append(Problem("railnet cost", "--runs-per-day/--device/--baseline", "only with --from-run"))
         if missing:
             _fail(missing)
         assert recovered_mj is not None and cycles_per_day is not None
@@ -181,6 +184,12 @@ def cost(
         batts = run_devices(from_run, device)
     except InputError as exc:
         _fail(exc.problems)
+    if baseline is not None:
+        if device is not None:
+            _fail([Problem("railnet cost", "--device", "not with --baseline: the saving is the run's, all its "
+                           "batteries together")])
+        _net_saving(from_run, baseline, batts, base, runs_per_day, as_json)
+        return
     results: dict[str, dict[str, Any]] = {}
     inputs: dict[str, CostInputs] = {}
     for did, dev in batts.items():
@@ -204,3 +213,60 @@ def cost(
     if len(results) > 1:
         _table([(k, v) for k, v in _fmt({**tot, "discounted_payback_years": None}) if "discounted" not in k],
                f"All {len(results)} batteries")
+
+
+def _read_summary(run_dir: Path) -> dict[str, Any]:
+    try:
+        return json.loads((run_dir / "summary.json").read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError.single(str(run_dir), "", "no summary.json: not a complete railnet run directory") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError.single(str(run_dir / "summary.json"), "", f"cannot be read as JSON: {exc}") from None
+
+
+def net_saving_analysis(run: dict[str, Any], baseline: dict[str, Any], batts: dict[str, dict[str, Any]],
+                        base: CostInputs, runs_per_day: float) -> dict[str, Any]:
+    """The batteries of ``run`` priced on the net saving against ``baseline`` (summary.json dicts): the saving per
+    run of :func:`railnet.report.energy.storage_saving_kwh`, each battery's investment (its Eq 4.3 energy x price)
+    and life (calendar, or cycle life at its simulated cycling), the cash flows of
+    :func:`railnet.optimise.storage_value.cash_flows` (railnet optimise storage's); the efficiency is inside the
+    simulation and not applied again."""
+    from railnet.optimise.storage_value import Economics, KindCost, cash_flows, investment_eur, life_years
+    from railnet.report.energy import storage_saving_kwh
+
+    horizon = base.horizon_years if base.horizon_years is not None else base.life_years
+    if float(horizon) != int(horizon):
+        raise InputError.single("railnet cost", "--horizon-years", f"must be whole years with --baseline, got "
+                                f"{horizon:g}")
+    econ = Economics(runs_per_day=runs_per_day, days_per_year=base.days_per_year,
+                     energy_price_eur_per_mwh=base.energy_price_eur_per_mwh, horizon_years=int(horizon),
+                     discount_rate=base.discount_rate,
+                     costs={"battery": KindCost(base.battery_price_eur_per_kwh, 0.0, base.life_years,
+                                                base.cycle_life_efc)})
+    devs = {d: (investment_eur("battery", float(v["nominal_energy_kwh"]), 0.0, econ),
+                life_years("battery", float(v.get("equivalent_full_cycles", 0.0)), econ)) for d, v in batts.items()}
+    saving = storage_saving_kwh(baseline, run)
+    cf = cash_flows(saving, list(devs.values()), econ)
+    return {"saving_kwh_per_run": saving, **cf,
+            "devices": {d: {"investment_eur": i, "life_years": life} for d, (i, life) in devs.items()}}
+
+
+def _net_saving(run_dir: Path, baseline_dir: Path, batts: dict[str, dict[str, Any]], base: CostInputs,
+                runs_per_day: float, as_json: bool) -> None:
+    try:
+        r = net_saving_analysis(_read_summary(run_dir), _read_summary(baseline_dir), batts, base, runs_per_day)
+    except InputError as exc:
+        _fail(exc.problems)
+    if as_json:
+        typer.echo(json.dumps(r, indent=2))
+        return
+    _table([("batteries", ", ".join(batts)),
+            ("saving per run (net of stored energy, against the baseline)", f"{r['saving_kwh_per_run']:,.1f} kWh"),
+            ("runs a day", f"{runs_per_day:g}"),
+            ("investment", f"{r['investment_eur'] / 1e3:,.1f} kEUR"),
+            ("yearly saving", f"{r['yearly_saving_mwh']:,.1f} MWh ({r['yearly_saving_eur'] / 1e3:,.1f} kEUR)"),
+            ("saving energy over the horizon", f"{r['lifetime_saving_mwh']:,.0f} MWh"),
+            ("replacements (undiscounted)", f"{r['replacement_cost_eur'] / 1e3:,.0f} kEUR"),
+            ("residual value at the horizon", f"{r['residual_value_eur'] / 1e3:,.0f} kEUR"),
+            ("net present value", f"{r['npv_eur'] / 1e3:,.1f} kEUR")],
+           f"Batteries of {run_dir} against {baseline_dir}")

@@ -38,6 +38,17 @@ def net_energy_kwh(energy_kwh: dict[str, float], stored_change_kwh: float) -> di
     return {"storage_stored_change": float(stored_change_kwh), "substations_net": float(net)}
 
 
+def storage_saving_kwh(baseline: dict[str, Any], run: dict[str, Any]) -> float:
+    """The energy the storage of ``run`` saves [kWh]: the drop of the substations' energy net of the change of
+    stored energy (``energy_kwh_net.substations_net``) against ``baseline``, the same scenario without it (both
+    summary.json dicts). The one definition of railnet cost --baseline and railnet optimise storage."""
+    def net(s: dict[str, Any]) -> float:
+        n = s.get("energy_kwh_net") or net_energy_kwh(s["energy_kwh"], 0.0)
+        return float(n["substations_net"])
+
+    return net(baseline) - net(run)
+
+
 SUBSTATION_INPUT_COLUMNS = ["t_s", "id", "power_w", "current_a", "conducting"]
 
 
