@@ -57,8 +57,10 @@ def figure_png(p: PlacementProblem, out: Outcome, path: Path) -> Path:
 
     singles = singles_table(p, out)
     mt = marginal_table(out)
+    import textwrap
+
     with pyplot() as plt:
-        fig, (a1, a2) = plt.subplots(2, 1, figsize=(max(7.0, 0.5 * len(p.sites) * max(1, len(p.options)) + 3), 7.0))
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(10.0, 8.0))
         labels = [s.label for s in p.sites]
         x = np.arange(len(labels))
         opts = list(dict.fromkeys(singles["option"]))
@@ -66,28 +68,30 @@ def figure_png(p: PlacementProblem, out: Outcome, path: Path) -> Path:
         for k, o in enumerate(opts):
             g = singles[singles["option"] == o].set_index("site").reindex(labels)
             a1.bar(x + (k - (len(opts) - 1) / 2) * w, g["saving_kwh_per_run"].to_numpy(dtype=float), w, label=o)
-        a1.set_xticks(x, labels, fontsize=7, rotation=30, ha="right")
+        many = len(labels) > 8
+        a1.set_xticks(x, labels, fontsize=8, rotation=45 if many else 0, ha="right" if many else "center")
         a1.axhline(0.0, color="0.5", lw=0.8)
         a1.set_ylabel("saving per run, net of storage [kWh]")
-        a1.set_title("one device alone at each site", fontsize=9)
+        a1.set_title("one device alone at each site", fontsize=10)
         if opts:
-            a1.legend(fontsize=7)
+            a1.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
         if len(mt):
             xs = mt["step"].to_numpy()
             a2.bar(xs, mt["marginal_saving_kwh_per_run"].to_numpy(dtype=float), color="tab:blue",
                    label="marginal saving [kWh per run]")
-            a2.set_xticks(xs, [f"{s}: {a}" for s, a in zip(mt["step"], mt["added"], strict=True)], fontsize=7,
-                          rotation=15, ha="right")
+            width = max(10, int(90 / max(len(xs), 1)))  # the labels share the axis' width without touching
+            a2.set_xticks(xs, ["\n".join(textwrap.wrap(f"{s}: {a}", width)) for s, a in
+                               zip(mt["step"], mt["added"], strict=True)], fontsize=8)
             b = a2.twinx()
             b.plot(xs, mt["marginal_npv_eur"].to_numpy(dtype=float) / 1e3, "o-", color="tab:red",
                    label="marginal NPV [kEUR]")
             b.axhline(0.0, color="tab:red", lw=0.6, ls=":")
             b.set_ylabel("marginal NPV [kEUR]")
             b.grid(False)
-            b.legend(fontsize=7, loc="upper right")
+            b.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.08, 0.85), frameon=False)
         a2.set_ylabel("marginal saving [kWh per run]")
-        a2.set_title("greedy with re-evaluation: what each added device brings", fontsize=9)
-        a2.legend(fontsize=7, loc="upper left")
+        a2.set_title("greedy with re-evaluation: what each added device brings", fontsize=10)
+        a2.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.08, 1.0), frameon=False)
         return save_png(fig, path)
 
 
@@ -146,17 +150,37 @@ def write_outputs(p: PlacementProblem, out: Outcome, out_dir: Path, inputs: dict
     return paths
 
 
+#: storage.html's columns of each table and their headers (units in brackets); the CSV files keep every column
+MARGINAL_HEADERS = {"step": "step", "added": "device added", "investment_eur": "investment [EUR]",
+                    "marginal_saving_kwh_per_run": "marginal saving [kWh per run]",
+                    "saving_kwh_per_run": "saving [kWh per run]", "marginal_npv_eur": "marginal NPV [EUR]",
+                    "npv_eur": "NPV [EUR]", "marginal_kwh_per_eur": "marginal energy per EUR [kWh/EUR]",
+                    "lifetime_saving_mwh": "saving over the horizon [MWh]",
+                    "candidates_evaluated": "candidates simulated"}
+CONFIG_HEADERS = {"configuration": "configuration", "devices": "devices", "investment_eur": "investment [EUR]",
+                  "saving_kwh_per_run": "saving [kWh per run]", "saving_pct": "saving [%]",
+                  "yearly_saving_mwh": "yearly saving [MWh]", "npv_eur": "NPV [EUR]",
+                  "kwh_per_eur": "energy per EUR [kWh/EUR]", "substations_net_kwh": "substations net [kWh]",
+                  "stored_change_kwh": "stored change [kWh]", "rheostat_kwh": "rheostat [kWh]",
+                  "min_pantograph_voltage_v": "lowest pantograph voltage [V]",
+                  "max_pantograph_voltage_v": "highest pantograph voltage [V]",
+                  "non_converged_steps": "non-converged steps"}
+
+
 def _html(path: Path, p: PlacementProblem, conf: pd.DataFrame, marg: pd.DataFrame, lines: list[str],
           fig: str) -> Path:
-    def table(df: pd.DataFrame) -> str:
-        head = "".join(f"<th>{escape(c)}</th>" for c in df.columns)
+    def table(df: pd.DataFrame, headers: dict[str, str]) -> str:
+        cols = [c for c in headers if c in df.columns]
+        head = "".join(f"<th>{escape(headers[c])}</th>" for c in cols)
         body = "".join("<tr>" + "".join(f"<td>{escape(cell_text(v))}</td>" for v in row) + "</tr>"
-                       for row in df.itertuples(index=False))
+                       for row in df[cols].itertuples(index=False))
         return f"<table><tr>{head}</tr>{body}</table>"
     e = p.econ
     html = ("<!doctype html><html><head><meta charset='utf-8'><title>storage placement</title><style>"
-            "body{font-family:sans-serif;max-width:1300px;margin:1em auto}table{border-collapse:collapse;"
-            "font-size:12px;margin-bottom:1em}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
+            "body{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em}img{max-width:100%}"
+            "table{border-collapse:collapse;font-size:12px;margin-bottom:1em;max-width:100%}"
+            "th{background:#f0f0f0;vertical-align:bottom}td,th{border:1px solid #ccc;padding:2px 6px;"
+            "text-align:right}td:nth-child(2),td:first-child{text-align:left}"
             "</style></head><body>"
             f"<h1>Storage placement and sizing: {escape(p.scenario)}</h1><ul>"
             + "".join(f"<li>{escape(x)}</li>" for x in lines) + "</ul>"
@@ -165,6 +189,7 @@ def _html(path: Path, p: PlacementProblem, conf: pd.DataFrame, marg: pd.DataFram
             f"{e.energy_price_eur_per_mwh:g} EUR/MWh, {e.horizon_years} years at {100 * e.discount_rate:g} %. "
             "Savings are the substations' energy net of the change of stored energy.</p>"
             f"<img src='{escape(fig)}' alt='storage figure'><h2>Marginal value of each added device</h2>"
-            + table(marg) + "<h2>Every simulated configuration</h2>" + table(conf) + "</body></html>")
+            + table(marg, MARGINAL_HEADERS) + "<h2>Every simulated configuration</h2>" + table(conf, CONFIG_HEADERS)
+            + "<p>Every column is in storage_marginal.csv and storage_configurations.csv.</p></body></html>")
     atomic_write(path, lambda q: q.write_text(html))
     return path

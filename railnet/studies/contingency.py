@@ -154,14 +154,14 @@ def summary_lines(df: pd.DataFrame, umin1_v: float) -> list[str]:
 
 
 def figure_png(df: pd.DataFrame, path: Path, umin1_v: float, umin2_v: float | None = None) -> Path:
-    """Per outage: lowest pantograph voltage (bars, with Umin1 and the base run as lines) and the train-time
-    below Umin1 and largest delay (second panel)."""
+    """Per outage: lowest pantograph voltage (bars, with Umin1 and the base run as lines), the traction energy
+    curtailed [kWh] (the base run's as a line), and the train-time below Umin1 and largest delay [s]."""
     from railnet.report.figures import pyplot, save_png
 
     out = df[df["outage"] != BASE]
     base = df[df["outage"] == BASE].iloc[0]
     with pyplot() as plt:
-        fig, (a1, a2) = plt.subplots(2, 1, figsize=(max(6.5, 0.45 * len(out) + 2), 6.4), sharex=True)
+        fig, (a1, a3, a2) = plt.subplots(3, 1, figsize=(10.0, 8.4), sharex=True)
         x = np.arange(len(out))
         a1.bar(x, out["min_pantograph_voltage_v"].to_numpy(dtype=float), color="tab:blue")
         a1.axhline(float(base["min_pantograph_voltage_v"]), color="tab:green", lw=1, label="all in service")
@@ -171,33 +171,53 @@ def figure_png(df: pd.DataFrame, path: Path, umin1_v: float, umin2_v: float | No
         lo = min(float(np.nanmin(out["min_pantograph_voltage_v"].to_numpy(dtype=float))) if len(out) else umin1_v,
                  umin1_v)
         a1.set_ylim(max(lo - 200.0, 0.0), float(base["min_pantograph_voltage_v"]) + 200.0)
-        a1.set_ylabel("lowest pantograph voltage [V]")
-        a1.set_title("N-1: each substation out in turn", fontsize=9)
-        a1.legend(fontsize=7, loc="lower right")
+        a1.set_ylabel("lowest pantograph\nvoltage [V]")
+        a1.set_title("N-1: each substation out in turn", fontsize=11)
+        a1.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        cur = out["curtailed_kwh"].fillna(0.0).to_numpy(dtype=float)
+        a3.bar(x, cur, color="tab:orange", label="traction curtailed")
+        a3.axhline(float(base.get("curtailed_kwh") or 0.0), color="tab:green", lw=1, label="all in service")
+        a3.set_ylim(0.0, max(1.0, float(np.max(cur, initial=0.0))) * 1.15)
+        a3.set_ylabel("traction curtailed\n[kWh]")
+        for xi, v in zip(x, cur, strict=True):
+            if v >= 0.05:
+                a3.text(xi, v, f"{v:,.0f}" if v >= 10 else f"{v:.1f}", ha="center", va="bottom", fontsize=7)
+        a3.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
         below = out["time_below_umin1_s"].to_numpy(dtype=float)
         late = np.clip(out["max_delay_s"].fillna(0.0).to_numpy(dtype=float), 0.0, None)  # earlier: 0
         a2.bar(x - 0.2, below, 0.4, label="train-time below Umin1 [s]")
         a2.bar(x + 0.2, late, 0.4, label="largest delay [s]")
         a2.set_ylim(0.0, max(1.0, float(np.max(below, initial=0.0)), float(np.max(late, initial=0.0))) * 1.1)
-        a2.set_xticks(x, [f"{o}\n{k:.0f} km" for o, k in zip(out["outage"], out["km"], strict=True)], fontsize=7)
-        a2.set_ylabel("s")
-        a2.legend(fontsize=7)
+        a2.set_xticks(x, [f"{o}\n{k:.0f} km" for o, k in zip(out["outage"], out["km"], strict=True)],
+                      fontsize=8 if len(out) <= 20 else 7)
+        a2.set_ylabel("time [s]")
+        a2.set_xlabel("substation out of service")
+        a2.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
         return save_png(fig, path)
+
+
+#: the HTML table's columns and their headers (units in brackets)
+REPORT_COLUMNS = {"outage": "substation out", "km": "km", "min_pantograph_voltage_v": "lowest pantograph voltage [V]",
+                  "min_voltage_change_v": "change against all in service [V]",
+                  "time_below_umin1_s": "train-time below Umin1 [s]", "u_mean_useful_v": "mean useful voltage [V]",
+                  "curtailed_kwh": "traction curtailed [kWh]", "max_substation_peak_mw": "largest substation peak [MW]",
+                  "max_peak_substation": "at substation", "max_delay_s": "largest delay [s]",
+                  "trains_not_arrived": "trains not arrived",
+                  "last_stop_delay_max_s": "largest delay at the last stop [s]"}
 
 
 def report_html(df: pd.DataFrame, path: Path, scenario: str, lines: list[str], figure: str) -> Path:
     """A one-page HTML report: findings, the figure and the table of every case."""
     from railnet.io.writers import atomic_write
 
-    cols = ["outage", "km", "min_pantograph_voltage_v", "min_voltage_change_v", "time_below_umin1_s",
-            "u_mean_useful_v", "curtailed_kwh", "max_substation_peak_mw", "max_peak_substation", "max_delay_s",
-            "trains_not_arrived", "last_stop_delay_max_s"]
-    head = "".join(f"<th>{escape(c)}</th>" for c in cols)
+    cols = [c for c in REPORT_COLUMNS if c in df.columns]
+    head = "".join(f"<th>{escape(REPORT_COLUMNS[c])}</th>" for c in cols)
     body = "".join("<tr>" + "".join(f"<td>{escape(cell_text(r[c]))}</td>" for c in cols) + "</tr>"
                    for _, r in df.iterrows())
     html = (f"<!doctype html><html><head><meta charset='utf-8'><title>N-1 contingency</title><style>"
-            "body{font-family:sans-serif;max-width:1200px;margin:1em auto}table{border-collapse:collapse;"
-            "font-size:12px}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}</style></head><body>"
+            "body{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em}img{max-width:100%}"
+            "table{border-collapse:collapse;font-size:12px;max-width:100%}th{background:#f0f0f0;"
+            "vertical-align:bottom}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}</style></head><body>"
             f"<h1>N-1 contingency: {escape(scenario)}</h1><ul>"
             + "".join(f"<li>{escape(x)}</li>" for x in lines) +
             f"</ul><img src='{escape(figure)}' alt='contingency figure'><table><tr>{head}</tr>{body}</table>"

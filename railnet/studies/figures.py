@@ -115,21 +115,40 @@ def soc_png(storage: pd.DataFrame, path: Path, title: str) -> Path:
     return _save(fig, path)
 
 
+MAX_UPRIGHT_BARS = 24  # more bars than this are drawn horizontally (labels readable, width bounded)
+
+
 def bars_png(table: pd.DataFrame, columns: list[tuple[str, str]], path: Path, ylabel: str, title: str = "") -> Path:
-    """Grouped bars: one group per row of ``table`` (index = labels), one bar per (column, label)."""
+    """Grouped bars: one group per row of ``table`` (index = labels), one bar per (column, label). The figure is
+    10 in wide whatever the number of groups: up to :data:`MAX_UPRIGHT_BARS` bars upright, more horizontal (one
+    group per row, the figure as tall as the groups need)."""
     plt = _plt()
-    n = len(table)
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * n * max(1, len(columns)) / 2 + 3), 4.2))
-    w = 0.8 / max(1, len(columns))
+    n, m = len(table), max(1, len(columns))
+    w = 0.8 / m
     x = np.arange(n)
+    labels = [str(i) for i in table.index]
+    upright = n * m <= MAX_UPRIGHT_BARS
+    fig, ax = plt.subplots(figsize=(10.0, 4.6) if upright else (10.0, 1.4 + 0.16 * n * m))
     for k, (col, lab) in enumerate(columns):
-        ax.bar(x + (k - (len(columns) - 1) / 2) * w, table[col].to_numpy(), w, label=lab)
-    ax.set_xticks(x, [str(i) for i in table.index], rotation=30, ha="right", fontsize=8)
-    ax.set_ylabel(ylabel)
+        at = x + (k - (m - 1) / 2) * w
+        v = table[col].to_numpy()
+        if upright:
+            ax.bar(at, v, w, label=lab)
+        else:
+            ax.barh(at, v, w, label=lab)
+    if upright:
+        ax.set_xticks(x, labels, rotation=20 if max(map(len, labels), default=0) > 10 else 0, ha="right", fontsize=9)
+        ax.set_ylabel(ylabel, fontsize=10)
+        ax.grid(True, axis="y", alpha=0.3)
+    else:
+        ax.set_yticks(x, labels, fontsize=9)
+        ax.invert_yaxis()  # the table's first row on top
+        ax.set_xlabel(ylabel, fontsize=10)
+        ax.grid(True, axis="x", alpha=0.3)
+    ax.tick_params(labelsize=9)
     if title:
-        ax.set_title(title, fontsize=9)
-    ax.grid(True, axis="y", alpha=0.3)
-    ax.legend(fontsize=7)
+        ax.set_title(title, fontsize=11)
+    ax.legend(fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     return _save(fig, path)
 
 

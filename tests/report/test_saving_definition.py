@@ -30,6 +30,8 @@ def test_optimise_storage_and_cost_from_run_agree_on_the_net_saving(tmp_path):
     assert opt.exit_code == 0, opt.output
     best = json.loads((tmp_path / "opt" / "storage.json").read_text())["best"]
     assert best["label"] == "battery 392 kWh / 4 MW at SB"
+    html = (tmp_path / "opt" / "storage.html").read_text()
+    assert "<th>marginal saving [kWh per run]</th>" in html and "saving_kwh_per_run" not in html  # human headers
 
     # the same device in the scenario file (the optimiser's own device document), and the scenario without it
     topo = railnet.load_scenario(path).topology
