@@ -232,6 +232,7 @@ def _figures(data: RunData, add: Any) -> str:
     """Draw the run's figures through ``add(title, name, fig, caption)``; returns a note on what is not drawn."""
     s, trains, subs, storage = data.summary, data.table("trains"), data.table("substations"), data.table("storage")
     stops = data.table("stops")
+    from railnet.report import signal_figures as SF
     from railnet.report import timetable_figures as TF
     from railnet.report import voltage_figures as VF
 
@@ -244,6 +245,13 @@ def _figures(data: RunData, add: Any) -> str:
     if n_trains > 1 and not station:
         add("Time-distance diagram", "report_time_distance.png", F.time_distance_figure(trains, timed, stations),
             "Head position of every train against time" + ("; stations named on the right." if stations else "."))
+    events = data.table("events")
+    blocks = SF.block_occupations(events, float(trains["t_s"].max())) if not events.empty and not station else None
+    if blocks is not None and len(blocks):
+        add("Blocking-time stairs", "report_blocking.png", SF.blocking_figure(blocks, trains, timed, stations),
+            "Each lineside block shaded from its entry signal turning red behind a train until it shows a proceed "
+            "aspect again, over the block to the next signal (the signal_aspect events); black: the trains' heads. "
+            "Stretches without lineside signals (ETCS level 2) have no blocks here.")
     if timed and stops["delay_s"].notna().any():
         add("Delays", "report_delays.png", TF.delay_figure(stops, timed),
             "Arrival delay of every scheduled arrival against its scheduled time, by stop.")

@@ -47,6 +47,9 @@ def label_stations(ax: Any, stations: list[tuple[float, str]]) -> None:
     from matplotlib.transforms import blended_transform_factory
 
     lo, hi = ax.get_ylim()
+    stations = [(km, n) for km, n in stations if min(lo, hi) <= km <= max(lo, hi)]  # those on this axis
+    if not stations:
+        return
     kms = [km for km, _ in stations]
     ys = spread_labels(kms, 0.045 * abs(hi - lo))
     tr = blended_transform_factory(ax.transAxes, ax.transData)

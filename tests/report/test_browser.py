@@ -42,7 +42,7 @@ def test_report_renders_with_every_image_and_no_table_wider_than_the_page(tmp_pa
     if station:
         assert {"Platform occupation", "Station layout", "Time-distance in the station"} <= alts
     else:
-        assert {"Time-distance diagram", "Voltage map", "Delays"} <= alts
+        assert {"Time-distance diagram", "Blocking-time stairs", "Voltage map", "Delays"} <= alts
 
 
 def test_the_check_sees_a_broken_image_and_a_wide_table(tmp_path):

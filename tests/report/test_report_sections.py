@@ -110,3 +110,26 @@ def test_supply_section_names_the_worst_train_and_the_limits():
     assert "longest stretch above Umax1</td><td>6 s</td><td>A" in part
     assert "supplytrains" in long[0]
     assert supply_section({}) == ("", [])
+
+
+def test_block_occupations_from_signal_events():
+    from railnet.report.signal_figures import block_occupations, blocking_figure
+
+    ev = pd.DataFrame({"t_s": [10.0, 50.0, 60.0, 70.0, 90.0, 100.0, 20.0],
+                       "event": ["signal_aspect"] * 6 + ["depart"],
+                       "position_m": [0.0, 0.0, 0.0, 1000.0, 1000.0, 2000.0, 0.0],
+                       "detail": ["1/+/A green -> red", "1/+/A red -> yellow", "1/+/A yellow -> green",
+                                  "1/+/B green -> red", "1/+/B red -> green", "1/+/C green -> red", ""]})
+    b = block_occupations(ev, end_s=500.0)
+    # A: red 10..50 over 0..1000 m; B: red 70..90 over 1000..2000 m; C is the last signal (no next: no block)
+    assert b[["signal", "from_m", "to_m", "t_from_s", "t_to_s"]].values.tolist() == [
+        ["1/+/A", 0.0, 1000.0, 10.0, 50.0], ["1/+/B", 1000.0, 2000.0, 70.0, 90.0]]
+    down = ev.assign(detail=ev["detail"].str.replace("1/+/", "2/-/"), position_m=3000.0 - ev["position_m"])
+    b2 = block_occupations(down, end_s=500.0)
+    assert b2[["from_m", "to_m"]].values.tolist() == [[3000.0, 2000.0], [2000.0, 1000.0]]  # running down
+    still = block_occupations(ev.iloc[[0]], end_s=500.0)
+    assert still.empty  # one signal: no next signal, no extent
+    trains = pd.DataFrame({"train_id": "T", "track": "1", "t_s": [0.0, 100.0], "position_m": [0.0, 2000.0]})
+    ax = blocking_figure(b, trains).axes[0]
+    assert len(ax.collections) == 1 and len(ax.collections[0].get_paths()) == 2
+    assert block_occupations(ev[ev["event"] == "depart"], 500.0).empty
