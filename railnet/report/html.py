@@ -25,11 +25,13 @@ from railnet.report.sections import loading_columns, supply_section, timetable_s
 
 MAX_TRAIN_PANELS = 10  # per-train panels only for runs with at most this many trains
 TABLES = ("trains", "substations", "storage", "events", "stops")
-STATION_FIGURES = (("Platform occupation", "platform_gantt.png", "Each platform's trains over the hour."),
+STATION_FIGURES = (("Platform occupation", "platform_gantt.png", "Each platform's trains over the run."),
                    ("Station layout", "station_layout.png", "Sections coloured by the share of the run a train held "
                     "them; the trains named where they stood at the median route-locking time."),
                    ("Time-distance in the station", "station_time_distance.png", "Head position of every train in "
-                    "the station's own track coordinates (the layout's positions), by itinerary."))
+                    "the station's own track coordinates (the layout's positions), by itinerary."),
+                   ("Voltage map in the station", "station_voltage_map.png", "Lowest pantograph voltage of the trains "
+                    "in each cell of time x schematic position; colour scale from Umin1 to Umax2."))
 __all__ = ["build_report", "cell_text", "load_run", "safe_name"]
 
 
@@ -333,7 +335,7 @@ def build_report(run_dir: Path) -> list[Path]:
     if s.get("station"):
         parts.append(note("Station run: positions on the engine's chainage are those of a virtual line holding "
                           "each itinerary in its own window, so the figures along the line are replaced by the "
-                          "station's own time-distance diagram."))
+                          "station's own time-distance diagram and voltage map."))
     if panel_note:
         parts.append(note(panel_note))
     long = tt_long + sq_long + long + [collapsed(f"Trains ({n_trains})", _trains_html(s, timed),

@@ -80,8 +80,11 @@ def voltage_map_figure(trains: pd.DataFrame, limits: list[tuple[str, float]], cl
         _time_axis(axes[-1, 0], clock)
         cb = fig.colorbar(im, ax=axes[:, 0].tolist(), pad=0.16 if stations else 0.02,
                           label=f"lowest pantograph voltage [V] per {bin_s:.0f} s x {bin_m / 1000.0:g} km")
-        for name, v in limits:
-            if norm.vmin <= v <= norm.vmax:
-                cb.ax.axhline(v, color="k", lw=0.8)
-                cb.ax.text(1.6, v, name, transform=cb.ax.get_yaxis_transform(), va="center", fontsize=7)
+        marks = {v: f"{name} {v:,.0f}" for name, v in limits if norm.vmin <= v <= norm.vmax}
+        for v in marks:
+            cb.ax.axhline(v, color="k", lw=0.8)
+        plain = [v for v in np.arange(np.ceil(norm.vmin / 500.0) * 500.0, norm.vmax, 500.0)
+                 if all(abs(v - m) > 0.06 * (norm.vmax - norm.vmin) for m in marks)]
+        ticks = sorted([*marks, *plain])
+        cb.set_ticks(ticks, labels=[marks.get(v, f"{v:,.0f}") for v in ticks], fontsize=7)
         return fig

@@ -242,6 +242,29 @@ def time_distance_png(g: StationGraph, virtual, ids: list[str], trains: pd.DataF
     return path
 
 
+def in_station_coordinates(g: StationGraph, virtual, ids: list[str], trains: pd.DataFrame) -> pd.DataFrame:
+    """``trains`` with ``position_m`` replaced by each train's schematic position (:func:`station_positions`) and
+    one ``track`` for the whole station (its schematic is one drawing)."""
+    parts = []
+    for k, tid in enumerate(ids):
+        h = trains[trains["train_id"].astype(str) == str(tid)]
+        if len(h):
+            parts.append(h.assign(position_m=station_positions(g, virtual, k, h["position_m"].to_numpy(float)),
+                                  track="station"))
+    return pd.concat(parts, ignore_index=True) if parts else trains.iloc[0:0]
+
+
+def voltage_map_png(g: StationGraph, virtual, ids: list[str], trains: pd.DataFrame, limits, path: Path) -> Path:
+    """The voltage map of the report (railnet.report.voltage_figures) in the station's schematic positions."""
+    from railnet.report.figures import save_png
+    from railnet.report.voltage_figures import voltage_map_figure
+
+    fig = voltage_map_figure(in_station_coordinates(g, virtual, ids, trains), limits, clock=True)
+    fig.axes[0].set_ylabel("schematic position [km of drawing]\n(as in station_layout.png)")
+    fig.axes[0].set_title("Lowest pantograph voltage in the station (schematic positions)")
+    return save_png(fig, path, dpi=100)
+
+
 def figure_writers(g: StationGraph, results, virtual=None) -> list:
     """Writers ``f(directory) -> path`` of the figures of a station run (station_layout.png with the trains at
     the median route-locking time, platform_gantt.png and, given the ``virtual`` line, station_time_distance.png),
@@ -266,4 +289,17 @@ def figure_writers(g: StationGraph, results, virtual=None) -> list:
         trains = results.trains_subset(["train_id", "t_s", "position_m"])
         return time_distance_png(g, virtual, ids, trains, Path(d) / "station_time_distance.png")
 
-    return [layout, gantt] + ([time_distance] if virtual is not None else [])
+    def voltage_map(d: Path) -> Path:
+        from railnet.report.voltage_figures import voltage_limits
+
+        ids = list((results.summary.get("trains") or {}).keys())
+        trains = results.trains_subset(["train_id", "t_s", "position_m", "pantograph_voltage_v"])
+        return voltage_map_png(g, virtual, ids, trains, voltage_limits(results.summary),
+                               Path(d) / "station_voltage_map.png")
+
+    out = [layout, gantt]
+    if virtual is not None:
+        out.append(time_distance)
+        if results.summary.get("supply") == "dc network":
+            out.append(voltage_map)
+    return out

@@ -40,7 +40,8 @@ def test_report_renders_with_every_image_and_no_table_wider_than_the_page(tmp_pa
     assert m["scroll"] <= m["page"]  # nothing else makes the page scroll sideways
     alts = {i["alt"] for i in m["images"]}
     if station:
-        assert {"Platform occupation", "Station layout", "Time-distance in the station"} <= alts
+        assert {"Platform occupation", "Station layout", "Time-distance in the station",
+                "Voltage map in the station"} <= alts
     else:
         assert {"Time-distance diagram", "Blocking-time stairs", "Voltage map", "Delays"} <= alts
 

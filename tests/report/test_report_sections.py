@@ -82,7 +82,8 @@ def test_voltage_grid_is_the_lowest_voltage_per_cell():
     limits = voltage_limits({"supply_quality": {"umin1_v": 2000.0, "umax1_v": 3600.0}})
     assert limits == [("Umin1", 2000.0), ("Umax1", 3600.0), ("Umax2", 3900.0)]
     fig = voltage_map_figure(trains.assign(track="1"), limits)
-    assert "Umin1" in [t.get_text() for t in fig.axes[-1].texts]  # the limits on the colour bar
+    labels = [t.get_text() for t in fig.axes[-1].get_yticklabels()]
+    assert {"Umin1 2,000", "Umax1 3,600", "Umax2 3,900"} <= set(labels)  # the limits on the colour bar
 
 
 def test_a_selection_of_trains_says_which_and_spans_each_track():
