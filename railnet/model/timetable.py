@@ -305,20 +305,24 @@ def expand_pattern(p: Pattern, file: str, where: str) -> tuple[list[Service], li
     """Services of one pattern (both directions when it has a return), named ``{id}_{HHMM}``."""
     out: list[Service] = []
     origins: list[Origin] = []
-    legs = [(p.id, p.route, p.vehicle, p.stops, 0.0, where)]
+    n = len(p.stops)
+    legs = [(p.id, p.route, p.vehicle, p.stops, 0.0, where, tuple(f"{where}.stops[{j}]" for j in range(n)))]
     if p.return_ is not None:
         r = p.return_
-        legs.append((r.id or f"{p.id}R", r.route, r.vehicle or p.vehicle,
-                     r.stops if r.stops is not None else _mirror(p.stops), r.offset,
-                     f"{where}.return" if r.stops is not None else where))
-    for leg_id, route, vehicle, stops, shift, loc in legs:
+        if r.stops is not None:
+            legs.append((r.id or f"{p.id}R", r.route, r.vehicle or p.vehicle, r.stops, r.offset, f"{where}.return",
+                         tuple(f"{where}.return.stops[{j}]" for j in range(len(r.stops)))))
+        else:  # the mirrored stops point at the outbound stop each one comes from (a typo is reported there once)
+            legs.append((r.id or f"{p.id}R", r.route, r.vehicle or p.vehicle, _mirror(p.stops), r.offset, where,
+                         tuple(f"{where}.stops[{n - 1 - j}]" for j in range(n))))
+    for leg_id, route, vehicle, stops, shift, loc, paths in legs:
         for t in pattern_departures(p):
             t = t + shift
             moved = shifted_stops(stops, t)
             t_dep = moved[0].departure if moved[0].departure is not None else t
             out.append(Service(id=repetition_id(leg_id, t_dep), vehicle=vehicle, route=route, stops=moved,
                                style=p.style))
-            origins.append(Origin(file, loc, tuple(f"{loc}.stops[{j}]" for j in range(len(stops)))))
+            origins.append(Origin(file, loc, paths))
     return out, origins
 
 

@@ -81,3 +81,20 @@ def test_feasibility_summary_says_nothing_recovered_without_storage():
     with_, without = summary_lines(df)
     assert "most recovered 3.0 kWh at request 50%" in with_
     assert "nothing recovered in any case" in without and "most recovered" not in without
+
+
+def test_a_typo_in_a_mirrored_pattern_is_reported_once_at_its_own_stop(tmp_path):
+    import yaml
+
+    from railnet import paths
+
+    doc = yaml.safe_load((paths.timetables_dir() / "direttissima_peak.yaml").read_text(encoding="utf-8"))
+    pat = doc["timetable"]["patterns"][0]
+    pat["stops"][0]["stop"] = "Firenze SMNx"
+    del pat["return"]["stops"]  # the return runs the outbound stops mirrored
+    p = tmp_path / "typo.yaml"
+    p.write_text(yaml.safe_dump(doc, sort_keys=False))
+    r = runner.invoke(app, ["validate", str(p)])
+    assert r.exit_code == 2
+    lines = [ln for ln in r.output.splitlines() if "Firenze SMNx" in ln]
+    assert len(lines) == 1 and "timetable.patterns[0].stops[0].stop" in lines[0], r.output
