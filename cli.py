@@ -237,12 +237,12 @@ def _untruncated_help(t: typer.Typer) -> None:
     def first(text: str | None) -> str | None:
         return " ".join(inspect.cleandoc(text).split("\n\n")[0].split()) if text else None
 
-    for c in t.registered_commands:
-        if c.short_help is None:
-            c.short_help = first(c.help or (c.callback.__doc__ if c.callback else None))
     def given(x: object) -> str | None:  # typer marks an option not given with a DefaultPlaceholder
         return x if isinstance(x, str) else None
 
+    for c in t.registered_commands:
+        if c.short_help is None:
+            c.short_help = first(c.help or (c.callback.__doc__ if c.callback else None))
     for g in t.registered_groups:
         info = g.typer_instance.info
         if given(g.short_help) is None and given(info.short_help) is None:
