@@ -181,9 +181,10 @@ def traffic(
             figs.append(soc_png(r.soc, out / f"soc_{r.row['scenario']}.png", f"{r.row['scenario']}: batteries"))
     for _, row in table.iterrows():
         b = bats[bats["scenario"] == row["scenario"]]
-        gains = ", ".join(f"{x.battery} {x.soc_gain_pct:+.1f}" for x in b.itertuples())
+        gains = ", ".join(f"{x.battery} {x.soc_gain_pct:+.1f} ({x.soc_range_pct:.1f})" for x in b.itertuples())
         typer.echo(f"{row['scenario']}: recovered {row['recovered_kwh']:.0f} kWh, into batteries "
-                   f"{row['storage_charge_kwh']:.0f} kWh, rheostat {row['rheostat_kwh']:.0f} kWh; SOC gain % {gains}")
+                   f"{row['storage_charge_kwh']:.0f} kWh, rheostat {row['rheostat_kwh']:.0f} kWh; "
+                   f"SOC rise while braking % (range over the run) {gains}")
     typer.echo(f"{len(table)} scenarios in {time.perf_counter() - t0:.1f} s on {runner.describe()}: "
                f"{out / 'traffic.csv'} and "
                f"{len(figs)} figures")

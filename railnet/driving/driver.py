@@ -52,7 +52,10 @@ class RoutePack:
         self.on_target = np.array([r.brake_on_target for r in routes])
         self.request = np.array([r.braking_request for r in routes], dtype=float)
         self.vcap = self.mrsp_v.max(axis=1, where=np.isfinite(self.mrsp_v), initial=0.0)
-        self.decel = np.ascontiguousarray(decel_mps2, dtype=float)
+        # a route's own braking deceleration (eco braking) before the vehicle's service deceleration
+        own = np.array([np.nan if r.braking_deceleration_mps2 is None else r.braking_deceleration_mps2
+                        for r in routes], dtype=float)
+        self.decel = np.ascontiguousarray(np.where(np.isnan(own), decel_mps2, own), dtype=float)
         self.direction = np.array([r.direction for r in routes], dtype=float)
         self.start_chainage = np.array([r.start_chainage_m for r in routes], dtype=float)
 

@@ -11,6 +11,7 @@ from railnet.errors import InputError
 from railnet.model.line import Topology
 from railnet.model.scenario import MissionProfile, Run, TimetableProfile
 from railnet.model.timetable import DrivingStyle
+from railnet.physics.braking import eco_deceleration_mps2
 from railnet.physics.vehicle import VehicleParams
 from railnet.units import KMH
 
@@ -19,7 +20,8 @@ def styled_vehicle(veh: VehicleParams, style: DrivingStyle | None) -> VehiclePar
     """The vehicle with the service deceleration a driving style asks for (the vehicle file is unchanged).
 
     A braking request r asks for r x the pneumatic brake's deceleration (maximum friction force over the
-    inertial mass), the vehicle's full service braking without the electric brake.
+    inertial mass), the vehicle's full service braking without the electric brake. (``eco`` braking changes the
+    route, not the vehicle: :func:`braking_deceleration`.)
     """
     if style is None:
         return veh
@@ -29,6 +31,18 @@ def styled_vehicle(veh: VehicleParams, style: DrivingStyle | None) -> VehiclePar
         return replace(veh, service_deceleration_mps2=style.braking_request * veh.pneumatic_max_n
                        / veh.inertial_mass_kg)
     return veh
+
+
+def braking_deceleration(veh: VehicleParams, style: DrivingStyle | None) -> float | None:
+    """The driver's own braking deceleration [m/s2] of a style, None for the vehicle's service deceleration.
+
+    ``eco`` braking: the deceleration the electric brake alone sustains (railnet.physics.braking). It is the
+    driver's, for the stops and speed limits of the route; ETCS train data and the driver's response to signals
+    keep the vehicle's service deceleration (a restrictive aspect is braked for as every driver brakes for it).
+    """
+    if style is None or style.braking != "eco":
+        return None
+    return eco_deceleration_mps2(veh)
 
 
 def eco_cruise(v_mps: np.ndarray, vcap_mps: float, style: DrivingStyle | None) -> tuple[np.ndarray, float]:
@@ -100,4 +114,5 @@ def build_route(topo: Topology, run: Run, veh: VehicleParams, file: str = "<scen
                  brake_at_t_s=brake_t, brake_after_run=brake_after,
                  coast_s_m=np.full(len(stops_s), np.inf),
                  sched_arrival_s=np.array(s_arr) if sched else None,
-                 sched_departure_s=np.array(s_dep) if sched else None)
+                 sched_departure_s=np.array(s_dep) if sched else None,
+                 braking_deceleration_mps2=braking_deceleration(veh, run.style))

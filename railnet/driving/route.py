@@ -40,6 +40,9 @@ class Route:
     sched_departure_s: np.ndarray | None = None
     coast_tables: list | None = None  # railnet.driving.coasting.SectionPlan per stop
     line_mrsp_v_mps: np.ndarray | None = None  # the speed profile before cruise caps (timetabled runs)
+    # the driver's braking deceleration to targets [m/s2] (a driving style's eco braking); None: the vehicle's
+    # service deceleration. ETCS train data and the signalling driver keep the vehicle's.
+    braking_deceleration_mps2: float | None = None
 
     def chainage(self, s_m: np.ndarray | float) -> np.ndarray | float:
         return self.start_chainage_m + self.direction * np.asarray(s_m)

@@ -12,7 +12,7 @@ import difflib
 import math
 import re
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import BeforeValidator, Field, field_validator, model_validator
 
@@ -94,13 +94,17 @@ class DrivingStyle(Strict):
 
     Braking: ``braking_deceleration_mps2`` replaces the vehicle's service deceleration; or
     ``braking_request`` (0-1] asks for that share of the vehicle's pneumatic-brake deceleration (its
-    maximum friction force over the inertial mass). Coasting: ``supplement_percent`` of extra running time
-    spent by coasting (added to what the scheduled times leave). Eco cruise: cruise at
-    ``cruise_fraction`` of each line speed limit and at most ``max_cruise_kmh``.
+    maximum friction force over the inertial mass); or ``braking: eco``: brake no harder than the electric brake
+    alone sustains from the vehicle's top speed down to 30 km/h (so that the braking energy goes through the
+    motors; railnet.physics.braking), at most the service deceleration, for the route's stops and speed limits.
+    Coasting: ``supplement_percent`` of extra running time spent by coasting (added to what the scheduled times
+    leave). Eco cruise: cruise at ``cruise_fraction`` of each line speed limit and at most ``max_cruise_kmh``.
     """
 
     braking_deceleration_mps2: float | None = Field(default=None, gt=0, le=3)
     braking_request: float | None = Field(default=None, gt=0, le=1)
+    braking: Literal["service", "eco"] | None = Field(
+        default=None, description="service: the vehicle's service deceleration; eco: the electric brake's capability")
     supplement_percent: float | None = Field(default=None, ge=0, le=100)
     cruise_fraction: float | None = Field(default=None, gt=0, le=1)
     max_cruise_kmh: float | None = Field(default=None, gt=0)
@@ -109,6 +113,9 @@ class DrivingStyle(Strict):
     def _one_brake(self) -> DrivingStyle:
         if self.braking_deceleration_mps2 is not None and self.braking_request is not None:
             raise ValueError("braking_request: give braking_deceleration_mps2 or braking_request, not both")
+        if self.braking is not None and (self.braking_deceleration_mps2 is not None
+                                         or self.braking_request is not None):
+            raise ValueError("braking: give braking, braking_deceleration_mps2 or braking_request, only one")
         return self
 
 

@@ -2,8 +2,8 @@
 parallel with the substations of the spans involved (the bundled timetables/thesis/* scenarios).
 
 Per scenario: the energy fluxes of the braking window (first braking by request to the last stop), the state of
-charge of every battery (Figs 4.24-4.38) and its gain. Each scenario is a pure function of its file
-(:func:`run_scenario`).
+charge of every battery (Figs 4.24-4.38), its rise over the braking window and its range over the run. Each
+scenario is a pure function of its file (:func:`run_scenario`).
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from railnet.errors import InputError
@@ -50,16 +51,8 @@ def run_scenario(path: str) -> TrafficResult:
     w = window_energy(res, t0, t1)
     e = res.summary["energy_kwh"]
     st = res.storage
-    bats = []
-    for sid, g in st.groupby("id", sort=False):
-        g = g.sort_values("t_s")
-        soc0 = float(g["soc"].iloc[0])
-        inside = g[(g["t_s"] > t0) & (g["t_s"] <= t1)]
-        bats.append({"scenario": scn.spec.name, "battery": str(sid), "soc_start": soc0,
-                     "soc_max": float(g["soc"].max()), "soc_end": float(g["soc"].iloc[-1]),
-                     "soc_gain_pct": 100.0 * (float(g["soc"].max()) - soc0),
-                     "charged_in_window_kwh": float(inside["line_power_w"].clip(lower=0).sum())
-                     * float(res.summary["dt_s"]) / 3.6e6})
+    bats = [battery_row(scn.spec.name, str(sid), g.sort_values("t_s"), t0, t1, float(res.summary["dt_s"]))
+            for sid, g in st.groupby("id", sort=False)]
     gains = [b["soc_gain_pct"] for b in bats]
     row = {"scenario": scn.spec.name, "trains": len(scn.spec.runs), "batteries": len(bats),
            "braking_from_s": t0, "braking_to_s": t1,
@@ -70,11 +63,34 @@ def run_scenario(path: str) -> TrafficResult:
            # mission runs regenerate only while braking by request: the whole-run rheostat is the window's
            "rheostat_kwh": float(e["rheostat"]),
            "max_soc_gain_pct": max(gains) if gains else 0.0,
+           "max_soc_range_pct": max((b["soc_range_pct"] for b in bats), default=0.0),
            "peak_voltage_v": float(res.summary["max_pantograph_voltage_v"])}
     return TrafficResult(row, bats, st[["t_s", "id", "soc"]].copy())
 
 
-@case_function(version="1")
+def battery_row(scenario: str, battery: str, g: pd.DataFrame, t0_s: float, t1_s: float, dt_s: float) -> dict:
+    """One battery's SOC figures from its rows ``g`` (time-sorted ``t_s``, ``soc``, ``line_power_w``).
+
+    ``soc_gain_pct`` is the SOC rise over the braking window [t0, t1] as the thesis reads its SOC plots: the
+    largest rise within the window (from the SOC when the window opens, or from a lower SOC reached inside it), so
+    a battery that discharged to feed the trains before they brake still shows what the braking put back;
+    ``soc_range_pct`` is the whole run's highest minus lowest SOC. Per cent points of the nominal capacity.
+    """
+    soc = g["soc"].to_numpy()
+    t = g["t_s"].to_numpy()
+    inside = (t > t0_s) & (t <= t1_s)
+    # the window's samples, led by the last one at or before t0 (the SOC when the window opens)
+    first = max(int(np.searchsorted(t, t0_s, side="right")) - 1, 0)
+    w = soc[first:][(t[first:] <= t1_s)]
+    rise = float(np.max(w - np.minimum.accumulate(w))) if len(w) else 0.0
+    return {"scenario": scenario, "battery": battery, "soc_start": float(soc[0]), "soc_window_open": float(soc[first]),
+            "soc_max": float(soc.max()), "soc_min": float(soc.min()), "soc_end": float(soc[-1]),
+            "soc_gain_pct": 100.0 * rise,
+            "soc_range_pct": 100.0 * float(soc.max() - soc.min()),
+            "charged_in_window_kwh": float(g.loc[inside, "line_power_w"].clip(lower=0).sum()) * dt_s / 3.6e6}
+
+
+@case_function(version="2")
 def traffic_case(case: dict) -> TrafficResult:
     """:func:`run_scenario` of ``case["scenario"]`` (the sweep's case function)."""
     return run_scenario(case["scenario"])

@@ -15,6 +15,7 @@ def _scn(name):
 
 @pytest.mark.parametrize(("name", "count", "first", "last"), [
     ("direttissima_peak", 72, "FR_0700", "FRR_0955"),
+    ("direttissima_peak_eco", 72, "FR_0700", "FRR_0955"),
     ("direttissima_day", 64, "FR_0600", "FRR_2130"),
     ("rimini_bologna_day", 32, "R_0600", "RR_2100"),
     ("synthetic_200", 200, "F_0700", "LR_1018"),
@@ -78,6 +79,44 @@ def test_rimini_bologna_first_services_on_time():
     _check_slice(res, 30.0)
     st = res.stops
     assert set(st[st.service_id == "R_0600"].stop) >= {"Imola", "Faenza", "Forli", "Cesena"}
+
+
+def _electric_share(res):
+    e = res.energy
+    return e.mech_brake_electric_kwh.sum() / (e.mech_brake_electric_kwh.sum() + e.mech_brake_pneumatic_kwh.sum())
+
+
+def test_eco_peak_is_the_peak_with_eco_braking():
+    """timetables/direttissima_peak_eco.yaml differs from the peak only by its name, notes and braking: eco."""
+    base, eco = _scn("direttissima_peak").spec, _scn("direttissima_peak_eco").spec
+    assert all(r.style is None for r in base.runs) and all(r.style.braking == "eco" for r in eco.runs)
+    strip = lambda s: s.model_dump(exclude={"name", "notes", "description", "runs", "timetable"})  # noqa: E731
+    assert strip(base) == strip(eco)
+    for a, b in zip(base.runs, eco.runs, strict=True):
+        assert a.model_dump(exclude={"style"}) == b.model_dump(exclude={"style"})
+
+
+def test_eco_peak_first_minutes_brake_electrically():
+    """The first 20 minutes (the first FRR services braking into Roma Tiburtina and for the speed limits of the
+    Roma end): eco braking moves the braking work to the electric brake, on time, the ledger closed."""
+    until = parse_clock("07:20")
+    share = {}
+    for name in ("direttissima_peak", "direttissima_peak_eco"):
+        res = simulate(_scn(name), until_s=until)
+        share[name] = _electric_share(res)
+        _check_slice(res, 60.0)
+    assert share["direttissima_peak_eco"] > 0.9 > 0.6 > share["direttissima_peak"]
+
+
+@pytest.mark.slow
+def test_eco_peak_whole_run_electric_brake_does_most_of_the_braking():
+    """The whole eco peak: the electric brake does >= 75 % of the braking work (docs/validation.md: 94.9 %, against
+    43.9 % with the service deceleration), every service within 1 min of its schedule, the ledger closed."""
+    res = simulate(_scn("direttissima_peak_eco"), record=False)
+    assert _electric_share(res) > 0.9
+    p = res.summary["punctuality"]
+    assert p["not_reached"] == 0 and p["terminus"]["within_1_min"] == 1.0
+    _check_slice(res, 60.0)
 
 
 @pytest.mark.slow

@@ -172,3 +172,38 @@ def test_large_supplement_spent_cruising_lower(tt):  # noqa: F811
     st = res.stops.set_index("stop")
     assert st.loc["B", "delay_s"] == pytest.approx(0.0, abs=2.5)
     assert res.summary["trains"]["S1"]["max_speed_kmh"] < 200
+
+
+def test_eco_deceleration_is_the_electric_brake_alone(tt):  # noqa: F811
+    """Eco braking: the lowest (electric brake + resistance) / inertial mass between 30 km/h and top speed, closed
+    form for the simple vehicle (200 kN, 5 MW, no adhesion limit at these forces)."""
+    from railnet.physics.braking import eco_deceleration_mps2
+
+    veh = load_scenario(tt.scenario({"services": [service()]})).vehicles["v"]
+    v = np.linspace(30 / 3.6, 250 / 3.6, 200_001)
+    closed = (np.minimum(200e3, 5e6 / v) + 4000.0 + 100.0 * v + 7.0 * v**2) / (400e3 * 1.05)
+    assert eco_deceleration_mps2(veh) == pytest.approx(closed.min(), rel=1e-4)
+    assert 0.27 < closed.min() < 0.28  # at 242 km/h, below the 0.8 m/s2 service deceleration
+
+
+def test_eco_braking_style_brakes_electrically(tt):  # noqa: F811
+    """Into C with ``braking: eco`` the electric brake does nearly all the braking work (the pneumatic brake only
+    below the speed where the train stops within a phase), against about a third at the 0.8 m/s2 service
+    deceleration; the braking takes 0.8 / 0.278 as long and the ledger closes."""
+    stops = [{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": "07:01"}]
+    share, brake_s = {}, {}
+    for name, style in (("service", None), ("eco", {"braking": "eco"})):
+        res = _run(tt, [service(stops=stops, style=style)])
+        e = res.energy.set_index("train_id").loc["S1"]
+        share[name] = e["mech_brake_electric_kwh"] / (e["mech_brake_electric_kwh"] + e["mech_brake_pneumatic_kwh"])
+        brake_s[name] = _ev(res, "S1", "arrive")["t_s"].max() - _ev(res, "S1", "braking_point")["t_s"].max()
+        assert abs(res.summary["energy_kwh"]["residual"]) < 1e-6 * res.summary["energy_kwh"]["substations"] + 1e-9
+    assert share["eco"] > 0.98 and share["service"] < 0.5
+    assert brake_s["eco"] / brake_s["service"] == pytest.approx(0.8 / 0.2776, rel=0.03)
+
+
+def test_eco_braking_excludes_a_deceleration(tt):  # noqa: F811
+    from railnet.errors import InputError
+
+    with pytest.raises(InputError, match="braking"):
+        load_scenario(tt.scenario({"services": [service(style={"braking": "eco", "braking_request": 0.5})]}))
