@@ -166,3 +166,20 @@ def test_unknown_vehicle_exit_2(tmp_path):
 def test_python_api_rejects_a_timetable_scenario(tmp_path):
     with pytest.raises(InputError, match="mission"):
         feasibility_sweep("timetables/single/e464_rimini_bologna.yaml", [0.5], [0.5], (78.2, 94.3))
+
+
+def test_etr1000_level_span_both_thesis_claims(tmp_path):
+    """Thesis 4.3 on the level, straight span SSE03-SSE04 (km 29.0-44.2, docs/validation.md): with the reversible
+    storage (the study's default) the recovered energy rises as the braking point moves towards the substation
+    (Figs 4.14-4.15) and the limiter acts mid-span but not at x/l 0.8 (Fig 4.13), both at once; on the bundled
+    59-73.5 km span the synthetic gradients change the braking work by more than the limiter clips."""
+    span = (29.0, 44.2)
+    scn = mission_scenario("etr1000", "direttissima", span, tmp_path / "etr.yaml")
+    rev = feasibility_sweep(scn, [0.4], [0.5, 0.8], span, False)
+    mid, near = at(rev, 0.5).iloc[0], at(rev, 0.8).iloc[0]
+    assert mid["electric_brake_kwh"] == pytest.approx(near["electric_brake_kwh"], rel=1e-3)  # level: same braking
+    assert mid["peak_voltage_v"] == pytest.approx(3900.0, abs=0.5) and mid["rheostat_kwh"] > 3.0
+    assert near["peak_voltage_v"] < 3890.0 and near["rheostat_kwh"] == 0.0
+    assert near["recovered_kwh"] > mid["recovered_kwh"] + 3.0
+    assert mid["recovered_kwh"] == pytest.approx(166.1, rel=0.02) and near["recovered_kwh"] == pytest.approx(
+        171.5, rel=0.02)
