@@ -109,9 +109,11 @@ def setup(scenario_path: str | Path, st: Settings) -> tuple[Any, TimetableProble
 
 
 def _braking(scn: Any, run: Any) -> float:
-    from railnet.driving.plan import styled_vehicle
+    from railnet.driving.plan import braking_deceleration, styled_vehicle
 
-    return float(styled_vehicle(scn.vehicles[run.vehicle], run.style).service_deceleration_mps2)
+    veh = styled_vehicle(scn.vehicles[run.vehicle], run.style)
+    eco = braking_deceleration(veh, run.style)
+    return float(veh.service_deceleration_mps2 if eco is None else eco)
 
 
 def _reaction_s(scn: Any) -> float:

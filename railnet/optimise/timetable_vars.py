@@ -426,7 +426,7 @@ def apply_changes(runs: Sequence[Run], services: Sequence[Service], changes: dic
         style = r.style
         if c.braking_mps2 is not None:
             base = style.model_dump() if style is not None else {}
-            base.update(braking_deceleration_mps2=c.braking_mps2, braking_request=None)
+            base.update(braking_deceleration_mps2=c.braking_mps2, braking_request=None, braking=None)
             style = DrivingStyle(**base)
         out[s.index] = r.model_copy(update={"depart_s": float(d[0]), "profile": prof, "style": style})
     return out

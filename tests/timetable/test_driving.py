@@ -207,3 +207,20 @@ def test_eco_braking_excludes_a_deceleration(tt):  # noqa: F811
 
     with pytest.raises(InputError, match="braking"):
         load_scenario(tt.scenario({"services": [service(style={"braking": "eco", "braking_request": 0.5})]}))
+
+
+def test_eco_braking_without_an_electric_brake_is_service_braking():
+    """A vehicle whose blending is pneumatic only has no electric capability to use: eco braking is its service
+    deceleration."""
+    from dataclasses import replace
+
+    from conftest import SIMPLE_VEHICLE
+
+    from railnet.model.rollingstock import Vehicle
+    from railnet.physics.braking import eco_deceleration_mps2
+    from railnet.physics.vehicle import VehicleParams
+
+    veh = VehicleParams.from_model(Vehicle.model_validate(SIMPLE_VEHICLE))
+    assert eco_deceleration_mps2(replace(veh, blending="pneumatic_only")) == 0.8
+    assert eco_deceleration_mps2(replace(veh, electric_brake=None)) == 0.8
+    assert eco_deceleration_mps2(veh) < 0.8
