@@ -74,8 +74,14 @@ class Planner:
         return sum(t.runs for t in self.timers.values())
 
     def scheduled(self, route: Route, veh: VehicleParams, depart_s: float) -> Route:
-        """A timetabled run's route driven to its scheduled times, each section's plan attached for retiming."""
-        vkey = content_digest(self.context, veh)
+        """A timetabled run's route driven to its scheduled times, each section's plan attached for retiming.
+
+        A route with its own (eco) braking deceleration keeps it only where the timetable leaves time for it: if
+        a section's minimum running time with it exceeds the scheduled time, the run brakes at the vehicle's
+        service deceleration (decided per run, before it runs).
+        """
+        # section runs are memoised per vehicle and braking deceleration (eco and service runs differ)
+        vkey = content_digest(self.context, veh, route.braking_deceleration_mps2)
 
         def plan_section(seg: Route, target_s: float) -> tuple[float, float, SectionPlan]:
             def make() -> tuple[float, float, SectionPlan]:
@@ -87,8 +93,12 @@ class Planner:
             return self.cache.get(content_digest("section_plan", vkey, seg, float(target_s)), make, _encode_plan,
                                   _decode_plan)
 
-        route, plans = timetable_coasting(route, section_targets(route, depart_s), plan_section)
-        return replace(route, coast_tables=plans)
+        targets = section_targets(route, depart_s)
+        planned, plans = timetable_coasting(route, targets, plan_section)
+        if route.braking_deceleration_mps2 is not None and any(
+                np.isfinite(t) and p.time_s[0] > t for p, t in zip(plans, targets, strict=True)):
+            return self.scheduled(replace(route, braking_deceleration_mps2=None), veh, depart_s)
+        return replace(planned, coast_tables=plans)
 
     def supplement(self, route: Route, veh: VehicleParams, percent: float) -> Route:
         """A run with a running-time supplement [%] spent by coasting (sections run on the line's network)."""

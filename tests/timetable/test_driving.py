@@ -186,20 +186,40 @@ def test_eco_deceleration_is_the_electric_brake_alone(tt):  # noqa: F811
     assert 0.27 < closed.min() < 0.28  # at 242 km/h, below the 0.8 m/s2 service deceleration
 
 
-def test_eco_braking_style_brakes_electrically(tt):  # noqa: F811
-    """Into C with ``braking: eco`` the electric brake does nearly all the braking work (the pneumatic brake only
-    below the speed where the train stops within a phase), against about a third at the 0.8 m/s2 service
-    deceleration; the braking takes 0.8 / 0.278 as long and the ledger closes."""
-    stops = [{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": "07:01"}]
+def _brake_share_and_time(res, sid):
+    e = res.energy.set_index("train_id").loc[sid]
+    share = e["mech_brake_electric_kwh"] / (e["mech_brake_electric_kwh"] + e["mech_brake_pneumatic_kwh"])
+    return share, _ev(res, sid, "arrive")["t_s"].max() - _ev(res, sid, "braking_point")["t_s"].max()
+
+
+def test_eco_braking_style_brakes_electrically(files):
+    """A run A -> C without scheduled times: with ``braking: eco`` the electric brake does nearly all the braking
+    work, against under half at the 0.8 m/s2 service deceleration; the braking into C takes 0.8 / 0.278 as long
+    and the ledger closes."""
+    from conftest import timetable_run
+
     share, brake_s = {}, {}
     for name, style in (("service", None), ("eco", {"braking": "eco"})):
-        res = _run(tt, [service(stops=stops, style=style)])
-        e = res.energy.set_index("train_id").loc["S1"]
-        share[name] = e["mech_brake_electric_kwh"] / (e["mech_brake_electric_kwh"] + e["mech_brake_pneumatic_kwh"])
-        brake_s[name] = _ev(res, "S1", "arrive")["t_s"].max() - _ev(res, "S1", "braking_point")["t_s"].max()
+        run = timetable_run("S1") | ({"style": style} if style else {})
+        res = simulate(load_scenario(files.scenario([run], power={"supply": "ideal"})))
+        share[name], brake_s[name] = _brake_share_and_time(res, "S1")
         assert abs(res.summary["energy_kwh"]["residual"]) < 1e-6 * res.summary["energy_kwh"]["substations"] + 1e-9
     assert share["eco"] > 0.98 and share["service"] < 0.5
     assert brake_s["eco"] / brake_s["service"] == pytest.approx(0.8 / 0.2776, rel=0.03)
+
+
+def test_eco_braking_only_where_the_timetable_leaves_time(tt):  # noqa: F811
+    """Scheduled A -> C: with time to spare the train brakes on its electric brake and arrives on time; scheduled
+    faster than eco braking can run, it brakes at the service deceleration (as without the style)."""
+    out = {}
+    for name, arrival, style in (("eco_spare", "07:17", {"braking": "eco"}), ("service_spare", "07:17", None),
+                                 ("eco_tight", "07:01", {"braking": "eco"}), ("service_tight", "07:01", None)):
+        res = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": arrival}],
+                                style=style)])
+        out[name] = (*_brake_share_and_time(res, "S1"), res.stops.set_index("stop").loc["C", "delay_s"])
+    assert out["eco_spare"][0] > 0.98 and out["service_spare"][0] < 0.5
+    assert abs(out["eco_spare"][2]) < 2.5 and abs(out["service_spare"][2]) < 2.5
+    assert out["eco_tight"] == pytest.approx(out["service_tight"], rel=1e-9)
 
 
 def test_eco_braking_excludes_a_deceleration(tt):  # noqa: F811
