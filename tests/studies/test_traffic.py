@@ -28,6 +28,9 @@ def test_cli_one_scenario(tmp_path):
     assert bats.loc["B_Forli_Villanova", "soc_gain_pct"] < 1.0 and bats.loc["B_SSE08", "soc_gain_pct"] < 1.0
     row = table.iloc[0]
     assert row["rheostat_kwh"] < 0.01  # the voltage limiter is not reached (thesis)
+    # the SOC rises and the energy into the batteries agree (what the thesis's 4.4 sim 1 figures do not:
+    # docs/validation.md): the rises of the 784.4 kWh packs are 0.9-1.0 of the charge (converter, cell losses)
+    assert 0.9 < bats["soc_gain_pct"].sum() / 100 * 784.4 / row["storage_charge_kwh"] < 1.0
     assert row["storage_charge_kwh"] <= row["recovered_kwh"] + row["substations_in_window_kwh"]
     for f in ("traffic_energy.png", "soc_e464_twoway_sim3.png"):
         assert (tmp_path / "out" / f).stat().st_size > 10_000
@@ -74,6 +77,13 @@ def test_all_ten_scenarios_thesis_directions():
     assert all(5.0 < g[b] < 7.5 for b in ("B_SSE06", "B_SSE07"))
     # ETR 1000 two way sim 1: about 2 % at each of the four batteries
     assert all(1.5 < v < 3.5 for v in gain["etr1000_twoway_sim1"].values())
+    # every scenario's SOC rises account for what its batteries took in the window (0.9-1.0: conversion losses);
+    # ETR 1000 two way sim 1: 87 kWh into four batteries, 2.1-3.0 % each (the thesis's 222 kWh is a slip)
+    for name, r in res.items():
+        if r.row["storage_charge_kwh"] > 10.0:
+            rise_kwh = sum(b["soc_gain_pct"] for b in r.batteries) / 100 * 784.4
+            assert 0.85 < rise_kwh / r.row["storage_charge_kwh"] < 1.0, name
+    assert 80.0 < res["etr1000_twoway_sim1"].row["recovered_kwh"] < 100.0
     # E464 one way sim 1: the end battery gains least
     g = gain["e464_oneway_sim1"]
     assert g["B_SSE08"] == min(g.values())
