@@ -87,7 +87,8 @@ def feasibility(
     warning where braking starts below the target speed), feasibility_maps.png (Figs 4.13/4.18) and
     feasibility_lines.png (Figs 4.11-4.12, 4.14-4.15).
 
-    Example: railnet study feasibility --vehicle etr1000 --topology direttissima --span 59:73.5 --workers 2
+    Example: railnet study feasibility --vehicle etr1000 --topology direttissima --span 29.0:44.2 --workers 2
+    (the level span, where the thesis's two 4.3 claims show together; docs/validation.md)
     """
     from railnet.commands.grid import parse_grid
     from railnet.io.writers import atomic_write, write_table
