@@ -87,7 +87,8 @@ def feasibility(
     warning where braking starts below the target speed), feasibility_maps.png (Figs 4.13/4.18) and
     feasibility_lines.png (Figs 4.11-4.12, 4.14-4.15).
 
-    Example: railnet study feasibility --vehicle etr1000 --topology direttissima --span 59:73.5 --workers 2
+    Example: railnet study feasibility --vehicle etr1000 --topology direttissima --span 29.0:44.2 --workers 2
+    (the level span, where the thesis's two 4.3 claims show together; docs/validation.md)
     """
     from railnet.commands.grid import parse_grid
     from railnet.io.writers import atomic_write, write_table
@@ -181,9 +182,10 @@ def traffic(
             figs.append(soc_png(r.soc, out / f"soc_{r.row['scenario']}.png", f"{r.row['scenario']}: batteries"))
     for _, row in table.iterrows():
         b = bats[bats["scenario"] == row["scenario"]]
-        gains = ", ".join(f"{x.battery} {x.soc_gain_pct:+.1f}" for x in b.itertuples())
+        gains = ", ".join(f"{x.battery} {x.soc_gain_pct:+.1f} ({x.soc_range_pct:.1f})" for x in b.itertuples())
         typer.echo(f"{row['scenario']}: recovered {row['recovered_kwh']:.0f} kWh, into batteries "
-                   f"{row['storage_charge_kwh']:.0f} kWh, rheostat {row['rheostat_kwh']:.0f} kWh; SOC gain % {gains}")
+                   f"{row['storage_charge_kwh']:.0f} kWh, rheostat {row['rheostat_kwh']:.0f} kWh; "
+                   f"SOC rise while braking % (range over the run) {gains}")
     files = [out / "traffic.csv", out / "traffic_batteries.csv", *figs]
     typer.echo(f"{len(table)} scenarios in {time.perf_counter() - t0:.1f} s on {runner.describe()}: "
                + ", ".join(str(f) for f in files))

@@ -172,3 +172,75 @@ def test_large_supplement_spent_cruising_lower(tt):  # noqa: F811
     st = res.stops.set_index("stop")
     assert st.loc["B", "delay_s"] == pytest.approx(0.0, abs=2.5)
     assert res.summary["trains"]["S1"]["max_speed_kmh"] < 200
+
+
+def test_eco_deceleration_is_the_electric_brake_alone(tt):  # noqa: F811
+    """Eco braking: the lowest (electric brake + resistance) / inertial mass between 30 km/h and top speed, closed
+    form for the simple vehicle (200 kN, 5 MW, no adhesion limit at these forces)."""
+    from railnet.physics.braking import eco_deceleration_mps2
+
+    veh = load_scenario(tt.scenario({"services": [service()]})).vehicles["v"]
+    v = np.linspace(30 / 3.6, 250 / 3.6, 200_001)
+    closed = (np.minimum(200e3, 5e6 / v) + 4000.0 + 100.0 * v + 7.0 * v**2) / (400e3 * 1.05)
+    assert eco_deceleration_mps2(veh) == pytest.approx(closed.min(), rel=1e-4)
+    assert 0.27 < closed.min() < 0.28  # at 242 km/h, below the 0.8 m/s2 service deceleration
+
+
+def _brake_share_and_time(res, sid):
+    e = res.energy.set_index("train_id").loc[sid]
+    share = e["mech_brake_electric_kwh"] / (e["mech_brake_electric_kwh"] + e["mech_brake_pneumatic_kwh"])
+    return share, _ev(res, sid, "arrive")["t_s"].max() - _ev(res, sid, "braking_point")["t_s"].max()
+
+
+def test_eco_braking_style_brakes_electrically(files):
+    """A run A -> C without scheduled times: with ``braking: eco`` the electric brake does nearly all the braking
+    work, against under half at the 0.8 m/s2 service deceleration; the braking into C takes 0.8 / 0.278 as long
+    and the ledger closes."""
+    from conftest import timetable_run
+
+    share, brake_s = {}, {}
+    for name, style in (("service", None), ("eco", {"braking": "eco"})):
+        run = timetable_run("S1") | ({"style": style} if style else {})
+        res = simulate(load_scenario(files.scenario([run], power={"supply": "ideal"})))
+        share[name], brake_s[name] = _brake_share_and_time(res, "S1")
+        assert abs(res.summary["energy_kwh"]["residual"]) < 1e-6 * res.summary["energy_kwh"]["substations"] + 1e-9
+    assert share["eco"] > 0.98 and share["service"] < 0.5
+    assert brake_s["eco"] / brake_s["service"] == pytest.approx(0.8 / 0.2776, rel=0.03)
+
+
+def test_eco_braking_only_where_the_timetable_leaves_time(tt):  # noqa: F811
+    """Scheduled A -> C: with time to spare the train brakes on its electric brake and arrives on time; scheduled
+    faster than eco braking can run, it brakes at the service deceleration (as without the style)."""
+    out = {}
+    for name, arrival, style in (("eco_spare", "07:17", {"braking": "eco"}), ("service_spare", "07:17", None),
+                                 ("eco_tight", "07:01", {"braking": "eco"}), ("service_tight", "07:01", None)):
+        res = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": arrival}],
+                                style=style)])
+        out[name] = (*_brake_share_and_time(res, "S1"), res.stops.set_index("stop").loc["C", "delay_s"])
+    assert out["eco_spare"][0] > 0.98 and out["service_spare"][0] < 0.5
+    assert abs(out["eco_spare"][2]) < 2.5 and abs(out["service_spare"][2]) < 2.5
+    assert out["eco_tight"] == pytest.approx(out["service_tight"], rel=1e-9)
+
+
+def test_eco_braking_excludes_a_deceleration(tt):  # noqa: F811
+    from railnet.errors import InputError
+
+    with pytest.raises(InputError, match="braking"):
+        load_scenario(tt.scenario({"services": [service(style={"braking": "eco", "braking_request": 0.5})]}))
+
+
+def test_eco_braking_without_an_electric_brake_is_service_braking():
+    """A vehicle whose blending is pneumatic only has no electric capability to use: eco braking is its service
+    deceleration."""
+    from dataclasses import replace
+
+    from conftest import SIMPLE_VEHICLE
+
+    from railnet.model.rollingstock import Vehicle
+    from railnet.physics.braking import eco_deceleration_mps2
+    from railnet.physics.vehicle import VehicleParams
+
+    veh = VehicleParams.from_model(Vehicle.model_validate(SIMPLE_VEHICLE))
+    assert eco_deceleration_mps2(replace(veh, blending="pneumatic_only")) == 0.8
+    assert eco_deceleration_mps2(replace(veh, electric_brake=None)) == 0.8
+    assert eco_deceleration_mps2(veh) < 0.8
