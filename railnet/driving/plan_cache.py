@@ -79,10 +79,13 @@ def content_digest(*parts: Any) -> str:
 
 
 def environment() -> tuple[str, ...]:
-    """What besides railnet's own sources can change a plan's floats: Python, numpy and numba versions."""
+    """What besides railnet's own sources can change a plan's floats: Python, numpy and numba versions, and the
+    machine (architecture and the CPU numba compiles for: a plan from another machine is planned again)."""
+    import llvmlite.binding
     import numba
 
-    return (_numba_cache.source_version(), platform.python_version(), np.__version__, numba.__version__)
+    return (_numba_cache.source_version(), platform.python_version(), np.__version__, numba.__version__,
+            platform.machine(), llvmlite.binding.get_host_cpu_name())
 
 
 def plans_dir() -> Path | None:
