@@ -239,6 +239,8 @@ def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3
         out += [(fam, *v) for v in vs]
         if vs:
             t_floor = max(t_floor, vs[-1][0])
+    if not out:  # no variant reaches the stop (a train too weak for the section): minimum-time running, t inf
+        out = [(0, t_min, np.inf, np.inf)]
     a = np.array([v[1:] for v in out])
     plan = SectionPlan(a[:, 0], a[:, 1], a[:, 2], np.array([v[0] for v in out]))
     return x_best, cap_best, plan
