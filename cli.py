@@ -81,14 +81,13 @@ def run(
     if out.exists() and not out.is_dir():
         _fail(InputError.single("--out", "", f"must be a directory, {out} is a file"))
     t0 = time.perf_counter()
-    out_existed = out.exists()
     staging = RunStaging(out)
     try:
-        scn = load_scenario(scenario)
         try:
-            staging.open()  # tables stream into DIR/.railnet-staging-<run id>, moved in as one set at the end
+            staging.open()  # first: a busy or unusable --out fails at once; tables stream into the staging dir
             for note in staging.cleaned:
                 typer.echo(f"{out}: {note} (left by an earlier killed run)", err=True)
+            scn = load_scenario(scenario)
             with progress_bar(until or None) as progress:
                 res = simulate(scn, dt_s=dt, until_s=until if until is not None else scn.spec.until_s,
                                progress=progress, tables=staging.store(fmt))
@@ -98,8 +97,7 @@ def run(
         finally:
             staging.close()
     except InputError as exc:
-        if not out_existed and out.is_dir() and not any(out.iterdir()):
-            out.rmdir()  # a run refused before it wrote anything leaves no directory behind
+        staging.remove_created()  # a run refused before it wrote anything leaves no directory behind
         _fail(exc)
     except OSError as exc:
         typer.echo(f"{out}: cannot write the results: {exc.strerror or exc}", err=True)

@@ -42,6 +42,7 @@ from railnet.io.writers import write_json
 
 STAGING_PREFIX = ".railnet-staging-"
 COMMIT_FILE = ".commit"
+OWNER_FILE = ".owner"  # in a staging directory: "pid N" of the process writing it
 SUMMARY = "summary.json"
 REPORT_MANIFEST = ".railnet-report.json"  # the files `railnet report` wrote for the run in the directory
 
@@ -296,6 +297,39 @@ def _clean_stale(target: Path) -> list[str]:
     return done
 
 
+def _live_runs(target: Path) -> list[str]:
+    """The runs writing into ``target`` now (their staging directories are locked): "pid N" or the run id."""
+    out = []
+    for d in sorted(target.glob(STAGING_PREFIX + "*")):
+        if not d.is_dir() or d.is_symlink():
+            continue
+        fd = _lock(d, blocking=False)
+        if fd is not None:
+            _unlock(fd)
+            continue
+        try:
+            out.append((d / OWNER_FILE).read_text(encoding="utf-8").strip()[:40] or d.name)
+        except (OSError, UnicodeDecodeError):
+            out.append(f"run {d.name[len(STAGING_PREFIX):]}")
+    return out
+
+
+def out_dir_problem(target: Path) -> str | None:
+    """What is wrong with ``target`` as a run's output directory (None: it is a directory or can be made one)."""
+    target = Path(target)
+    if target.is_symlink() and not target.exists():
+        return f"{target} is a symbolic link to {os.readlink(target)}, which does not exist"
+    if target.exists():
+        return None if target.is_dir() else f"{target} is a file, not a directory"
+    for parent in target.absolute().parents:
+        if parent.exists():
+            return None if parent.is_dir() else f"{target} cannot be created: {parent} is a file, not a directory"
+        if parent.is_symlink():
+            return f"{target} cannot be created: {parent} is a symbolic link to {os.readlink(parent)}, " \
+                   "which does not exist"
+    return None
+
+
 def _read_plan(staging: Path) -> dict[str, list[str]] | None:
     try:
         plan = json.loads((staging / COMMIT_FILE).read_text(encoding="utf-8"))
@@ -316,18 +350,41 @@ class RunStaging:
         self.chunk_rows = chunk_rows
         self.committed = False
         self.cleaned: list[str] = []
+        self.created: list[Path] = []  # directories open() made, outermost first
         self._fd: int | None = None
         self._stores: dict[str, TableStore] = {}
 
     def open(self) -> RunStaging:
-        """Create ``target`` and the staging directory (cleaning stale ones of earlier killed runs)."""
-        self.target.mkdir(parents=True, exist_ok=True)
+        """Create ``target`` and the staging directory (cleaning stale ones of earlier killed runs).
+
+        :class:`InputError` (``--out``) when ``target`` cannot be a directory written by this user (a file, a
+        dangling link, under a file, not writable) or another live run is writing into it (its staging
+        directory is locked: the lock goes with that process, on exit or kill)."""
+        problem = out_dir_problem(self.target)
+        if problem is None:
+            self.created = [p for p in (self.target, *self.target.absolute().parents) if not p.exists()][::-1]
+            try:
+                self.target.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                where = next((p for p in self.target.absolute().parents if p.is_dir()), None)
+                problem = f"{self.target} cannot be created in {where}: {exc.strerror or exc}"
+        if problem is not None:
+            raise InputError.single("--out", "", problem)
         with deferred_signals():
             tfd = _lock(self.target)
             try:
                 self.cleaned = _clean_stale(self.target)
-                self.path.mkdir()
+                busy = _live_runs(self.target)
+                if busy:
+                    raise InputError.single("--out", "", f"another railnet run ({busy[0]}) is writing into "
+                                            f"{self.target}; wait for it to finish or choose another --out")
+                try:
+                    self.path.mkdir()
+                except OSError as exc:
+                    raise InputError.single("--out", "", f"cannot write into {self.target}: "
+                                            f"{exc.strerror or exc}") from None
                 self._fd = _lock(self.path)
+                (self.path / OWNER_FILE).write_text(f"pid {os.getpid()}\n", encoding="utf-8")
             finally:
                 _unlock(tfd)
         return self
@@ -372,6 +429,15 @@ class RunStaging:
             if not self.committed and self.path.exists() and not (self.path / COMMIT_FILE).exists():
                 shutil.rmtree(self.path, ignore_errors=True)
             self._release()
+
+    def remove_created(self) -> None:
+        """Remove the directories :meth:`open` created for ``target`` while they are empty (a run refused
+        before it wrote anything leaves no directory behind)."""
+        for d in reversed(self.created):
+            try:
+                d.rmdir()
+            except OSError:
+                break
 
     def kept(self) -> str:
         """What ``target`` holds now, for the message after an interrupt."""

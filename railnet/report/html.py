@@ -78,9 +78,9 @@ def load_run(run_dir: Path, check_consistent: bool = True) -> RunData:
     sp = run_dir / "summary.json"
     if not run_dir.is_dir():
         raise InputError.single(str(run_dir), "", "not a directory")
+    listed = _checked_tables(run_dir)  # first: it completes a commit interrupted by SIGKILL (summary.json last)
     if not sp.is_file():
         raise InputError.single(str(run_dir), "", "no summary.json: not a complete railnet run directory")
-    listed = _checked_tables(run_dir)
     try:
         summary = json.loads(sp.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:

@@ -151,10 +151,15 @@ def test_stale_staging_of_a_dead_run_is_removed_but_not_a_live_one(tmp_path):
     dead = out / f"{STAGING_PREFIX}deadbeef"
     dead.mkdir()
     (dead / "trains.parquet").write_bytes(b"partial")
-    st = RunStaging(out).open()
-    assert not dead.exists() and live.path.is_dir() and any("deadbeef" in n for n in st.cleaned)
-    st.close()
+    second = RunStaging(out)
+    with pytest.raises(InputError, match="another railnet run .pid "):  # issue 20: one live run per directory
+        second.open()
+    assert not dead.exists() and live.path.is_dir()
     live.close()
+    (dead := out / f"{STAGING_PREFIX}deadbeef").mkdir()
+    st = RunStaging(out).open()
+    assert any("deadbeef" in n for n in st.cleaned)
+    st.close()
     assert not list(out.iterdir())
 
 
