@@ -69,14 +69,16 @@ def active_service_ids(calendar: pd.DataFrame | None, dates: pd.DataFrame | None
     return active
 
 
-def read_gtfs(cfg: GtfsImport, folder: Path, station_names: list[str], scenario_file: str
-              ) -> tuple[list[Service], list[Origin]]:
-    """Services of the feed's trips on ``cfg.date``, mapped onto ``station_names``; InputError on problems."""
+def read_gtfs(cfg: GtfsImport, folder: Path, station_names: list[str], scenario_file: str,
+              max_trips: int | None = None) -> tuple[list[Service], list[Origin]]:
+    """Services of the feed's trips on ``cfg.date``, mapped onto ``station_names``; InputError on problems,
+    and (before stop_times.txt is read) when more than ``max_trips`` trips run on the date."""
     stops = _read(folder, "stops.txt")
     trips = _read(folder, "trips.txt")
-    times = _read(folder, "stop_times.txt")
-    assert stops is not None and trips is not None and times is not None
+    assert stops is not None and trips is not None
     st_file, tr_file, stp_file = (str(folder / n) for n in ("stop_times.txt", "trips.txt", "stops.txt"))
+    if not (folder / "stop_times.txt").exists():
+        _read(folder, "stop_times.txt")  # names the missing file before anything else
     active = active_service_ids(_read(folder, "calendar.txt", False), _read(folder, "calendar_dates.txt", False),
                                 cfg.date, st_file)
     for n, tid in enumerate(trips["trip_id"], start=2):  # row 1 is the header
@@ -88,6 +90,12 @@ def read_gtfs(cfg: GtfsImport, folder: Path, station_names: list[str], scenario_
     trips = trips[trips["service_id"].isin(active)]
     if trips.empty:
         raise InputError.single(scenario_file, "timetable.gtfs.date", f"no trip of the feed runs on {cfg.date}")
+    if max_trips is not None and len(trips) > max_trips:
+        raise InputError.single(scenario_file, "timetable.gtfs", f"{len(trips):,} trips of the feed run on "
+                                f"{cfg.date}, more than the {max(max_trips, 0):,} runs left within the bound of "
+                                "runs per scenario (docs/input_rules.md)")
+    times = _read(folder, "stop_times.txt")
+    assert times is not None
     problems: list[Problem] = []
     names = dict(zip(stops["stop_id"], stops["stop_name"], strict=True))
     used = times[times["trip_id"].isin(set(trips["trip_id"]))]
@@ -104,8 +112,11 @@ def read_gtfs(cfg: GtfsImport, folder: Path, station_names: list[str], scenario_
                                     "map it under timetable.gtfs.stops"))
         station_of[sid] = target
     used = used.assign(seq=pd.to_numeric(used["stop_sequence"], errors="coerce"))
+    by_trip: dict[str, list[dict[str, object]]] = {}  # one pass in plain Python, not pandas per trip
+    for r in used.to_dict("records"):
+        by_trip.setdefault(str(r["trip_id"]), []).append(r)
     services: list[tuple[float, Service, Origin]] = []
-    for _, trip in trips.iterrows():
+    for trip in trips.to_dict("records"):
         tid = trip["trip_id"]
         direction = str(trip.get("direction_id", ""))
         track = cfg.tracks.get(direction) or cfg.tracks.get(trip["route_id"])
@@ -117,8 +128,8 @@ def read_gtfs(cfg: GtfsImport, folder: Path, station_names: list[str], scenario_
         if vehicle is None:
             problems.append(Problem(tr_file, f"trip {tid}.route_id",
                                     f"no vehicle for route_id {trip['route_id']!r} in timetable.gtfs.vehicles"))
-        rows = used[used["trip_id"] == tid].sort_values("seq")
-        seq = rows["seq"].to_numpy(dtype=float)
+        rows = sorted(by_trip.get(tid, []), key=lambda r: r["seq"] if r["seq"] == r["seq"] else -np.inf)
+        seq = np.array([r["seq"] for r in rows], dtype=float)
         if not np.isfinite(seq).all() or (seq != np.round(seq)).any() or (seq < 0).any():
             problems.append(Problem(st_file, f"trip {tid}.stop_sequence", "must be a non-negative integer"))
             continue
@@ -129,7 +140,7 @@ def read_gtfs(cfg: GtfsImport, folder: Path, station_names: list[str], scenario_
             problems.append(Problem(st_file, f"trip {tid}", "a trip needs at least 2 stop times"))
             continue
         tstops, paths = [], []
-        for k, (_, r) in enumerate(rows.iterrows()):
+        for k, r in enumerate(rows):
             where = f"trip {tid} stop_sequence {r['stop_sequence']}"
             try:
                 arr = parse_clock(r["arrival_time"]) if r["arrival_time"] else None

@@ -37,10 +37,12 @@ def read_timetable_csv(path: str | Path) -> tuple[list[Service], list[Origin]]:
     if not rows:
         raise InputError.single(file, "", f"no rows; expected a header {', '.join(REQUIRED)} and one row per stop")
     missing = [c for c in REQUIRED if c not in header]
-    unknown = [c for c in header if c not in REQUIRED + OPTIONAL]
+    # an unknown column by its position only: the file's text is never echoed (a header may be anything, even
+    # the first line of a file that is not a timetable)
+    unknown = [str(k) for k, c in enumerate(header, start=1) if c not in REQUIRED + OPTIONAL]
     if missing or unknown:
-        msg = (f"missing column(s) {missing}" if missing else "") + ("; " if missing and unknown else "") + (
-            f"unknown column(s) {unknown}" if unknown else "")
+        msg = (f"missing column(s) {missing}" if missing else "") + ("; " if missing and unknown else "")
+        msg += f"unknown column(s) at position {', '.join(unknown)} (1: first)" if unknown else ""
         raise InputError.single(file, "header", f"{msg}; expected {', '.join(REQUIRED)}[, platform]")
     groups: dict[str, list[tuple[int, dict[str, str]]]] = {}
     last = None

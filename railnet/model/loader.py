@@ -296,7 +296,8 @@ def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -
         gtfs_problems = _gtfs_config_problems(tt.gtfs, spec, topo, file)
         if gtfs_problems:
             raise InputError(gtfs_problems)
-        more = read_gtfs(tt.gtfs, folder, [s.name for s in topo.line.stations], file)
+        more = read_gtfs(tt.gtfs, folder, [s.name for s in topo.line.stations], file,
+                         max_trips=MAX_RUNS - len(spec.runs) - len(services))
         services, origins = services + more[0], origins + more[1]
     if len(spec.runs) + len(services) > MAX_RUNS:
         where = "timetable.gtfs" if tt.gtfs is not None else ("timetable.csv" if tt.csv is not None else "timetable")

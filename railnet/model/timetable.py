@@ -8,6 +8,7 @@ expansion into the engine's runs is :func:`expand_services` (pure). CSV and GTFS
 
 from __future__ import annotations
 
+import datetime
 import difflib
 import math
 import re
@@ -212,6 +213,10 @@ class GtfsImport(Strict):
         s = str(v).replace("-", "")
         if not re.fullmatch(r"\d{8}", s):
             raise ValueError(f"expected a date YYYY-MM-DD, got {v!r}")
+        try:
+            datetime.date(int(s[:4]), int(s[4:6]), int(s[6:]))
+        except ValueError:
+            raise ValueError("not a day of the calendar (month 01-12, day within the month)") from None
         return s
 
     @field_validator("tracks", mode="before")

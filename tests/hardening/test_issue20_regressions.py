@@ -114,3 +114,58 @@ def test_report_completes_a_commit_interrupted_by_a_kill(tmp_path):
     res = _cli("report", out)
     assert res.exit_code == 0, res.output
     assert (out / "summary.json").is_file() and (out / "report.html").is_file() and not staging.exists()
+
+
+# -- items 1-3: GTFS date and size bound, CSV header content -----------------------------------------------------
+DATA = REPO / "tests/hardening/data"
+
+
+def _gtfs_scenario(tmp_path, date: str) -> Path:
+    import shutil
+
+    shutil.copytree(DATA / "feed", tmp_path / "feed")
+    text = (DATA / "gtfs.yaml").read_text().replace('date: "2026-12-15"', f"date: {date}")
+    text = text.replace("topology: direttissima", f"topology: {REPO / 'topologies/direttissima.yaml'}")
+    (tmp_path / "gtfs.yaml").write_text(text)
+    return tmp_path / "gtfs.yaml"
+
+
+def test_gtfs_date_not_in_the_calendar(tmp_path):
+    """Reported: date 2026-02-30 -> ValueError 'day is out of range for month' in validate and run."""
+    for k, date in enumerate(('"2026-02-30"', '"20261301"', "2026-02-30")):
+        p = _gtfs_scenario(tmp_path / str(k), date)
+        for args in (("validate", p), ("run", p, "--out", p.parent / "o")):
+            res = _cli(*args)
+            assert res.exit_code == 2 and "Traceback" not in res.output, res.output
+            assert "timetable.gtfs.date: not a day of the calendar" in res.output or (
+                date == "2026-02-30" and "invalid YAML value: day is out of range for month" in res.output)
+
+
+def test_gtfs_trip_bound_before_stop_times_are_read(tmp_path):
+    """Reported: 300,000 trips on the date (21 MB) still in validate after 60 s. Now the trips running on the date
+    are counted from trips.txt and calendar.txt, before stop_times.txt is parsed (here it is not even UTF-8)."""
+    p = _gtfs_scenario(tmp_path, '"2026-12-15"')
+    n = 25_000
+    (tmp_path / "feed/trips.txt").write_text("route_id,service_id,trip_id,direction_id\n"
+                                             + "".join(f"FR,WK,T{i},0\n" for i in range(n)))
+    (tmp_path / "feed/stop_times.txt").write_bytes(b"\xff\xfe not a table")
+    res = _cli("validate", p)
+    assert res.exit_code == 2
+    assert f"timetable.gtfs: {n:,} trips of the feed run on 20261215, more than the 20,000 runs left" in res.output
+
+
+def test_csv_header_is_never_echoed(tmp_path):
+    """Reported: timetable: {csv: ../../../../etc/passwd} prints the file's first line as an unknown column. Now an
+    unknown column is named by its position; known column names are still named."""
+    secret = "root:x:0:0:root:/root:/bin/bash"
+    (tmp_path / "t.csv").write_text(f"{secret}\nline two\n")
+    (tmp_path / "u.csv").write_text("service_id,vehicle,route,stop,arrival,departure,min_dwell_s,TOKEN_abc\n"
+                                    "a,etr1000,1,Firenze SMN,,0,,x\n")
+    for name, expect in (("t.csv", "missing column(s) ['service_id'"), ("u.csv", "unknown column(s) at position 8")):
+        text = (REPO / "timetables/single/etr1000_direttissima.yaml").read_text()
+        scn = tmp_path / f"{name}.yaml"
+        scn.write_text("name: leak\n" + f"topology: {REPO / 'topologies/direttissima.yaml'}\n"
+                       + text[text.index("vehicles:"):text.index("runs:")] + f"timetable: {{csv: {name}}}\n")
+        res = _cli("validate", scn)
+        assert res.exit_code == 2 and expect in res.output, res.output
+        assert secret not in res.output and "TOKEN" not in res.output and "line two" not in res.output
