@@ -53,6 +53,14 @@ def _fail(exc: InputError) -> None:
     exit_with_problems(exc.problems)
 
 
+def _warn(warnings: list, shown: set[str]) -> None:
+    """Print each warning (``FILE: field: warning: ...``) once to stderr."""
+    for w in warnings:
+        if str(w) not in shown:
+            shown.add(str(w))
+            typer.echo(str(w), err=True)
+
+
 @app.command()
 def run(
     scenario: Annotated[Path, typer.Argument(help="scenario YAML file")],
@@ -88,6 +96,7 @@ def run(
             for note in staging.cleaned:
                 typer.echo(f"{out}: {note} (left by an earlier killed run)", err=True)
             scn = load_scenario(scenario)
+            _warn(scn.warnings, set())
             with progress_bar(until or None) as progress:
                 res = simulate(scn, dt_s=dt, until_s=until if until is not None else scn.spec.until_s,
                                progress=progress, tables=staging.store(fmt))
@@ -119,9 +128,12 @@ def validate(files: Annotated[list[Path], typer.Argument(help="input files (kind
     from railnet.scenario import validate_file
 
     bad: list[InputError] = []
+    shown: set[str] = set()
     for f in files:
         try:
-            kind = validate_file(f)
+            warnings: list = []
+            kind = validate_file(f, warnings)
+            _warn(warnings, shown)
             typer.echo(f"{f}: valid {kind}")
         except InputError as exc:
             bad.append(exc)

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from railnet.errors import InputError
+from railnet.errors import InputError, Problem
 from railnet.io.yamlio import read_yaml
 from railnet.model.line import Topology
 from railnet.model.loader import ScenarioInput, infer_kind, load_topology, load_vehicle, read_scenario
@@ -27,6 +27,7 @@ class Scenario:
     vehicles: dict[str, VehicleParams]
     source: str
     vehicle_models: dict[str, Vehicle] = field(default_factory=dict)
+    warnings: list[Problem] = field(default_factory=list)  # unusual values: printed, not refused
 
     @property
     def dt_s(self) -> float:
@@ -41,7 +42,7 @@ def compile_scenario(inp: ScenarioInput) -> Scenario:
         vehicles[key] = VehicleParams.from_model(
             veh, ref.supply_system, None if ref.traction_power_kw is None else ref.traction_power_kw * 1e3,
             None if ref.auxiliary_power_kw is None else ref.auxiliary_power_kw * 1e3)
-    return Scenario(inp.spec, inp.topology, vehicles, inp.source, dict(inp.vehicle_models))
+    return Scenario(inp.spec, inp.topology, vehicles, inp.source, dict(inp.vehicle_models), list(inp.warnings))
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -76,18 +77,23 @@ def check_budget(scn: Scenario) -> None:
            earliest_end_s(routes, [scn.vehicles[r.vehicle] for r in runs], [r.depart_s for r in runs]))
 
 
-def validate_file(path: str | Path) -> str:
-    """Validate any input file, inferring its kind; returns the kind or raises InputError."""
+def validate_file(path: str | Path, warnings: list[Problem] | None = None) -> str:
+    """Validate any input file, inferring its kind; returns the kind or raises InputError. Warnings about unusual
+    values (railnet.model.plausible) are appended to ``warnings``."""
+    from railnet.model.plausible import line_warnings, vehicle_warnings
+
     data = read_yaml(path)
     kind = infer_kind(data)
+    found: list[Problem] = []
     if kind == "scenario":
         scn = load_scenario(path)
+        found = list(scn.warnings)
         if getattr(scn, "station", None) is None:  # a station scenario's bound is the engine's, checked at run
             check_budget(scn)
     elif kind == "topology":
-        load_topology(path)
+        found = line_warnings(load_topology(path).line, str(path))
     elif kind == "rollingstock":
-        load_vehicle(path)
+        found = vehicle_warnings(load_vehicle(path), str(path))
     elif kind == "etcs_frame":
         from railnet.signalling.frame import load_frame
 
@@ -97,4 +103,6 @@ def validate_file(path: str | Path) -> str:
                                                "a topology (with 'tracks' and 'length_km'), rolling stock (with "
                                                "'traction' and 'resistance') or an ETCS frame (with 'train' and "
                                                "'target')")
+    if warnings is not None:
+        warnings += found
     return kind

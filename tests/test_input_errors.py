@@ -29,7 +29,7 @@ def _expect_error(result, *needles):
     (lambda v: v.update(mass_t="heavy"), ["vehicle.yaml: mass_t:", "valid number"]),
     (lambda v: v.pop("length_m"), ["vehicle.yaml: length_m: required field is missing"]),
     (lambda v: v.update(mass_t=-3.0), ["vehicle.yaml: mass_t:", "must be within (0, 200000] t", "-3"]),
-    (lambda v: v.update(length_m=0), ["vehicle.yaml: length_m:", "must be within (0, 10000] m, got 0"]),
+    (lambda v: v.update(length_m=0), ["vehicle.yaml: length_m:", "must be within [2, 10000] m, got 0"]),
     (lambda v: v.update(traction={"table_kmh_kn": [[10, 200], [100, 50]]}),
      ["vehicle.yaml: traction.table_kmh_kn[0]:", "must start at 0 km/h"]),
     (lambda v: v.update(colour="red"), ["vehicle.yaml: colour: unknown field"]),

@@ -79,6 +79,15 @@ def bounded(lo: float | None, hi: float | None, unit: str, lo_open: bool = False
     return Annotated[float, AfterValidator(check)]
 
 
+def zero_or_bounded(lo: float, hi: float, unit: str):
+    """A float field that is 0 (none) or within [lo, hi]: a tiny positive figure is a slip, not a figure."""
+    def check(v: float) -> float:
+        if v != 0.0 and not lo <= v <= hi:
+            raise ValueError(f"must be 0 (none) or within [{lo:g}, {hi:g}] {unit}, got {v:g}")
+        return v
+    return Annotated[float, AfterValidator(check)]
+
+
 def _message(err: dict[str, Any]) -> str:
     kind = err.get("type", "")
     msg = str(err.get("msg", "invalid"))

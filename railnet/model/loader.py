@@ -7,7 +7,8 @@ The model's side of loading: it reads and checks everything a run needs and retu
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,7 @@ from railnet.io.yamlio import read_yaml
 from railnet.model.base import validate
 from railnet.model.etcs_frame import FrameSpec
 from railnet.model.line import Line, Topology
+from railnet.model.plausible import AUXILIARY, POWER, line_warnings, vehicle_warnings
 from railnet.model.rollingstock import EffortCurve, Vehicle
 from railnet.model.scenario import MissionProfile, ScenarioFile, TimetableProfile, VehicleRef
 
@@ -85,6 +87,7 @@ class ScenarioInput:
     topology: Topology
     vehicle_models: dict[str, Vehicle]
     source: str
+    warnings: list[Problem] = field(default_factory=list)  # unusual values (railnet.model.plausible)
 
     @property
     def dt_s(self) -> float:
@@ -426,6 +429,31 @@ def _curve_problem(curve: EffortCurve, supply: str, power_override: bool) -> str
     return None
 
 
+_SUPPLY_RE = re.compile(r"(\d+(?:\.\d+)?)(k?)V_(DC|\d+(?:\.\d+)?Hz)")
+DC_NO_LOAD_PER_NOMINAL = (0.9, 1.35)  # EN 50163, 3 kV DC: Un 3000 V, Umax1 3600 V, Umax2 3900 V (1.3 x Un)
+
+
+def _line_supply_problem(system: str, topo: Topology) -> str | None:
+    """Why a vehicle on supply ``system`` (``3kV_DC``, ``25kV_50Hz``) cannot draw from the line, or None. The
+    line's DC network is railnet's model of its supply: an AC system, or a DC system whose nominal voltage does
+    not match the substations' no-load voltage, is not the line's. A line without ``electrical`` (ideal supply)
+    and a system name railnet cannot read are not checked."""
+    el = topo.line.electrical
+    m = _SUPPLY_RE.fullmatch(system)
+    if el is None or m is None:
+        return None
+    top = max(s.voltage_v for s in el.substations)
+    if m[3] != "DC":
+        return (f"{topo.name} is electrified at DC (substations {top:g} V no-load), not {system}: choose the "
+                "vehicle's DC system")
+    nominal = float(m[1]) * (1000.0 if m[2] else 1.0)
+    lo, hi = DC_NO_LOAD_PER_NOMINAL
+    if not lo * nominal <= top <= hi * nominal:
+        return (f"{system} (nominal {nominal:g} V) is not the system of {topo.name}: its substations' no-load "
+                f"voltage {top:g} V should be {lo:g}-{hi:g} times the nominal voltage")
+    return None
+
+
 def _supply_problem(veh: Vehicle, ref: VehicleRef) -> str | None:
     """The vehicle's effort curves against the supply system and power figure the scenario asks for."""
     msg = _curve_problem(veh.traction, ref.supply_system, ref.traction_power_kw is not None)
@@ -443,15 +471,23 @@ def read_scenario(path: str | Path) -> ScenarioInput:
     topo = load_topology(topo_path, (file, "topology"))
     models: dict[str, Vehicle] = {}
     problems: list[Problem] = []
+    warnings = line_warnings(topo.line, str(topo_path))
     for key, ref in spec.vehicles.items():
         vpath = resolve_input(ref.file, base, paths.rollingstock_dir(), file, f"vehicles.{key}.file", "vehicle")
         veh = load_vehicle(vpath, (file, f"vehicles.{key}.file"))
+        warnings += vehicle_warnings(veh, str(vpath))
+        warnings += POWER.check(file, f"vehicles.{key}.traction_power_kw", ref.traction_power_kw)
+        warnings += AUXILIARY.check(file, f"vehicles.{key}.auxiliary_power_kw", ref.auxiliary_power_kw)
         if ref.blending is not None:
             veh = veh.model_copy(update={"blending": veh.blending.model_copy(update={"strategy": ref.blending})})
         if ref.supply_system not in veh.supply_systems:
             problems.append(Problem(file, f"vehicles.{key}.supply_system",
                                     f"{veh.name} does not run on {ref.supply_system!r}, expected one of "
                                     f"{veh.supply_systems}"))
+            continue
+        msg = _line_supply_problem(ref.supply_system, topo)
+        if msg is not None:
+            problems.append(Problem(file, f"vehicles.{key}.supply_system", msg))
             continue
         msg = _supply_problem(veh, ref)
         if msg is not None:
@@ -473,4 +509,4 @@ def read_scenario(path: str | Path) -> ScenarioInput:
             spec.outages, None if el is None else [s.id for s in el.substations])]
     if problems:
         raise InputError(problems)
-    return ScenarioInput(spec, topo, models, file)
+    return ScenarioInput(spec, topo, models, file, warnings)

@@ -9,15 +9,17 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from railnet.model.base import SafeId, Strict, bounded
+from railnet.model.base import SafeId, Strict, bounded, zero_or_bounded
 from railnet.model.storage import OnBoardStorage
 
 # physical ranges (generous: they reject nonsense such as 1e30 t, not unusual trains)
+# plausible ranges (docs/input_rules.md): an error outside; railnet.model.plausible warns of the unusual inside
 MassT = bounded(0.0, 200_000.0, "t", lo_open=True)
-LengthM = bounded(0.0, 10_000.0, "m", lo_open=True)
+LengthM = bounded(2.0, 10_000.0, "m")  # a train or unit shorter than 2 m is a unit slip (km? cm?)
 SpeedKmh = bounded(0.0, 600.0, "km/h", lo_open=True)
 ForceKn = bounded(0.0, 10_000.0, "kN", lo_open=True)
-PowerKw = bounded(0.0, 100_000.0, "kW", lo_open=True)
+PowerKw = bounded(10.0, 100_000.0, "kW")  # traction and electric-brake power (a tram: ~300 kW, an ETR 1000 9.8 MW)
+AuxKw = zero_or_bounded(1.0, 1e6, "kW")  # 0: no auxiliaries modelled
 MAX_TABLE_POINTS = 10_000
 
 
@@ -215,14 +217,14 @@ class Vehicle(Strict):
     blending: Blending = Field(default_factory=Blending)
     adhesion: Adhesion = Field(default_factory=Adhesion)
     efficiency: Efficiency = Field(default_factory=Efficiency)
-    auxiliary_power_kw: bounded(0.0, 1e6, "kW") = 0.0  # type: ignore[valid-type]
+    auxiliary_power_kw: AuxKw = 0.0  # type: ignore[valid-type]
     max_acceleration_mps2: bounded(0.0, 5.0, "m/s2", lo_open=True) | None = Field(  # type: ignore[valid-type]
         default=None, description="comfort limit for driving")
     service_deceleration_mps2: bounded(0.0, 5.0, "m/s2", lo_open=True) = Field(  # type: ignore[valid-type]
         default=0.6, description="deceleration used by the driver")
     supply_systems: list[SafeId] = Field(default_factory=lambda: ["3kV_DC"], min_length=1)
     storage: OnBoardStorage | None = Field(default=None, description="on-board energy storage")
-    braked_mass_percent: float | None = Field(default=None, gt=0, le=300,
+    braked_mass_percent: bounded(10.0, 300.0, "%") | None = Field(default=None,  # type: ignore[valid-type]
                                               description="brake percentage lambda (ETCS conversion model, RFI A1/A2)")
 
     @model_validator(mode="after")

@@ -8,6 +8,7 @@ from pydantic import Field, field_validator, model_validator
 
 from railnet.model.base import SafeId, SafeName, Strict, bounded
 from railnet.model.outage import Outage
+from railnet.model.rollingstock import AuxKw, PowerKw
 from railnet.model.signalling import ScenarioSignalling
 from railnet.model.storage import StorageDevice
 from railnet.model.timetable import DrivingStyle, OptClockS, Timetable, parse_clock
@@ -22,9 +23,9 @@ class VehicleRef(Strict):
 
     file: str
     supply_system: str = "3kV_DC"
-    traction_power_kw: bounded(0.0, 100_000.0, "kW", lo_open=True) | None = Field(  # type: ignore[valid-type]
+    traction_power_kw: PowerKw | None = Field(  # type: ignore[valid-type]
         default=None, description="overrides the vehicle's power figure")
-    auxiliary_power_kw: bounded(0.0, 1e6, "kW") | None = None  # type: ignore[valid-type]
+    auxiliary_power_kw: AuxKw | None = None  # type: ignore[valid-type]
     blending: Literal["electric_first", "pneumatic_only", "proportional", "electric_request"] | None = Field(
         default=None, description="overrides the vehicle's blending strategy")
     note: str = ""

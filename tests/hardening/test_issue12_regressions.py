@@ -106,8 +106,8 @@ def test_vehicle_cases(tmp_path):
         (lambda d: d.update(supply_systems=[]), "supply_systems", "at least 1"),
         (lambda d: d["traction"].update(power_kw={"3kV_DC": math.nan}), "traction.power_kw.3kV_DC", "finite"),
         (lambda d: d.update(mass_t=1e30), "mass_t", "(0, 200000] t"),
-        (lambda d: d.update(auxiliary_power_kw=1e7), "auxiliary_power_kw", "[0, 1e+06] kW"),
-        (lambda d: d.update(length_m=1e6), "length_m", "(0, 10000] m"),
+        (lambda d: d.update(auxiliary_power_kw=1e7), "auxiliary_power_kw", "0 (none) or within [1, 1e+06] kW"),
+        (lambda d: d.update(length_m=1e6), "length_m", "[2, 10000] m"),
         # found by the mutation sweep: a supply system named '' or with a path in it, listed twice, or a power
         # figure for a system the vehicle does not run on
         (lambda d: d["supply_systems"].__setitem__(0, ""), "supply_systems[0]", "1-64 characters"),
@@ -143,7 +143,7 @@ def _profile(d: dict[str, Any]) -> dict[str, Any]:
     (SCN, lambda d: _profile(d).update(stops=[{"station": "Settebagni", "dwell_s": 1e9}]),
      "runs[0]", "time bound"),
     (SCN, lambda d: d["vehicles"]["etr1000"].update(auxiliary_power_kw=1e7), "vehicles.etr1000.auxiliary_power_kw",
-     "[0, 1e+06] kW"),
+     "0 (none) or within [1, 1e+06] kW"),
     (SCN, lambda d: d.update(power={"max_voltage_v": 1000}), "power.max_voltage_v", "3700 V"),
     (SCN, lambda d: d.update(power={"max_voltage_v": math.nan}), "power.max_voltage_v", "finite number"),
     (SCN, lambda d: d.update(topology="../../../../../../../../etc/passwd"), "topology", "cannot read the topology"),

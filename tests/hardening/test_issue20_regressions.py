@@ -169,3 +169,80 @@ def test_csv_header_is_never_echoed(tmp_path):
         res = _cli("validate", scn)
         assert res.exit_code == 2 and expect in res.output, res.output
         assert secret not in res.output and "TOKEN" not in res.output and "line two" not in res.output
+
+
+# -- item 6: plausible ranges ---------------------------------------------------------------------------------------
+def _yaml_edit(src: Path, dst: Path, edit) -> Path:
+    import yaml
+
+    data = yaml.safe_load(src.read_text())
+    edit(data)
+    dst.write_text(yaml.safe_dump(data, sort_keys=False))
+    return dst
+
+
+def _scenario_with(tmp_path, edit, vehicle_edit=None, topology_edit=None) -> Path:
+    def scn(d):
+        d["topology"] = str(REPO / "topologies/direttissima.yaml")
+        if topology_edit is not None:
+            d["topology"] = str(_yaml_edit(REPO / "topologies/direttissima.yaml", tmp_path / "topo.yaml",
+                                           topology_edit))
+        if vehicle_edit is not None:
+            d["vehicles"]["etr1000"]["file"] = str(_yaml_edit(REPO / "railnet/rollingstock/etr1000.yaml",
+                                                              tmp_path / "veh.yaml", vehicle_edit))
+        edit(d)
+    return _yaml_edit(REPO / "timetables/direttissima_day.yaml", tmp_path / "scn.yaml", scn)
+
+
+def _etr(d):
+    return d["vehicles"]["etr1000"]
+
+
+RANGE_CASES = [
+    # (scenario edit, vehicle edit, topology edit, field named, text)
+    (lambda d: _etr(d).update(traction_power_kw=1e-9), None, None, "vehicles.etr1000.traction_power_kw",
+     "must be within [10, 100000] kW, got 1e-09"),
+    (lambda d: _etr(d).update(auxiliary_power_kw=1e-9), None, None, "vehicles.etr1000.auxiliary_power_kw",
+     "must be 0 (none) or within [1, 1e+06] kW"),
+    (lambda d: None, lambda v: v["electric_brake"]["effort"].update(power_kw=1e-9), None,
+     "electric_brake.effort.power_kw", "must be within [10, 100000] kW"),
+    (lambda d: None, lambda v: v.update(auxiliary_power_kw=1e-9), None, "auxiliary_power_kw",
+     "must be 0 (none) or within [1, 1e+06] kW"),
+    (lambda d: None, lambda v: v.update(length_m=1e-9), None, "length_m", "must be within [2, 10000] m"),
+    (lambda d: None, lambda v: v.update(braked_mass_percent=1e-9), None, "braked_mass_percent",
+     "must be within [10, 300] %"),
+    (lambda d: None, None, lambda t: t["electrical"].update(contact_line_ohm_per_km=1e-9),
+     "electrical.contact_line_ohm_per_km", "must be within [0.001, 100] ohm/km"),
+    (lambda d: _etr(d).update(supply_system="25kV_50Hz"), None, None, "vehicles.etr1000.supply_system",
+     "Direttissima Firenze - Roma is electrified at DC (substations 3700 V no-load), not 25kV_50Hz"),
+    (lambda d: _etr(d).update(supply_system="1.5kV_DC"), None, None, "vehicles.etr1000.supply_system",
+     "1.5kV_DC (nominal 1500 V) is not the system of Direttissima"),
+]
+
+
+def test_physically_meaningless_values_are_errors(tmp_path):
+    """Reported: 1e-9 kW of traction, electric brake and auxiliary power, a 1e-9 m train, 1e-9 % braked mass, a
+    1e-9 ohm/km contact line and an ETR 1000 on 25kV_50Hz on the 3 kV DC line were all accepted (the first ran
+    into an IndexError). Each is now an error at its field, in validate and in run alike."""
+    for k, (edit, veh, topo, where, text) in enumerate(RANGE_CASES):
+        d = tmp_path / str(k)
+        d.mkdir()
+        p = _scenario_with(d, edit, veh, topo)
+        for args in (("validate", p), ("run", p, "--out", d / "o", "--until", "10")):
+            res = _cli(*args)
+            assert res.exit_code == 2, (where, res.output)
+            assert f"{where}: {text}" in res.output, (where, res.output)
+
+
+def test_unusual_values_are_warnings(tmp_path):
+    """Inside the error bounds but unusual (an expert may mean it): a warning naming the field, exit 0."""
+    p = _scenario_with(tmp_path, lambda d: _etr(d).update(traction_power_kw=40.0),
+                       lambda v: v.update(length_m=1800.0, braked_mass_percent=20.0),
+                       lambda t: t["electrical"].update(contact_line_ohm_per_km=0.9))
+    res = _cli("validate", p)
+    assert res.exit_code == 0, res.output
+    for where in ("vehicles.etr1000.traction_power_kw: warning: power 40 kW", "length_m: warning: train length 1800 m",
+                  "braked_mass_percent: warning: brake percentage 20 %",
+                  "electrical.contact_line_ohm_per_km: warning: conductor resistance 0.9 ohm/km"):
+        assert where in res.output, res.output
+    assert "valid scenario" in res.output
