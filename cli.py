@@ -77,8 +77,9 @@ def run(
     import time
 
     from railnet import load_scenario, simulate
-    from railnet.cliutil import progress_bar
+    from railnet.cliutil import LONG_RUN_S, progress_bar
     from railnet.io.rundir import Interrupted, RunStaging
+    from railnet.scenario import check_budget
 
     if fmt not in ("parquet", "csv"):
         _fail(InputError.single("--format", "", f"must be parquet or csv, got {fmt!r}"))
@@ -97,7 +98,13 @@ def run(
                 typer.echo(f"{out}: {note} (left by an earlier killed run)", err=True)
             scn = load_scenario(scenario)
             _warn(scn.warnings, set())
-            with progress_bar(until or None) as progress:
+            total_s = until
+            if getattr(scn, "station", None) is None:  # a station scenario's bounds are its engine's
+                size = check_budget(scn, dt, until)  # every bound before anything is allocated
+                total_s = size.horizon_s
+                if size.estimate_s >= LONG_RUN_S:
+                    typer.echo(f"{scenario}: {size}; progress on stderr", err=True)
+            with progress_bar(total_s) as progress:
                 res = simulate(scn, dt_s=dt, until_s=until if until is not None else scn.spec.until_s,
                                progress=progress, tables=staging.store(fmt))
             res.summary["wall_s"] = time.perf_counter() - t0

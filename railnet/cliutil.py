@@ -22,11 +22,34 @@ def exit_with_problems(problems: Iterable[Problem]) -> NoReturn:
     raise typer.Exit(2)
 
 
+LONG_RUN_S = 10.0  # a run estimated to take longer states its size first
+PROGRESS_EVERY_S = 30.0  # without a terminal: a progress line this often (wall time)
+
+
+def _progress_lines(total_s: float | None) -> Callable[[float], None]:
+    """A ``progress(simulated_s)`` printing ``simulated X s of Y s (P %), W s elapsed`` every ``PROGRESS_EVERY_S``."""
+    import typer
+
+    start = last = time.perf_counter()
+    every_s = PROGRESS_EVERY_S
+
+    def update(t_s: float) -> None:
+        nonlocal last
+        now = time.perf_counter()
+        if now - last < every_s:
+            return
+        last = now
+        of = f" of {total_s:,.0f} s ({100.0 * t_s / total_s:.0f} %)" if total_s else ""
+        typer.echo(f"simulated {t_s:,.0f} s{of}, {now - start:,.0f} s elapsed", err=True)
+    return update
+
+
 @contextmanager
 def progress_bar(total_s: float | None) -> Iterator[Callable[[float], None]]:
-    """Yield a callback ``progress(simulated_s)``; shows a bar on a terminal once a run exceeds ~2 s."""
+    """Yield a callback ``progress(simulated_s)``: a bar on a terminal once a run exceeds ~2 s, else a line on
+    stderr every ``PROGRESS_EVERY_S`` of a long run (a log file shows that it advances)."""
     if not sys.stderr.isatty():
-        yield lambda _t: None
+        yield _progress_lines(total_s)
         return
     from rich.progress import Progress, TextColumn, TimeElapsedColumn
 

@@ -64,17 +64,59 @@ def _is_station_scenario(path: str | Path) -> bool:
     return is_station_scenario(data)
 
 
-def check_budget(scn: Scenario) -> None:
-    """The run's time and step bound as ``run`` checks it before any work (railnet.engine.clock), with the
-    scenario's ``dt_s`` and ``until_s``: ``validate`` rejects what ``run`` would."""
+MAX_TRAIN_STEPS = 500_000_000  # train-steps per run (runs x their least running time / dt_s): a work bound
+# wall time per train-step of that lower bound, measured on the bundled Direttissima day (64 services, signalling
+# on, dt 1 s: 207,000 train-steps in 16.7 s on a shared 2-core machine); an estimate within a factor of ~3
+WALL_PER_TRAIN_STEP_S = 80e-6
+
+
+@dataclass(frozen=True)
+class RunSize:
+    """How big a run is before it starts: runs, the clock's horizon [s] and steps, and train-steps (each run's
+    least time on the line, departure to its earliest end, over the step: a lower bound of the work)."""
+
+    runs: int
+    horizon_s: float  # until_s, or (until_given False) the latest earliest end: the clock runs at least that long
+    steps: int
+    train_steps: float
+    until_given: bool = False
+
+    @property
+    def estimate_s(self) -> float:
+        """Rough wall time [s] of the simulation (``WALL_PER_TRAIN_STEP_S``)."""
+        return self.train_steps * WALL_PER_TRAIN_STEP_S
+
+    def __str__(self) -> str:
+        est = self.estimate_s
+        when = f"{est / 60:.0f} min" if est >= 90 else f"{est:.0f} s"
+        span = "up to" if self.until_given else "at least"
+        return (f"{self.runs:,} runs, {span} {self.horizon_s:,.0f} s simulated ({self.steps:,} steps), at least "
+                f"{self.train_steps:,.0f} train-steps: about {when} to simulate (a rough estimate)")
+
+
+def check_budget(scn: Scenario, dt_s: float | None = None, until_s: float | None = None) -> RunSize:
+    """The run's time, step and work bounds as ``run`` checks them before any work (railnet.engine.clock), with
+    the scenario's ``dt_s`` and ``until_s`` unless given: ``validate`` rejects what ``run`` would. Returns the
+    run's size."""
     from railnet.driving.plan import build_route
     from railnet.engine.clock import check_budget as budget
+    from railnet.engine.clock import end_tick
     from railnet.engine.core import earliest_end_s
 
     runs = scn.spec.runs
+    dt = float(dt_s if dt_s is not None else scn.spec.dt_s)
+    until = until_s if until_s is not None else scn.spec.until_s
     routes = [build_route(scn.topology, r, scn.vehicles[r.vehicle], scn.source, i) for i, r in enumerate(runs)]
-    budget(scn.source, scn.spec.dt_s, scn.spec.until_s,
-           earliest_end_s(routes, [scn.vehicles[r.vehicle] for r in runs], [r.depart_s for r in runs]))
+    ends = earliest_end_s(routes, [scn.vehicles[r.vehicle] for r in runs], [r.depart_s for r in runs])
+    horizon = budget(scn.source, dt, until, ends)
+    last = min(horizon, max(ends, default=0.0))
+    train_steps = sum(max(0.0, min(e, horizon) - r.depart_s) for e, r in zip(ends, runs, strict=True)) / dt
+    if train_steps > MAX_TRAIN_STEPS:
+        raise InputError.single(scn.source, "runs", f"{len(runs):,} runs give at least {train_steps:,.0f} "
+                                f"train-steps at dt_s {dt:g} s, more than the work bound of a run, "
+                                f"{MAX_TRAIN_STEPS:,}; use fewer runs, a larger dt_s or a shorter until_s")
+    shown = last if until is None else horizon
+    return RunSize(len(runs), shown, end_tick(shown, dt), train_steps, until is not None)
 
 
 def validate_file(path: str | Path, warnings: list[Problem] | None = None) -> str:

@@ -246,3 +246,41 @@ def test_unusual_values_are_warnings(tmp_path):
                   "electrical.contact_line_ohm_per_km: warning: conductor resistance 0.9 ohm/km"):
         assert where in res.output, res.output
     assert "valid scenario" in res.output
+
+
+# -- item 2: a run's size before it starts, progress, the work bound ---------------------------------------------
+def test_run_size_and_work_bound(monkeypatch):
+    """Reported: 10,000 repetitions validate in 12 s, then `run` is silent for minutes. The size is known before
+    anything is allocated (validate and run count it alike) and work beyond the bound is refused."""
+    from railnet import load_scenario
+    from railnet import scenario as scenario_mod
+    from railnet.errors import InputError
+
+    scn = load_scenario(REPO / "timetables/direttissima_day.yaml")
+    size = scenario_mod.check_budget(scn)
+    assert size.runs == 64 and size.until_given is False
+    # each ETR 1000 at least its 260.6 km route at its top speed, 360 km/h, plus the 30 s least dwell at Roma
+    # Tiburtina: 2,636 s on the line
+    assert size.train_steps == __import__("pytest").approx(64 * (260_600 / (360 / 3.6) + 30), rel=0.01)
+    assert "64 runs, at least" in str(size) and "rough estimate" in str(size)
+    monkeypatch.setattr(scenario_mod, "MAX_TRAIN_STEPS", 100_000)
+    try:
+        scenario_mod.check_budget(scn)
+        raise AssertionError("the work bound was not applied")
+    except InputError as exc:
+        assert "train-steps at dt_s 1 s, more than the work bound of a run, 100,000" in str(exc)
+    res = _cli("validate", REPO / "timetables/direttissima_day.yaml")
+    assert res.exit_code == 2 and "direttissima_day.yaml: runs: 64 runs give at least" in res.output
+
+
+def test_a_long_run_states_its_size_and_shows_progress(monkeypatch, tmp_path):
+    """The size line before the run (estimates over LONG_RUN_S; here the threshold is lowered), then progress
+    lines on a stderr that is not a terminal."""
+    from railnet import cliutil
+
+    monkeypatch.setattr(cliutil, "LONG_RUN_S", 0.0)
+    monkeypatch.setattr(cliutil, "PROGRESS_EVERY_S", 0.0)
+    res = _cli("run", SINGLE, "--out", tmp_path / "o", "--until", "600", "--no-plot")
+    assert res.exit_code == 0, res.output
+    assert "etr1000_direttissima.yaml: 1 runs, up to 600 s simulated (1,200 steps)" in res.output
+    assert __import__("re").search(r"simulated [\d,]+ s of 600 s \(\d+ %\), \d+ s elapsed", res.output)
