@@ -90,7 +90,7 @@ class RunSize:
         est = self.estimate_s
         when = f"{est / 60:.0f} min" if est >= 90 else f"{est:.0f} s"
         span = "up to" if self.until_given else "at least"
-        return (f"{self.runs:,} runs, {span} {self.horizon_s:,.0f} s simulated ({self.steps:,} steps), at least "
+        return (f"{self.runs:,} run{'' if self.runs == 1 else 's'}, {span} {self.horizon_s:,.0f} s simulated ({self.steps:,} steps), at least "
                 f"{self.train_steps:,.0f} train-steps: about {when} to simulate (a rough estimate)")
 
 

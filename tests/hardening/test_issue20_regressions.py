@@ -282,5 +282,5 @@ def test_a_long_run_states_its_size_and_shows_progress(monkeypatch, tmp_path):
     monkeypatch.setattr(cliutil, "PROGRESS_EVERY_S", 0.0)
     res = _cli("run", SINGLE, "--out", tmp_path / "o", "--until", "600", "--no-plot")
     assert res.exit_code == 0, res.output
-    assert "etr1000_direttissima.yaml: 1 runs, up to 600 s simulated (1,200 steps)" in res.output
+    assert "etr1000_direttissima.yaml: 1 run, up to 600 s simulated (1,200 steps)" in res.output
     assert __import__("re").search(r"simulated [\d,]+ s of 600 s \(\d+ %\), \d+ s elapsed", res.output)
