@@ -50,8 +50,30 @@ def load_scenario(path: str | Path) -> Scenario:
     if _is_station_scenario(path):  # traffic through a station area's track graph (railnet.stations)
         from railnet.stations.run import load_station_scenario
 
-        return load_station_scenario(path)
+        scn = load_station_scenario(path)
+        scn.warnings += platform_warnings(scn)
+        return scn
     return compile_scenario(read_scenario(path))
+
+
+def platform_warnings(scn: Scenario) -> list[Problem]:
+    """A station service stopping at a platform shorter than its train: a warning (its tail stands beyond the
+    platform's end; an expert may mean it, selective door opening), per service and platform once."""
+    parts = getattr(scn, "station", None)
+    if parts is None:
+        return []
+    spec = parts.file
+    lengths = {p.id: p.to_m - p.from_m for p in parts.graph.tg.platforms}
+    out = []
+    for i, (s, train_m) in enumerate(zip(spec.station_services, parts.lengths_m, strict=True)):
+        named = [(f"station_services[{i}].stops[{k}].platform", st.platform) for k, st in enumerate(s.stops)]
+        named += [(f"station_services[{i}].{f}", getattr(s, f)) for f in ("start_platform", "end_platform")]
+        for where, pid in named:
+            if pid in lengths and lengths[pid] < train_m:
+                out.append(Problem(scn.source, where, f"warning: platform {pid} is {lengths[pid]:g} m long, shorter "
+                                                      f"than the train of service {s.id} ({train_m:g} m): its "
+                                                      "tail stands beyond the platform"))
+    return out
 
 
 def _is_station_scenario(path: str | Path) -> bool:
@@ -90,7 +112,8 @@ class RunSize:
         est = self.estimate_s
         when = f"{est / 60:.0f} min" if est >= 90 else f"{est:.0f} s"
         span = "up to" if self.until_given else "at least"
-        return (f"{self.runs:,} run{'' if self.runs == 1 else 's'}, {span} {self.horizon_s:,.0f} s simulated ({self.steps:,} steps), at least "
+        runs = f"{self.runs:,} run{'' if self.runs == 1 else 's'}"
+        return (f"{runs}, {span} {self.horizon_s:,.0f} s simulated ({self.steps:,} steps), at least "
                 f"{self.train_steps:,.0f} train-steps: about {when} to simulate (a rough estimate)")
 
 

@@ -284,3 +284,24 @@ def test_a_long_run_states_its_size_and_shows_progress(monkeypatch, tmp_path):
     assert res.exit_code == 0, res.output
     assert "etr1000_direttissima.yaml: 1 run, up to 600 s simulated (1,200 steps)" in res.output
     assert __import__("re").search(r"simulated [\d,]+ s of 600 s \(\d+ %\), \d+ s elapsed", res.output)
+
+
+def test_platform_shorter_than_the_train_is_a_warning(tmp_path):
+    """Reported: a 50 m platform for a ~150 m train was accepted silently. Now a warning naming the service and the
+    platform (an expert may mean it: selective door opening), in validate and run."""
+    import yaml
+
+    topo = yaml.safe_load((REPO / "topologies/firenze_station.yaml").read_text())
+    for p in topo["track_graph"]["platforms"]:
+        if p["id"] == "3":
+            p["from_m"] = p["to_m"] - 50.0
+            p.pop("stop_up_m", None), p.pop("stop_down_m", None)
+    (tmp_path / "area.yaml").write_text(yaml.safe_dump(topo, sort_keys=False))
+    scn = yaml.safe_load((REPO / "timetables/firenze_station_hour.yaml").read_text())
+    scn["topology"] = str(tmp_path / "area.yaml")
+    (tmp_path / "hour.yaml").write_text(yaml.safe_dump(scn, sort_keys=False))
+    res = _cli("validate", tmp_path / "hour.yaml")
+    assert res.exit_code == 0, res.output
+    assert "warning: platform 3 is 50 m long, shorter than the train of service R3101 (150 m)" in res.output
+    res = _cli("validate", REPO / "timetables/firenze_station_hour.yaml")
+    assert res.exit_code == 0 and "warning" not in res.output
