@@ -275,37 +275,40 @@ def _apply(staging: Path, target: Path, plan: dict[str, list[str]]) -> None:
     shutil.rmtree(staging, ignore_errors=True)
 
 
-def _clean_stale(target: Path) -> list[str]:
-    """Complete committed staging dirs of dead processes, remove uncommitted ones; call with ``target`` locked."""
-    done = []
+def _staging_dirs(target: Path) -> Iterator[tuple[Path, int | None]]:
+    """Each staging directory in ``target`` with a non-blocking ``flock`` on it held while the caller looks at it
+    (None: a live run holds it)."""
     for d in sorted(target.glob(STAGING_PREFIX + "*")):
         if not d.is_dir() or d.is_symlink():
             continue
         fd = _lock(d, blocking=False)
-        if fd is None:
-            continue  # a live run is writing it
         try:
-            plan = _read_plan(d)
-            if plan is not None:
-                _apply(d, target, plan)
-                done.append(f"completed the interrupted commit of {d.name}")
-            else:
-                shutil.rmtree(d, ignore_errors=True)
-                done.append(f"removed {d.name}")
+            yield d, fd
         finally:
             _unlock(fd)
+
+
+def _clean_stale(target: Path) -> list[str]:
+    """Complete committed staging dirs of dead processes, remove uncommitted ones; call with ``target`` locked."""
+    done = []
+    for d, fd in _staging_dirs(target):
+        if fd is None:
+            continue  # a live run is writing it
+        plan = _read_plan(d)
+        if plan is not None:
+            _apply(d, target, plan)
+            done.append(f"completed the interrupted commit of {d.name}")
+        else:
+            shutil.rmtree(d, ignore_errors=True)
+            done.append(f"removed {d.name}")
     return done
 
 
 def _live_runs(target: Path) -> list[str]:
     """The runs writing into ``target`` now (their staging directories are locked): "pid N" or the run id."""
     out = []
-    for d in sorted(target.glob(STAGING_PREFIX + "*")):
-        if not d.is_dir() or d.is_symlink():
-            continue
-        fd = _lock(d, blocking=False)
+    for d, fd in _staging_dirs(target):
         if fd is not None:
-            _unlock(fd)
             continue
         try:
             out.append((d / OWNER_FILE).read_text(encoding="utf-8").strip()[:40] or d.name)
