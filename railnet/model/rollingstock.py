@@ -224,8 +224,8 @@ class Vehicle(Strict):
         default=0.6, description="deceleration used by the driver")
     supply_systems: list[SafeId] = Field(default_factory=lambda: ["3kV_DC"], min_length=1)
     storage: OnBoardStorage | None = Field(default=None, description="on-board energy storage")
-    braked_mass_percent: bounded(10.0, 300.0, "%") | None = Field(default=None,  # type: ignore[valid-type]
-                                              description="brake percentage lambda (ETCS conversion model, RFI A1/A2)")
+    braked_mass_percent: bounded(10.0, 300.0, "%") | None = Field(  # type: ignore[valid-type]
+        default=None, description="brake percentage lambda, 10-300 % (ETCS conversion model, RFI A1/A2)")
 
     @model_validator(mode="after")
     def _mass(self) -> Vehicle:
