@@ -262,6 +262,54 @@ def all_mutants() -> list[Mutant]:
     return out
 
 
+# Why an accepted (valid) mutant is legitimate: (pattern on its case id "SOURCE:FIELD:KIND", reason). Every mutant
+# the sweep accepts must match one; a new accepted mutant without a reason fails the suite (a new hole, or a rule
+# to add here with its reason). Derived from a 1,600-mutant seeded sample of the full set (223 accepted).
+ACCEPTED: list[tuple[str, str]] = [
+    (r":(missing|null)$", "an optional field: without it the default documented in docs/formats.md applies (a "
+     "power map without an unused system, a dwell of the default, paralleling posts on every track)"),
+    (r"^[^:]+:(name|description):(empty|hostile|number)$", "the file's title: shown as text only, never part of a "
+     "path, an id or a file name"),
+    (r"(\.id|\.name|supply_systems\[\d+\]):number$", "ids and names are text: 7.5 reads as the id '7.5', a safe "
+     "id; references to it are by that text"),
+    (r"(\.km|_km|_at_s|depart_s|from_s|dwell_s|permille|offset_m|\]\[1\]|stops\.\d+):zero$", "0 lies in the "
+     "field's range: km 0 is the line's origin, a level gradient, a departure, dwell or trigger of 0 s, an "
+     "effort of 0 kN at a curve point, a stopping point at km 0"),
+    (r"(resistance_ohm|earth_ohm|auxiliary_power_kw|rotating_mass_percent|supplement_percent|overlap_m|"
+     r"_n|_n_per_mps2?|_specific|_per_kn|mueller|_per_mj):zero$", "0 is a documented value: a solid (0 ohm) bond or "
+     "feeder, no auxiliaries, no rotating-mass allowance, no supplement, no overlap, a zero resistance term"),
+    (r"table_kmh_kn\[0\]\[0\]:zero$", "an effort table starts at 0 km/h already: the mutant is the file itself"),
+    (r"gradients\[\d+\]\[1\]:negative$", "a falling gradient"),
+    (r":reversed$", "the entries form a set, each named by its id: their order does not matter (runs and services "
+     "are ordered by departure, substations and sections by km, tracks by id)"),
+    (r"(arrival|departure|enter):number$", "a clock time may be given in seconds: 7.5 is 7.5 s after midnight"),
+    (r"(arrival|departure):empty$", "an empty time is no time: the stop's other time and its dwell apply"),
+    (r"(storage|stations|sections):empty$", "an empty list of an optional part is its default: no storage "
+     "devices, a line described by km without stations, one signalling system over the whole track"),
+    (r"signalling\.constraints\[\d+\]\.until_s:huge$", "a constraint that ends after the run holds for the whole "
+     "run"),
+    (r"feed/stops\.txt:row \d+\.(stop_lat|stop_lon):", "GTFS coordinates are not read: stops map to stations by "
+     "id or name"),
+    (r"feed/stops\.txt:row \d+\.stop_name:", "the scenario maps this stop by its stop_id (timetable.gtfs.stops), "
+     "so its name is not read"),
+    (r"feed/calendar\.txt:row \d+\.(monday|wednesday|thursday|friday|saturday|sunday):", "only the flag of the "
+     "service date's weekday (Tuesday 2026-12-15) is read"),
+    (r"feed/calendar\.txt:row 3\.", "row 3 is the weekend service WE, which does not run on a Tuesday whatever its "
+     "dates"),
+    (r"feed/(trips|stop_times)\.txt:row \d+\.(service_id|trip_id):", "the row no longer belongs to a trip that "
+     "runs on the date (a service no calendar runs, a trip_id not in trips.txt): it is not read, like the feed's "
+     "other dates, and the other trip still runs"),
+    (r"feed/trips\.txt:row \d+\.route_id:", "route_id selects a vehicle or track only where timetable.gtfs maps "
+     "routes; this scenario maps direction_id and names one vehicle"),
+    (r"feed/stop_times\.txt:unexpected_column:extra_key$", "GTFS allows extra columns; they are not read"),
+]
+
+
+def accepted_reason(case_id: str) -> str | None:
+    """The listed reason why the accepted mutant ``case_id`` is legitimate (None: none listed)."""
+    return next((why for pattern, why in ACCEPTED if re.search(pattern, case_id)), None)
+
+
 def sample(mutants: list[Mutant], n: int, seed: int = 12) -> list[Mutant]:
     """A seeded sample, always including every whole-file mutation of one file of each kind of input."""
     rng = random.Random(seed)

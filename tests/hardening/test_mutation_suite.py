@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 from mutation import (
     Mutant,
+    accepted_reason,
     all_mutants,
     classify,
     run_subprocess,
@@ -50,6 +51,8 @@ def _bad(outcomes: dict[str, list[str]], mutants: list[Mutant]) -> list[str]:
             continue
         if m.kind in ("nan", "inf", "-inf", "not_utf8", "deep_nesting", "duplicate_key", "truncated", "empty_file"):
             bad.append(f"accepted: {c}")
+        elif accepted_reason(c) is None:
+            bad.append(f"accepted without a reason listed in mutation.ACCEPTED: {c}")
     return bad
 
 
@@ -74,6 +77,16 @@ def test_validate_sample(mutants, tmp_path):
     outcomes = sweep(picked, tmp_path, timeout_s=TIMEOUT_S, mem_bytes=MEMORY_BYTES)
     assert not _bad(outcomes, picked), _bad(outcomes, picked)
     assert len(outcomes.get("named", [])) > CI_SAMPLE // 2  # the sample is mostly bad input
+
+
+def test_every_listed_reason_is_used_and_a_new_acceptance_is_caught():
+    """The reasons of mutation.ACCEPTED match the cases they were written for, and nothing else by accident."""
+    assert accepted_reason("topologies/direttissima.yaml:gradients[3][1]:negative")
+    assert accepted_reason("timetables/direttissima_day.yaml:runs:reversed")
+    assert accepted_reason("tests/hardening/data/feed/calendar.txt:row 2.wednesday:huge")
+    assert accepted_reason("tests/hardening/data/feed/calendar.txt:row 2.tuesday:huge") is None  # the date's day
+    assert accepted_reason("railnet/rollingstock/etr1000.yaml:length_m:huge") is None
+    assert accepted_reason("topologies/direttissima.yaml:electrical.substations[0].voltage_v:zero") is None
 
 
 def test_classifier_catches_what_it_should(tmp_path):
