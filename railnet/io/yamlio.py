@@ -77,6 +77,12 @@ def _check_nodes(root: yaml.Node, file: str) -> None:
                 stack.append((v, (*loc, name if name is not None else "?")))
         elif isinstance(node, yaml.SequenceNode):
             stack.extend((v, (*loc, i)) for i, v in enumerate(node.value))
+        elif node.tag == "tag:yaml.org,2002:timestamp":  # an unquoted 2026-02-30 would fail at construction
+            try:
+                yaml.SafeLoader.construct_yaml_timestamp(yaml.SafeLoader(""), node)
+            except ValueError:
+                raise InputError.single(file, format_loc(loc), "not a day of the calendar (month 01-12, day "
+                                                               "within the month)") from None
 
 
 def parse_yaml(text: str, file: str) -> Any:

@@ -137,8 +137,7 @@ def test_gtfs_date_not_in_the_calendar(tmp_path):
         for args in (("validate", p), ("run", p, "--out", p.parent / "o")):
             res = _cli(*args)
             assert res.exit_code == 2 and "Traceback" not in res.output, res.output
-            assert "timetable.gtfs.date: not a day of the calendar" in res.output or (
-                date == "2026-02-30" and "invalid YAML value: day is out of range for month" in res.output)
+            assert "gtfs.yaml: timetable.gtfs.date: not a day of the calendar" in res.output, res.output
 
 
 def test_gtfs_trip_bound_before_stop_times_are_read(tmp_path):
