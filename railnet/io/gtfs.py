@@ -45,6 +45,14 @@ def _read(folder: Path, name: str, required: bool = True) -> pd.DataFrame | None
     return df
 
 
+def _is_date(text: str) -> bool:
+    """True for a GTFS date YYYYMMDD that is a day of the calendar."""
+    try:
+        return len(text) == 8 and text.isdigit() and dt.datetime.strptime(text, "%Y%m%d") is not None
+    except ValueError:
+        return False
+
+
 def active_service_ids(calendar: pd.DataFrame | None, dates: pd.DataFrame | None, date: str, file: str
                        ) -> set[str]:
     """GTFS service_ids running on ``date`` (YYYYMMDD)."""
@@ -60,6 +68,10 @@ def active_service_ids(calendar: pd.DataFrame | None, dates: pd.DataFrame | None
         for n, (sid, flag) in enumerate(zip(calendar["service_id"], calendar[day], strict=True), start=2):
             if flag.strip() not in ("0", "1"):
                 raise InputError.single(cal_file, f"row {n}.{day}", f"must be 0 or 1 (service {sid!r}), got {flag!r}")
+        for col in ("start_date", "end_date"):
+            for n, text in enumerate(calendar[col], start=2):
+                if not _is_date(text):
+                    raise InputError.single(cal_file, f"row {n}.{col}", "must be a day of the calendar YYYYMMDD")
         on = (calendar["start_date"] <= date) & (date <= calendar["end_date"]) & (calendar[day] == "1")
         active |= set(calendar.loc[on, "service_id"])
     if dates is not None and len(dates):

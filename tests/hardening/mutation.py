@@ -278,14 +278,22 @@ ACCEPTED: list[tuple[str, str]] = [
     (r"(resistance_ohm|earth_ohm|auxiliary_power_kw|rotating_mass_percent|supplement_percent|overlap_m|"
      r"_n|_n_per_mps2?|_specific|_per_kn|mueller|_per_mj):zero$", "0 is a documented value: a solid (0 ohm) bond or "
      "feeder, no auxiliaries, no rotating-mass allowance, no supplement, no overlap, a zero resistance term"),
-    (r"table_kmh_kn\[0\]\[0\]:zero$", "an effort table starts at 0 km/h already: the mutant is the file itself"),
-    (r"gradients\[\d+\]\[1\]:negative$", "a falling gradient"),
+    (r"\[0\]\[0\]:zero$", "the table starts at 0 (km 0, 0 km/h) already: the mutant is the file itself"),
+    (r"(gradients\[\d+\]\[1\]|gradient_permille):negative$", "a falling gradient"),
     (r":reversed$", "the entries form a set, each named by its id: their order does not matter (runs and services "
      "are ordered by departure, substations and sections by km, tracks by id)"),
-    (r"(arrival|departure|enter):number$", "a clock time may be given in seconds: 7.5 is 7.5 s after midnight"),
+    (r"(arrival|departure|enter|from|until):number$", "a clock time may be given in seconds: 7.5 is 7.5 s after "
+     "midnight"),
     (r"(arrival|departure):empty$", "an empty time is no time: the stop's other time and its dwell apply"),
-    (r"(storage|stations|sections):empty$", "an empty list of an optional part is its default: no storage "
-     "devices, a line described by km without stations, one signalling system over the whole track"),
+    (r"(storage|stations|sections|speed_limits|curves):empty$", "an empty list of an optional part is its "
+     "default: no storage devices, no line limit (the vehicle's top speed), a straight line, a line described by "
+     "km without stations, one signalling system over the whole track"),
+    (r"return\.id:empty$", "an empty id is no id: the return services take the default id"),
+    (r"station_patterns\.yaml:timetable\.patterns\[\d+\]\.stops\[\d+\]\.stop:", "a stop on a platform is "
+     "identified by its platform (the scenario's station); its stop text is a label the station scenario does not "
+     "check against the station's name (noted for the stations module)"),
+    (r"feed/stop_times\.txt:row \d+\.arrival_time:empty$", "GTFS allows an empty arrival_time where the "
+     "departure_time is given: the departure stands for both"),
     (r"signalling\.constraints\[\d+\]\.until_s:huge$", "a constraint that ends after the run holds for the whole "
      "run"),
     (r"feed/stops\.txt:row \d+\.(stop_lat|stop_lon):", "GTFS coordinates are not read: stops map to stations by "

@@ -304,3 +304,13 @@ def test_platform_shorter_than_the_train_is_a_warning(tmp_path):
     assert "warning: platform 3 is 50 m long, shorter than the train of service R3101 (150 m)" in res.output
     res = _cli("validate", REPO / "timetables/firenze_station_hour.yaml")
     assert res.exit_code == 0 and "warning" not in res.output
+
+
+def test_gtfs_calendar_dates_are_days(tmp_path):
+    """Found by the extended mutation sample: end_date 'abc' was accepted (it sorts after every date, so the
+    service ran for ever). Every calendar row's start_date and end_date is now a day of the calendar."""
+    p = _gtfs_scenario(tmp_path, '"2026-12-15"')
+    cal = tmp_path / "feed/calendar.txt"
+    cal.write_text(cal.read_text().replace("20260101,20261231\nWE", "20260101,abc\nWE"))
+    res = _cli("validate", p)
+    assert res.exit_code == 2 and "calendar.txt: row 2.end_date: must be a day of the calendar YYYYMMDD" in res.output
