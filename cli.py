@@ -82,6 +82,14 @@ def _clock_option(name: str, value: str | None) -> float | None:
     return t_s
 
 
+def _warn(warnings: list, shown: set[str]) -> None:
+    """Print each warning (``FILE: field: warning: ...``) once to stderr."""
+    for w in warnings:
+        if str(w) not in shown:
+            shown.add(str(w))
+            typer.echo(str(w), err=True)
+
+
 @app.command()
 def run(
     scenario: Annotated[Path, typer.Argument(help="scenario YAML file")],
@@ -99,8 +107,9 @@ def run(
     import time
 
     from railnet import load_scenario, simulate
-    from railnet.cliutil import progress_bar
+    from railnet.cliutil import LONG_RUN_S, progress_bar
     from railnet.io.rundir import Interrupted, RunStaging
+    from railnet.scenario import check_budget
 
     if fmt not in ("parquet", "csv"):
         _fail(InputError.single("--format", "", f"must be parquet or csv, got {fmt!r}"))
@@ -110,15 +119,21 @@ def run(
     if out.exists() and not out.is_dir():
         _fail(InputError.single("--out", "", f"must be a directory, {out} is a file"))
     t0 = time.perf_counter()
-    out_existed = out.exists()
     staging = RunStaging(out)
     try:
-        scn = load_scenario(scenario)
         try:
-            staging.open()  # tables stream into DIR/.railnet-staging-<run id>, moved in as one set at the end
+            staging.open()  # first: a busy or unusable --out fails at once; tables stream into the staging dir
             for note in staging.cleaned:
                 typer.echo(f"{out}: {note} (left by an earlier killed run)", err=True)
-            with progress_bar(until or None) as progress:
+            scn = load_scenario(scenario)
+            _warn(scn.warnings, set())
+            total_s = until
+            if getattr(scn, "station", None) is None:  # a station scenario's bounds are its engine's
+                size = check_budget(scn, dt, until)  # every bound before anything is allocated
+                total_s = size.horizon_s
+                if size.estimate_s >= LONG_RUN_S:
+                    typer.echo(f"{scenario}: {size}; progress on stderr", err=True)
+            with progress_bar(total_s) as progress:
                 res = simulate(scn, dt_s=dt, until_s=until if until is not None else scn.spec.until_s,
                                progress=progress, tables=staging.store(fmt))
             res.summary["wall_s"] = time.perf_counter() - t0
@@ -127,8 +142,7 @@ def run(
         finally:
             staging.close()
     except InputError as exc:
-        if not out_existed and out.is_dir() and not any(out.iterdir()):
-            out.rmdir()  # a run refused before it wrote anything leaves no directory behind
+        staging.remove_created()  # a run refused before it wrote anything leaves no directory behind
         _fail(exc)
     except OSError as exc:
         typer.echo(f"{out}: cannot write the results: {exc.strerror or exc}", err=True)
@@ -150,9 +164,12 @@ def validate(files: Annotated[list[Path], typer.Argument(help="input files (kind
     from railnet.scenario import validate_file
 
     bad: list[InputError] = []
+    shown: set[str] = set()
     for f in files:
         try:
-            kind = validate_file(f)
+            warnings: list = []
+            kind = validate_file(f, warnings)
+            _warn(warnings, shown)
             typer.echo(f"{f}: valid {kind}")
         except InputError as exc:
             bad.append(exc)
