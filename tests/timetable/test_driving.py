@@ -217,7 +217,9 @@ def test_eco_braking_only_where_the_timetable_leaves_time(tt):  # noqa: F811
         res = _run(tt, [service(stops=[{"stop": "A", "departure": "07:00"}, {"stop": "C", "arrival": arrival}],
                                 style=style)])
         out[name] = (*_brake_share_and_time(res, "S1"), res.stops.set_index("stop").loc["C", "delay_s"])
-    assert out["eco_spare"][0] > 0.98 and out["service_spare"][0] < 0.5
+    # the service-braking train spends its spare time coasting (down to 30 km/h at most), so it brakes from a lower
+    # speed than at minimum time, where the electric brake covers more: still well short of eco braking
+    assert out["eco_spare"][0] > 0.98 and out["service_spare"][0] < 0.7
     assert abs(out["eco_spare"][2]) < 2.5 and abs(out["service_spare"][2]) < 2.5
     assert out["eco_tight"] == pytest.approx(out["service_tight"], rel=1e-9)
 
