@@ -198,6 +198,8 @@ class Engine:
         st, book = self.state, self.book
         not_departed = [self.ids[i] for i in np.flatnonzero(st.status == WAITING)]
         tables = self.recorder.close()
+        for t, i, name, pos, detail in self.safety.events():  # trains that shared track: loud, in the event log too
+            self.log.events.append(TrainEvent(t, self.ids[i], name, pos, float(st.v[i]) * np.nan, detail))
         events = sorted(self.log.events + self.signalling_events(), key=lambda e: e.t_s)
         return EngineOutput(
             trains=tables["trains"], ledger=self.ledger,

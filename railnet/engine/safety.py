@@ -118,6 +118,12 @@ class SafetyMonitor:
         """The Python step's call (the compiled loop calls :func:`monitor_tick` itself)."""
         monitor_tick(self.arrays, float(t_s), status, start_c, s, v)
 
+    def events(self) -> list[tuple[float, int, str, float, str]]:
+        """One ``overlap`` event per logged episode: (t_s, train index, event, position_m, detail)."""
+        m = self.arrays
+        return [(float(r[0]), int(r[1]), "overlap", float(r[4]),
+                 f"overlaps {self.ids[int(r[2])]} by {r[3]:.1f} m") for r in m.log[: int(m.i[2])]]
+
     def summary(self, event_names: list[str]) -> dict:
         """``safety`` keys (docs/outputs.md) from the monitor and the run's event names."""
         m = self.arrays

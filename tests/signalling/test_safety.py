@@ -127,6 +127,8 @@ def test_without_signalling_overlaps_are_reported(tmp_path):
     assert sorted(sf["overlap_details"][0]["trains"]) == ["S00", "S01"]
     assert table_overlaps(res.trains)[0] > 0
     assert "without signalling" in safety_warning(sf)
+    ov = res.events[res.events["event"] == "overlap"]
+    assert len(ov) == sf["overlap_episodes"] >= 1 and ov["detail"].iloc[0].startswith("overlaps S0")
 
 
 def test_a_terminus_start_behind_a_standing_train(tmp_path):
