@@ -107,3 +107,31 @@ def test_consist_adhesive_fraction_from_units():
     v = railnet.load_vehicle(railnet.paths.rollingstock_dir() / "e464_5vivalto.yaml")
     total = sum(u.count * u.mass_t for u in v.units)
     assert v.adhesive_fraction == pytest.approx(72.0 / total)
+
+
+@pytest.mark.parametrize("blending", ["electric_request", "electric_first", "proportional", "pneumatic_only"])
+def test_etcs_service_brake_is_the_vehicles_full_service_brake_whatever_the_blending(blending):
+    """An ETCS service brake intervention brakes at the vehicle's service deceleration (the E464's 0.65 m/s2 at
+    117 km/h), blended as its brakes are; with ``electric_request`` it is not a fraction of the electric curve."""
+    from dataclasses import replace
+
+    from railnet.physics.forces import SERVICE_BRAKE_REQUEST
+    from railnet.units import KMH
+
+    q = VehicleParams.from_model(railnet.load_vehicle(railnet.paths.rollingstock_dir() / "e464_5vivalto.yaml"))
+    fl = Fleet([replace(q, blending=blending)])
+    f = one(fl, 117.0 * KMH, -np.inf, request=SERVICE_BRAKE_REQUEST)
+    brake = f.brake_electric_n[0] + f.brake_pneumatic_n[0]
+    assert brake / q.inertial_mass_kg == pytest.approx(q.service_deceleration_mps2, rel=1e-12)
+    assert f.tractive_n[0] == 0.0
+    electric = q.electric_brake.force_n(np.array([117.0 * KMH]))[0]
+    if blending in ("electric_request", "electric_first"):
+        assert f.brake_electric_n[0] == pytest.approx(electric, rel=1e-9)
+    elif blending == "pneumatic_only":
+        assert f.brake_electric_n[0] == 0.0
+    else:
+        assert 0.0 < f.brake_electric_n[0] < electric
+    # the driver's full request with electric_request is only the electric curve (thesis percen_fren)
+    if blending == "electric_request":
+        r = one(fl, 117.0 * KMH, np.nan, request=1.0)
+        assert (r.brake_electric_n[0] + r.brake_pneumatic_n[0]) == pytest.approx(electric, rel=1e-9)

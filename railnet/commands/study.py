@@ -307,8 +307,11 @@ def signalling(
                                      out / f"signalling_slowdown_{v}.png", "energy [kWh]",
                                      f"{v}: a sudden slowdown (Figs 4.44-4.46)"))
                 for x in g.itertuples():
-                    typer.echo(f"{v} slowdown by {x.handled_by}: recovered {x.regen_to_line_kwh:.0f} kWh, pneumatic "
+                    typer.echo(f"{v} slowdown by {x.handled_by}: {x.service_interventions} service and "
+                               f"{x.emergency_interventions} emergency interventions; traction "
+                               f"{x.traction_kwh:.0f} kWh, recovered {x.regen_to_line_kwh:.1f} kWh, pneumatic "
                                f"{x.pneumatic_brake_kwh:.0f} kWh")
+                typer.echo(sg.slowdown_verdict(v, t))
     typer.echo(f"{len(cases)} runs in {time.perf_counter() - t0:.1f} s on {runner.describe()}: {len(figs)} figures "
                f"in {out}")
 

@@ -3,7 +3,8 @@
 Each step, before the forces are final: the block system gives every train its end of authority (EOA) and
 supervised location, active constraints (red signals, temporary speed restrictions, emergency stops); the
 supervisor computes the braking-curve limits and statuses; the driver follows the lower of the mission command and
-the permitted speed; interventions override him (service: full blended brake; emergency: pneumatic only).
+the permitted speed; interventions override him (service: the vehicle's full service brake; emergency: pneumatic
+only).
 """
 
 from __future__ import annotations
@@ -38,7 +39,8 @@ T_BRAKE_SERVICE_S = 3.0
 
 @dataclass
 class SignalCommand:
-    """Per train: acceleration command [m/s2], full service brake (NaN or 1), emergency brake (bool)."""
+    """Per train: acceleration command [m/s2], full service brake (NaN or SERVICE_BRAKE_REQUEST), emergency brake
+    (bool)."""
 
     a_cmd_mps2: np.ndarray
     brake_request: np.ndarray

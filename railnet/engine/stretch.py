@@ -467,7 +467,7 @@ def _empty_sup(n: int) -> sigc.SupArrays:
 
 def _empty_drv(n: int) -> sigc.DrvArrays:
     f1, b1 = np.zeros(0), np.zeros(0, np.bool_)
-    return sigc.DrvArrays(f1, b1, f1, f1, f1, f1, b1, b1)
+    return sigc.DrvArrays(f1, b1, f1, f1, f1, f1, f1, f1, f1, f1, b1, b1)
 
 
 class StretchRunner:

@@ -216,6 +216,12 @@ class DriverOptions(Strict):
                                   "service deceleration (what the block layout and the mission driver assume)")
     margin_kmh: NonNeg = 0.0
     stop_margin_m: NonNeg = 2.0
+    release_margin_kmh: NonNeg = Field(
+        default=5.0, description="after a service brake intervention is released the driver re-applies traction only "
+                                 "this far below the permitted speed [km/h]")
+    traction_ramp_mps3: Pos = Field(
+        default=0.05, description="after a service brake intervention the driver's acceleration command rises from "
+                                  "0 at this rate [m/s3]")
 
 
 class _Timed(Strict):

@@ -2,7 +2,8 @@
 
 Commands are per train: a desired acceleration (``a_cmd``; +inf = full traction, -inf = full brake), or
 a fixed braking request (Eq 4.1, fraction of the available braking effort, or of the electric brake curve with
-the ``electric_request`` blending; NaN when not used), or
+the ``electric_request`` blending; NaN when not used; :data:`SERVICE_BRAKE_REQUEST`: the ETCS service brake,
+:func:`service_brake_n`), or
 coasting, or holding at standstill. The result is the force set that acts, constant over the phase.
 Compiled with numba: :func:`forces_one` is the scalar law, :func:`resolve` the vectorised entry point.
 """
@@ -23,6 +24,7 @@ from railnet.physics.vehicle import (
     P_DA,
     P_DB,
     P_DC,
+    P_DECEL,
     P_EPK,
     P_EREQ,
     P_F0,
@@ -47,6 +49,18 @@ from railnet.units import G_MPS2
 # available brake [N]
 F_T, F_EB, F_PB, F_R, F_G, F_A, F_BAV = range(7)
 N_FORCE = 7
+
+#: the brake request of an ETCS service brake intervention: the vehicle's full service brake (:func:`service_brake_n`)
+SERVICE_BRAKE_REQUEST = np.inf
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def service_brake_n(P: np.ndarray, available_n: float) -> float:
+    """The vehicle's full service brake [N]: its service deceleration over its inertial mass (what the ETCS train
+    data's service brake assumes), within the available braking effort ``available_n`` [N]. It is blended as the
+    vehicle's brakes are (electric first or proportional, pneumatic only) whatever rule the driver's braking
+    requests follow (``electric_request``)."""
+    return min(P[P_MI] * P[P_DECEL], available_n)
 
 
 @njit(cache=True, error_model="numpy")
@@ -99,7 +113,10 @@ def forces_one(P: np.ndarray, trac_row: np.ndarray, trac_tv: np.ndarray, trac_tf
         need = 0.0
     ft = min(max(need, 0.0), t_av)
     brake = min(max(-need, 0.0), b_av)
-    if not np.isnan(request):
+    if request == SERVICE_BRAKE_REQUEST:
+        brake = service_brake_n(P, b_av)
+        ft = 0.0
+    elif not np.isnan(request):
         brake = min(max(request, 0.0), 1.0) * b_av
         ft = 0.0
         if P[P_EREQ] > 0:

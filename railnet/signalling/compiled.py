@@ -25,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from railnet.physics.forces import SERVICE_BRAKE_REQUEST
 from railnet.signalling.blocks import CONVENTIONAL, _block_step
 from railnet.signalling.driver_model import _drive
 from railnet.signalling.supervision import (
@@ -154,14 +155,18 @@ class DrvArrays(NamedTuple):
     decel: np.ndarray
     margin: np.ndarray
     stop_margin: np.ndarray
+    release_margin: np.ndarray
+    ramp: np.ndarray
     cue_since: np.ndarray
+    sb_t: np.ndarray
+    sb_perm: np.ndarray
     engaged: np.ndarray
     alert: np.ndarray
 
 
 class SigOut(NamedTuple):
-    """Per train: acceleration command [m/s2], service brake request (NaN or 1), emergency brake, whether the
-    signalling changes the mission command (as :class:`railnet.engine.signalling.SignalCommand`)."""
+    """Per train: acceleration command [m/s2], service brake request (NaN or SERVICE_BRAKE_REQUEST), emergency
+    brake, whether the signalling changes the mission command (as :class:`railnet.engine.signalling.SignalCommand`)."""
 
     a_cmd: np.ndarray
     request: np.ndarray
@@ -220,14 +225,16 @@ def sup_arrays(sp) -> SupArrays:
 
 def drv_arrays(d) -> DrvArrays:
     """The arrays of a :class:`DriverModel` (its state arrays, not copies)."""
-    return DrvArrays(d.reaction_s, d.late, d.decel, d.margin, d.stop_margin, d.cue_since, d.engaged, d.alert)
+    return DrvArrays(d.reaction_s, d.late, d.decel, d.margin, d.stop_margin, d.release_margin, d.ramp, d.cue_since,
+                     d.sb_t, d.sb_perm, d.engaged, d.alert)
 
 
 def state_arrays(B: BlockArrays, S: SupArrays, D: DrvArrays) -> tuple:
     """What :func:`signal_step` writes besides caches, grouped by type (float, int, bool 1-D): a rollback
     restores these."""
-    return ((S.tsm_x, D.cue_since), (B.last_board, B.passed, B.entry_lay, B.entry_own, B.aspects, S.tsm_kind,
-                                     S.intervention, S.zone, S.status),
+    return ((S.tsm_x, D.cue_since, D.sb_t, D.sb_perm),
+            (B.last_board, B.passed, B.entry_lay, B.entry_own, B.aspects, S.tsm_kind, S.intervention, S.zone,
+             S.status),
             (B.spad, B.entry_held, S.trip, D.engaged, D.alert))
 
 
@@ -370,7 +377,8 @@ def signal_step(t_s, s, v, head, present, on_track, nxt, a_mis, dt, has_blocks, 
     a_drv = np.empty(n)
     lim_out = np.empty(n)
     _drive(t_s, s, v, a_mis, max(dt, 1e-6), act, perm, perm_a, status, new, eoa, info, D.reaction, D.late, D.decel,
-           D.margin, D.stop_margin, D.cue_since, D.engaged, D.alert, a_drv, lim_out)
+           D.margin, D.stop_margin, D.release_margin, D.ramp, D.cue_since, D.sb_t, D.sb_perm, D.engaged, D.alert, a_drv,
+           lim_out)
     for i in range(n):
         S.intervention[i] = new[i]
         S.zone[i] = zone[i]
@@ -379,7 +387,7 @@ def signal_step(t_s, s, v, head, present, on_track, nxt, a_mis, dt, has_blocks, 
         eb = new[i] == EMERGENCY_BRAKE
         a = -np.inf if (sb or eb) else a_drv[i]
         out.a_cmd[i] = a
-        out.request[i] = 1.0 if sb else np.nan
+        out.request[i] = SERVICE_BRAKE_REQUEST if sb else np.nan
         out.emergency[i] = eb
         out.changed[i] = present[i] and (a < a_mis[i] - 1e-9 or sb or eb)
     return X_NONE

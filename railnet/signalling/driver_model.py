@@ -18,9 +18,18 @@ lowers it where the signalling profile is more restrictive:
 - a *late* driver ignores the supervision until the Warning (or an intervention) has been shown for
   ``reaction_s``; from then on he is alert and drives as a normal driver until the supervision is back to Normal.
   Outside ETCS supervision (conventional signalling) he reacts only once he is already above his own stopping curve.
+- after a *service brake intervention* is released every driver (a late one too: nobody misses his train braking
+  by itself) is alert and drives as a normal driver, aiming ``release_margin_mps`` below the permitted speed, and
+  ramps his acceleration command up from 0 at ``traction_ramp_mps3`` from the last intervention step (and brakes
+  onto that margin at no more than his own stopping deceleration, not in one step, unless the permitted curve
+  itself needs more); this lasts
+  while the permitted speed stays at or below its value at the intervention (the restriction or target that caused
+  it) and ends at standstill. So an intervention is followed by the driver's own braking onto the curve, not by full
+  traction into the next intervention.
 
-Interventions override the driver (:func:`brake_commands`): a service brake intervention is a full service brake
-request (blended, regenerative first), an emergency intervention the pneumatic emergency brake alone.
+Interventions override the driver (:func:`brake_commands`): a service brake intervention is the vehicle's full
+service brake (:func:`railnet.physics.forces.service_brake_n`: its service deceleration, blended as its brakes are,
+whatever rule the driver's braking requests follow), an emergency intervention the pneumatic emergency brake alone.
 """
 
 from __future__ import annotations
@@ -31,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from railnet.physics.forces import SERVICE_BRAKE_REQUEST
 from railnet.signalling.supervision import EMERGENCY_BRAKE, INDICATION, NORMAL, SERVICE_BRAKE, WARNING, SupervisionState
 
 
@@ -47,14 +57,18 @@ class DriverSpec:
     stop_deceleration_mps2: float = 0.5
     margin_mps: float = 0.0
     stop_margin_m: float = 2.0
+    release_margin_mps: float = 5.0 / 3.6
+    traction_ramp_mps3: float = 0.05
 
     def __post_init__(self) -> None:
         if self.reaction_s < 0:
             raise DriverError("reaction_s must be >= 0")
         if self.stop_deceleration_mps2 <= 0:
             raise DriverError("stop_deceleration_mps2 must be > 0")
-        if self.margin_mps < 0 or self.stop_margin_m < 0:
-            raise DriverError("margin_mps and stop_margin_m must be >= 0")
+        if self.margin_mps < 0 or self.stop_margin_m < 0 or self.release_margin_mps < 0:
+            raise DriverError("margin_mps, stop_margin_m and release_margin_mps must be >= 0")
+        if self.traction_ramp_mps3 <= 0:
+            raise DriverError("traction_ramp_mps3 must be > 0")
 
 
 @dataclass
@@ -82,7 +96,13 @@ class DriverModel:
         self.decel = np.array([d.stop_deceleration_mps2 for d in self.specs], dtype=float)
         self.margin = np.array([d.margin_mps for d in self.specs], dtype=float)
         self.stop_margin = np.array([d.stop_margin_m for d in self.specs], dtype=float)
+        self.release_margin = np.array([d.release_margin_mps for d in self.specs], dtype=float)
+        self.ramp = np.array([d.traction_ramp_mps3 for d in self.specs], dtype=float)
         self.cue_since = np.full(n, np.nan)
+        # the last step [s] of the last service brake intervention (NaN: none in force) and the permitted speed
+        # [m/s] then
+        self.sb_t = np.full(n, np.nan)
+        self.sb_perm = np.full(n, np.nan)
         self.engaged = np.zeros(n, dtype=bool)
         self.alert = np.zeros(n, dtype=bool)
 
@@ -117,25 +137,35 @@ class DriverModel:
         a_cmd, lim = np.empty(n), np.empty(n)
         _drive(float(t_s), s, v, a_mis, tau, np.asarray(act, dtype=np.bool_), np.asarray(perm, dtype=float),
                np.asarray(perm_a, dtype=float), np.asarray(status, dtype=np.int64), np.asarray(interv, dtype=np.int64),
-               eoa, info, self.reaction_s, self.late, self.decel, self.margin, self.stop_margin, self.cue_since,
-               self.engaged, self.alert, a_cmd, lim)
+               eoa, info, self.reaction_s, self.late, self.decel, self.margin, self.stop_margin, self.release_margin,
+               self.ramp, self.cue_since, self.sb_t, self.sb_perm, self.engaged, self.alert, a_cmd, lim)
         return DriverCommand(a_cmd, self.engaged.copy(), lim)
 
 
 @njit(cache=True, error_model="numpy")
 def _drive(t_s, s, v, a_mis, tau, act, perm, perm_a, status, interv, eoa, info, reaction, late, decel, margin,
-           stop_margin, cue_since, engaged, alert, a_cmd, lim_out):  # pragma: no cover - compiled
+           stop_margin, release_margin, ramp, cue_since, sb_t, sb_perm, engaged, alert, a_cmd,
+           lim_out):  # pragma: no cover - compiled
     """The driver of every train (see the module docstring); reaction state updated in place."""
     for i in range(s.shape[0]):
         vi, d = v[i], decel[i]
+        if interv[i] == SERVICE_BRAKE:
+            sb_t[i] = t_s
+            sb_perm[i] = perm[i] if act[i] else np.inf
+        elif sb_t[i] == sb_t[i] and (vi <= 0.0 or (act[i] and perm[i] > sb_perm[i] + 1e-9)):
+            sb_t[i] = np.nan  # the restriction or target of the intervention is passed, or the train stopped
+        post = sb_t[i] == sb_t[i] and interv[i] == 0  # released
+        mg = margin[i] + release_margin[i] if post else margin[i]
         stop_at = eoa[i] - stop_margin[i]
         lim_now = np.sqrt(2.0 * d * max(stop_at - s[i], 0.0))
         lim_ahead = np.sqrt(2.0 * d * max(stop_at - s[i] - vi * tau, 0.0))
         own_cue = np.sqrt(2.0 * d * max(stop_at - s[i] - vi * (tau + reaction[i]), 0.0)) < vi
         st = NORMAL
+        a_curve = -np.inf  # the braking the permitted curve itself needs (without the release margin)
         if act[i]:
-            lim_now = min(lim_now, max(perm[i] - margin[i], 0.0))
-            lim_ahead = min(lim_ahead, max(perm_a[i] - margin[i], 0.0))
+            a_curve = (min(lim_ahead, max(perm_a[i] - margin[i], 0.0)) - vi) / tau
+            lim_now = min(lim_now, max(perm[i] - mg, 0.0))
+            lim_ahead = min(lim_ahead, max(perm_a[i] - mg, 0.0))
             st = status[i]
         a_sig = (lim_ahead - vi) / tau if np.isfinite(lim_ahead) else np.inf
         x = info[i]
@@ -157,13 +187,13 @@ def _drive(t_s, s, v, a_mis, tau, act, perm, perm_a, status, interv, eoa, info, 
         else:
             cue_since[i] = np.nan
         reacted = cue and (t_s - cue_since[i] >= reaction[i] - 1e-9)
-        al = alert[i] or (late[i] and reacted)
+        al = alert[i] or (late[i] and reacted) or post
         if late[i]:
             eng = al and cue_normal
         else:
-            eng = cue_normal and (reacted or engaged[i])
+            eng = cue_normal and (reacted or engaged[i] or post)
         # back to Normal supervision with nothing binding: the late driver is inattentive again
-        if st == NORMAL and not need and interv[i] == 0:
+        if st == NORMAL and not need and interv[i] == 0 and not post:
             al = False
         alert[i] = al
         engaged[i] = eng
@@ -171,7 +201,10 @@ def _drive(t_s, s, v, a_mis, tau, act, perm, perm_a, status, interv, eoa, info, 
         # late driver only when starting: nobody starts against a stop aspect)
         no_push = (not late[i]) or al or vi < 0.1
         a_free = min(a_mis[i], max(a_sig, 0.0)) if no_push else a_mis[i]
-        a_cmd[i] = min(a_mis[i], a_sig) if eng else a_free
+        a = min(a_mis[i], a_sig) if eng else a_free
+        if post:  # notching up again after the intervention; braking onto the margin at his own deceleration
+            a = max(min(a, ramp[i] * (t_s - sb_t[i])), min(a_curve, -d))
+        a_cmd[i] = a
         lim_out[i] = lim_now
 
 
@@ -179,13 +212,13 @@ def brake_commands(a_cmd_mps2: np.ndarray, supervision: SupervisionState | None
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Apply the interventions to the driver's command.
 
-    Returns (a_cmd [m/s2], brake_request [NaN or 1.0: full blended service brake], emergency [bool: pneumatic
-    emergency brake only]) as the engine's force resolution takes them.
+    Returns (a_cmd [m/s2], brake_request [NaN or :data:`~railnet.physics.forces.SERVICE_BRAKE_REQUEST`: the full
+    service brake], emergency [bool: pneumatic emergency brake only]) as the engine's force resolution takes them.
     """
     a = np.asarray(a_cmd_mps2, dtype=float)
     if supervision is None:
         return a.copy(), np.full(len(a), np.nan), np.zeros(len(a), dtype=bool)
     sb = supervision.intervention == SERVICE_BRAKE
     eb = supervision.intervention == EMERGENCY_BRAKE
-    request = np.where(sb, 1.0, np.nan)
+    request = np.where(sb, SERVICE_BRAKE_REQUEST, np.nan)
     return np.where(sb | eb, -np.inf, a), request, eb

@@ -49,7 +49,8 @@ def driver_spec(opts: DriverOptions, run_id: str, service_deceleration_mps2: flo
     """The driver of run ``run_id``; ``service_deceleration_mps2`` is his vehicle's (the default braking)."""
     d = opts.stop_deceleration_mps2 if opts.stop_deceleration_mps2 is not None else service_deceleration_mps2
     return DriverSpec(reaction_s=opts.reaction_s, late=opts.late or run_id in opts.late_trains,
-                      stop_deceleration_mps2=d, margin_mps=opts.margin_kmh * KMH, stop_margin_m=opts.stop_margin_m)
+                      stop_deceleration_mps2=d, margin_mps=opts.margin_kmh * KMH, stop_margin_m=opts.stop_margin_m,
+                      release_margin_mps=opts.release_margin_kmh * KMH, traction_ramp_mps3=opts.traction_ramp_mps3)
 
 
 def build_constraints(sc: ScenarioSignalling) -> list[RedSignal | SpeedRestriction | EmergencyStop]:

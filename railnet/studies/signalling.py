@@ -73,7 +73,8 @@ def run_file(path: str, planned_train: str | None = None) -> dict[str, float]:
     # an emergency stop is logged as an emergency_brake event, a supervision EBI as a status change (or both)
     ebi = (status.str.startswith("EBI") & status.str.endswith("Intervention")).sum()
     out["emergency_interventions"] = int(max((ev["event"] == "emergency_brake").sum(), ebi))
-    out["service_interventions"] = int((status.str.startswith("SBI") & status.str.endswith("Intervention")).sum())
+    # every service brake intervention, whichever curve triggered it (target, ceiling)
+    out["service_interventions"] = int((ev["event"] == "service_brake").sum())
     out["recovered_pct_of_traction"] = 100.0 * out["regen_to_line_kwh"] / max(out["traction_kwh"], 1e-9)
     tr = res.trains
     dt = float(res.summary["dt_s"])
@@ -366,3 +367,20 @@ def slowdown_cases(vehicle: str, work: Path, route: str = "short", slowdown_kmh:
         doc["signalling"] = sig
         cases.append(({"vehicle": vehicle, "handled_by": how}, _write(doc, work / f"{doc['name']}.yaml")))
     return cases
+
+
+def slowdown_verdict(vehicle: str, table) -> str:
+    """One sentence on the slowdown cases of ``vehicle`` (a table indexed by ``handled_by``): how much a service
+    and an emergency intervention recover against the driver's own braking (thesis 4.5: an intervention cuts the
+    recovery), with the measured figures, whichever way they go."""
+    drv = float(table.loc["driver", "regen_to_line_kwh"])
+    parts = []
+    for how, name in (("service_intervention", "a service brake intervention"),
+                      ("emergency_intervention", "an emergency intervention")):
+        if how not in table.index:
+            continue
+        x = float(table.loc[how, "regen_to_line_kwh"])
+        word = "less" if x < drv else "not less"
+        parts.append(f"with {name} the train recovers {word} than with the driver's own braking ({x:.1f} kWh "
+                     f"against {drv:.1f}, {100.0 * (x - drv) / max(drv, 1e-9):+.0f} %)")
+    return f"{vehicle} slowdown: " + "; ".join(parts) + "."

@@ -180,6 +180,15 @@ def test_compiled_signalling_same_as_python_step_at_a_red_signal(monkeypatch, fi
     _assert_same(py, cl, r, "emergency_brake", "release", "signal_aspect")
 
 
+def test_compiled_signalling_same_as_python_step_after_a_service_intervention(monkeypatch, files):
+    """A late driver meets a speed restriction: a service brake intervention, its release, then the driver's own
+    braking and ramped traction below the permitted speed less his release margin."""
+    from test_signalling_engine import restriction_ahead
+
+    py, cl, r = _both(monkeypatch, restriction_ahead(files, late=True))
+    _assert_same(py, cl, r, "service_brake", "release")
+
+
 def test_compiled_signalling_same_as_python_step_with_emergency_stops(monkeypatch, files):
     """An unconditional emergency stop for one train and a conditional one (at a location) for the other, then
     supervised station stops."""

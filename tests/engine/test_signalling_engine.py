@@ -87,6 +87,42 @@ def test_service_intervention_recovers_less_than_the_drivers_own_braking(files):
     assert normal.summary["trains"]["T1"]["brake_pneumatic_mj"] < late.summary["trains"]["T1"]["brake_pneumatic_mj"]
 
 
+def restriction_ahead(files, late: bool, dt_s: float = 1.0):
+    """A 100 km/h restriction over km 30-32 appearing 4 km ahead of a 160 km/h train (ETCS L2); ``late``: a driver
+    who reacts 30 s after the Warning, so that the on-board intervenes with its service brake."""
+    veh = {**SIMPLE_VEHICLE, "max_speed_kmh": 160.0}
+    runs = [timetable_run()]
+    free = railnet.simulate(railnet.load_scenario(files.scenario(runs, line=signalled_line(), vehicle=veh,
+                                                                 signalling={"enabled": True}, dt_s=dt_s)))
+    tr = free.trains
+    t_see = float(tr[tr["position_m"] >= 26000.0]["t_s"].min())
+    sig = {"enabled": True, "constraints": [{"kind": "speed_restriction", "track": "1", "from_km": 30.0,
+                                             "to_km": 32.0, "speed_kmh": 100.0, "from_s": t_see}]}
+    if late:
+        sig["driver"] = {"late": True, "reaction_s": 30.0}
+    return files.scenario(runs, line=signalled_line(), vehicle=veh, signalling=sig, dt_s=dt_s)
+
+
+def test_a_service_intervention_is_followed_by_the_drivers_own_driving_not_by_another(files):
+    """Once the service brake is released the driver (late or not: he felt it) re-applies traction only below the
+    permitted speed less his release margin, ramping it up; one intervention, no emergency brake, and the train
+    runs through the restriction below 100 - 5 km/h."""
+    from railnet.signalling.driver_model import DriverSpec
+
+    res = railnet.simulate(railnet.load_scenario(restriction_ahead(files, late=True)))
+    ev = res.events
+    kinds = ev["event"].value_counts()
+    assert kinds.get("service_brake", 0) == 1 and kinds.get("release", 0) == 1
+    assert kinds.get("emergency_brake", 0) == 0 and kinds.get("trip", 0) == 0
+    t_rel = float(ev[ev["event"] == "release"]["t_s"].iloc[0])
+    tr = res.trains
+    inside = tr[(tr["position_m"] >= 30000.0) & (tr["position_m"] <= 32000.0 - 200.0)]
+    assert len(inside) > 30 and inside["speed_mps"].max() * 3.6 <= 95.0 + 1e-6
+    ramp = DriverSpec().traction_ramp_mps3
+    after = tr[(tr["t_s"] > t_rel) & (tr["t_s"] < t_rel + 30.0)]
+    assert (after["accel_mps2"] <= ramp * (after["t_s"] - t_rel + 1.0) + 1e-9).all()
+
+
 def test_bad_signalling_data_is_an_input_error(files, tmp_path):
     line = signalled_line()
     line["signalling"]["tracks"][0]["sections"] = [{"from_km": 10.0, "to_km": 5.0, "system": "etcs_l2"}]

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from test_supervision_harness import PointTrain, simulate
 
+from railnet.physics.forces import SERVICE_BRAKE_REQUEST
 from railnet.signalling.driver_model import DriverError, DriverModel, DriverSpec, brake_commands
 from railnet.signalling.supervision import (
     EMERGENCY_BRAKE,
@@ -54,7 +55,7 @@ def test_brake_commands():
     a, req, emg = brake_commands(np.array([0.3, 0.3, 0.3]), SupervisionState(
         *[np.zeros(3)] * 7, np.zeros(3), np.zeros(3), np.array([NO_BRAKE, SERVICE_BRAKE, EMERGENCY_BRAKE]),
         np.zeros(3), np.zeros(3), np.ones(3, dtype=bool)))
-    assert a[0] == 0.3 and np.isnan(req[0]) and req[1] == 1.0 and list(emg) == [False, False, True]
+    assert a[0] == 0.3 and np.isnan(req[0]) and req[1] == SERVICE_BRAKE_REQUEST and list(emg) == [False, False, True]
 
 
 def test_mission_below_permitted_is_followed_exactly_with_signalling_on():

@@ -32,6 +32,25 @@ def test_emergency_interventions_save_less(tmp_path):
     assert r1["pneumatic_brake_kwh"] > r0["pneumatic_brake_kwh"]
 
 
+@pytest.mark.parametrize("vehicle", ["e464", "etr1000"])
+def test_slowdown_one_service_intervention_recovers_less_than_the_driver(tmp_path, vehicle):
+    """Figs 4.44-4.46: the late driver gets one service brake intervention (no release into full traction and the
+    next intervention, no emergency brake: the E464 with electric_request blending brakes at its 0.65 m/s2 service
+    brake, not its electric brake alone) and recovers less than the driver braking himself; the emergency
+    intervention less still (thesis 4.5)."""
+    r = {lab["handled_by"]: sg.run_file(f) for lab, f in sg.slowdown_cases(vehicle, tmp_path)}
+    drv, sb, eb = r["driver"], r["service_intervention"], r["emergency_intervention"]
+    assert (drv["service_interventions"], drv["emergency_interventions"]) == (0, 0)
+    assert (sb["service_interventions"], sb["emergency_interventions"]) == (1, 0)
+    assert (eb["service_interventions"], eb["emergency_interventions"]) == (0, 1)
+    assert eb["regen_to_line_kwh"] < sb["regen_to_line_kwh"] < drv["regen_to_line_kwh"]
+    assert drv["pneumatic_brake_kwh"] < sb["pneumatic_brake_kwh"] < eb["pneumatic_brake_kwh"]
+    # the intervention costs little traction: the driver does not accelerate into it again
+    assert sb["traction_kwh"] < 1.05 * drv["traction_kwh"]
+    text = sg.slowdown_verdict(vehicle, pd.DataFrame.from_dict(r, orient="index"))
+    assert "service brake intervention the train recovers less" in text
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("vehicle", ["e464", "etr1000"])
 def test_more_interventions_save_less_on_every_route(tmp_path, vehicle):
