@@ -175,6 +175,22 @@ def _illinois(f: Callable[[float], float], a: float, fa: float, b: float, fb: fl
     return x
 
 
+#: the lowest cruise cap is ``min_cap_fraction`` of a section's top speed, or this [m/s] (30 km/h) where lower: a
+#: short section in a station approach given a generous time (4 km in 7 min) is driven at a yard speed rather
+#: than reaching its stop minutes early
+LOWEST_CAP_MPS = 30.0 / 3.6
+
+
+def section_top_speed(seg: Route) -> float:
+    """The highest speed limit [m/s] within a section (segment coordinate, 0 to its length): a segment's speed
+    profile covers the whole line, so the limits beyond its ends (250 km/h on the line for a 4 km section in a
+    100 km/h station approach) must not set its cruise caps."""
+    ms, mv = seg.mrsp_s_m, seg.mrsp_v_mps
+    ends = np.append(ms[1:], np.inf)
+    inside = (ms < seg.length_m) & (ends > 0.0) & np.isfinite(mv)
+    return float(np.max(mv[inside], initial=0.0))
+
+
 def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3, tol_s: float = 1.0,
                  max_iter: int = 20, coast_cap_fraction: float = 0.6, min_cap_fraction: float = 0.3
                  ) -> tuple[float, float, SectionPlan]:
@@ -183,8 +199,9 @@ def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3
     A target at or below the minimum running time: minimum-time running. Otherwise the supplement is spent,
     in this order: coasting (root finding on the coasting point between the end of
     acceleration and the stop); then a lower cruise speed with coasting from where it is reached (caps down
-    to ``coast_cap_fraction`` of the section's top speed); then a lower cruise speed alone, down to
-    ``min_cap_fraction`` (coasting from a low speed could stall short of the stop). The plan tabulates every
+    to ``coast_cap_fraction`` of the section's top speed, :func:`section_top_speed`); then a lower cruise speed
+    alone, down to ``min_cap_fraction`` or :data:`LOWEST_CAP_MPS` where lower (coasting from a low speed could
+    stall short of the stop). The plan tabulates every
     variant run, plus ``grid`` coasting points.
     """
     t_min, s_top = timer(seg)
@@ -214,9 +231,8 @@ def section_plan(seg: Route, target_s: float, timer: SegmentTimer, grid: int = 3
     x_best, cap_best = np.inf, np.inf
     t_lo = rows[(0, -lo)][0]
     if np.isfinite(target_s) and target_s > t_min + tol_s:
-        v_top = float(np.max(seg.mrsp_v_mps[np.isfinite(seg.mrsp_v_mps)], initial=0.0))
-        v_top = min(v_top, float(timer.top_speed(seg)))
-        c_mid, c_lo = coast_cap_fraction * v_top, min_cap_fraction * v_top
+        v_top = min(section_top_speed(seg), float(timer.top_speed(seg)))
+        c_mid, c_lo = coast_cap_fraction * v_top, min(min_cap_fraction * v_top, LOWEST_CAP_MPS)
         if t_lo >= target_s:
             x_best = lo if t_lo - target_s <= tol_s else _illinois(coast, lo, t_lo, hi, t_min, target_s, tol_s,
                                                                     max_iter)

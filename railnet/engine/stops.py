@@ -12,6 +12,8 @@ from railnet.model.scenario import Run, TimetableProfile
 STOP_COLUMNS = ["service_id", "stop", "platform", "scheduled_arrival_s", "actual_arrival_s", "scheduled_departure_s",
                 "actual_departure_s", "delay_s", "departure_delay_s"]
 WITHIN_MIN = (1, 3, 5)
+#: an arrival this much [s] or more before its scheduled time counts in ``early_arrivals``
+EARLY_S = 60.0
 
 
 def _nan(x: float | None) -> float:
@@ -57,8 +59,9 @@ def stops_table(runs: list[Run], stop_times: list[list[tuple[str, float, float]]
 
 
 def punctuality(stops: pd.DataFrame) -> dict[str, Any]:
-    """Arrival punctuality: shares within 1, 3 and 5 min (early counts as on time), mean and max delay [s],
-    and each service's delay at its terminus (None: it did not get there)."""
+    """Arrival punctuality: shares within 1, 3 and 5 min (early counts as on time), mean and max delay [s], early
+    arrivals reported apart (``early_arrivals``: :data:`EARLY_S` or more early; ``mean_earliness_s``: late counted
+    as 0), and each service's delay at its terminus (None: it did not get there)."""
     arr = stops[stops["scheduled_arrival_s"].notna()]
     reached = arr[arr["actual_arrival_s"].notna()]
     d = reached["delay_s"].to_numpy(dtype=float)
@@ -69,6 +72,8 @@ def punctuality(stops: pd.DataFrame) -> dict[str, Any]:
     out["mean_delay_s"] = float(d.mean()) if len(d) else None
     out["mean_lateness_s"] = float(np.maximum(d, 0.0).mean()) if len(d) else None
     out["max_delay_s"] = float(d.max()) if len(d) else None
+    out["early_arrivals"] = int(np.sum(d <= -EARLY_S))
+    out["mean_earliness_s"] = float(np.maximum(-d, 0.0).mean()) if len(d) else None
     term = arr.groupby("service_id", sort=False).tail(1)
     term_d = term["delay_s"].to_numpy(dtype=float)
     out["terminus"] = {"services": int(len(term)), "reached": int(np.isfinite(term_d).sum()),

@@ -382,7 +382,7 @@ def simulate_station(scn: StationScenario, progress: Callable[[float], None] | N
     has_net = parts.area.line.electrical is not None and parts.graph.tg.electrical is not None
     use_net = overrides.get("supply", ps.supply) == "auto" and has_net
     # with the network, the engine's own (ideal-supply) recorder is replaced: it must not open the run's tables
-    eng = Engine(scn.topology, vehicles, parts.virtual.routes, [r.depart_s for r in spec.runs],
+    eng = Engine(scn.topology, vehicles, scheduled_routes(scn, dt_s), [r.depart_s for r in spec.runs],
                  [r.id for r in spec.runs], replace(cfg, tables=None) if use_net else cfg)
     if use_net:
         _station_network(eng, parts, cfg)
@@ -412,6 +412,22 @@ def simulate_station(scn: StationScenario, progress: Callable[[float], None] | N
         "deadlock": ctl.deadlock,
     }
     return res
+
+
+def scheduled_routes(scn: StationScenario, dt_s: float) -> list:
+    """The services' routes on the virtual line driven to their scheduled running times (coasting points and
+    cruise caps of each section, and the plans for retiming at each departure), as a line timetable's are
+    (railnet.engine.planning): without them every service ran at minimum time and stood early at its platform."""
+    from railnet.engine.planning import Planner
+
+    parts = scn.station
+    assert parts is not None
+    planner = Planner(scn, dt_s)
+    out = []
+    for run, r in zip(scn.spec.runs, parts.virtual.routes, strict=True):
+        timed = r.sched_arrival_s is not None and np.isfinite(r.sched_arrival_s).any()
+        out.append(planner.scheduled(r, scn.vehicles[run.vehicle], run.depart_s) if timed else r)
+    return out
 
 
 def _station_network(eng, parts: StationParts, cfg) -> None:

@@ -172,3 +172,46 @@ def test_large_supplement_spent_cruising_lower(tt):  # noqa: F811
     st = res.stops.set_index("stop")
     assert st.loc["B", "delay_s"] == pytest.approx(0.0, abs=2.5)
     assert res.summary["trains"]["S1"]["max_speed_kmh"] < 200
+
+
+def test_short_sections_given_generous_times_keep_their_schedule(tmp_path):
+    """Firenze SMN - Campo di Marte (3.7 km, 189 s at minimum time) given 5 min, Roma Tiburtina - Termini (4.3 km,
+    215 s) given 7 min: each arrives within a few seconds of its schedule (they used to run at minimum time: the
+    cruise caps were fractions of the line's 250 km/h, not of the section's own limits). Given 8 min, Campo di
+    Marte is reached at the slowest cruise (30 km/h) a little early, and the train waits there."""
+    import yaml
+
+    from railnet.model.timetable import format_clock
+
+    def svc(sid, a, b, minutes):
+        return {"id": sid, "vehicle": "etr1000", "route": "1",
+                "stops": [{"stop": a, "departure": "07:00:00"},
+                          {"stop": b, "arrival": format_clock(T7 + 60.0 * minutes)}]}
+
+    doc = {"name": "short_sections", "topology": "direttissima", "dt_s": 1.0, "power": {"supply": "ideal"},
+           "vehicles": {"etr1000": {"file": "etr1000", "supply_system": "3kV_DC", "traction_power_kw": 9800}},
+           "timetable": {"services": [svc("SMN5", "Firenze SMN", "Firenze Campo di Marte", 5),
+                                      svc("TIB7", "Roma Tiburtina", "Roma Termini", 7),
+                                      svc("SMN8", "Firenze SMN", "Firenze Campo di Marte", 8)]}}
+    path = tmp_path / "short.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    res = simulate(load_scenario(path))
+    d = res.stops.dropna(subset=["scheduled_arrival_s"]).set_index("service_id")["delay_s"]
+    assert abs(d["SMN5"]) <= 3.0 and abs(d["TIB7"]) <= 3.0
+    assert -60.0 < d["SMN8"] < -5.0
+    p = res.summary["punctuality"]
+    assert p["early_arrivals"] == 0
+    assert p["mean_earliness_s"] == pytest.approx(np.maximum(-d.to_numpy(), 0.0).mean())
+
+
+def test_punctuality_reports_early_arrivals_apart():
+    import pandas as pd
+
+    st = pd.DataFrame({"service_id": ["a", "b", "c", "d"], "scheduled_arrival_s": [100.0, 100.0, 100.0, 100.0],
+                       "actual_arrival_s": [30.0, 70.0, 130.0, np.nan]})
+    st["delay_s"] = st["actual_arrival_s"] - st["scheduled_arrival_s"]
+    p = punctuality(st)
+    assert p["early_arrivals"] == 1  # 70 s early; 30 s early is not
+    assert p["mean_earliness_s"] == pytest.approx((70.0 + 30.0 + 0.0) / 3)
+    assert p["mean_lateness_s"] == pytest.approx(30.0 / 3)
+    assert p["within_1_min"] == 1.0  # early still counts as on time in the shares
