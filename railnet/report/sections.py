@@ -10,9 +10,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from railnet.engine.stops import EARLY_S  # one definition of an early arrival, as punctuality counts it
 from railnet.report.htmlparts import LONG_TABLE_ROWS, clock, collapsed, esc, html_table, note, num
-
-EARLY_S = 30.0  # an arrival this much before its scheduled time or more counts as early
 
 
 def minutes(x_s: float, digits: int = 2) -> str:

@@ -38,7 +38,7 @@ def test_punctuality_counts_early_arrivals_and_delays():
     assert rows["scheduled arrivals"] == "4" and rows["arrivals made"] == "4"
     assert rows["within 1 min of schedule (or early)"] == "50.0 %"  # -60 s and 0 s
     assert rows["within 3 min of schedule (or early)"] == "75.0 %"
-    assert rows["early (at least 30 s before schedule)"] == "1 (25.0 %)"
+    assert rows["early (at least 60 s before schedule)"] == "1 (25.0 %)"
     assert rows["largest delay"] == "+6.67 min" and rows["earliest arrival"] == "-1.00 min"
     assert rows["mean delay (early negative)"] == f"{(-60 + 0 + 100 + 400) / 4 / 60:+.2f} min"
     per = {r[0]: r for r in per_stop_rows(_stops())}
