@@ -108,6 +108,7 @@ def run(
 
     from railnet import load_scenario, simulate
     from railnet.cliutil import LONG_RUN_S, progress_bar
+    from railnet.engine.simulate import real_time_factor
     from railnet.io.rundir import Interrupted, RunStaging
     from railnet.scenario import check_budget
 
@@ -137,7 +138,7 @@ def run(
                 res = simulate(scn, dt_s=dt, until_s=until if until is not None else scn.spec.until_s,
                                progress=progress, tables=staging.store(fmt))
             res.summary["wall_s"] = time.perf_counter() - t0
-            res.summary["real_time_factor"] = res.summary["simulated_s"] / max(res.summary["wall_s"], 1e-9)
+            res.summary["real_time_factor"] = real_time_factor(res.summary)
             res.write(out, fmt, plot=plot, staging=staging)
         finally:
             staging.close()

@@ -143,6 +143,7 @@ class Engine:
         self.stretch = StretchRunner(self) if cfg.compiled_loop and compiled_loop_applies(self) else None
         self.env = simpy.Environment()
         self.steps = 0
+        self.idle_ticks = 0  # ticks the clock jumped over with no train on the network
 
     @property
     def v(self) -> np.ndarray:
@@ -174,6 +175,7 @@ class Engine:
 
     def _rest(self, tick: int, ticks: int) -> None:
         """Ticks the clock jumps over (no train on the network): storage devices still self-discharge."""
+        self.idle_ticks += ticks
         if self.book is not None:
             self.book.idle(tick * self.cfg.dt_s, self.cfg.dt_s, ticks, self.ledger.J)
 
@@ -204,6 +206,7 @@ class Engine:
         return EngineOutput(
             trains=tables["trains"], ledger=self.ledger,
             events=events, safety=self.safety.summary([e.event for e in events]),
+            idle_s=self.idle_ticks * self.cfg.dt_s,
             steps=self.steps, simulated_s=self.env.now * self.cfg.dt_s, arrival_s=self.arrival,
             depart_s=self.depart, stop_times=self.stop_times, max_speed_mps=st.vmax_seen, distance_m=st.s.copy(),
             wall_s=time.perf_counter() - t0, substations=tables["substations"],

@@ -76,3 +76,4 @@ class EngineOutput:
     not_departed: list[str] = field(default_factory=list)
     end_reason: str = ""
     safety: dict = field(default_factory=dict)
+    idle_s: float = 0.0

@@ -140,6 +140,8 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         "steps": int(out.steps),
         "wall_s": 0.0,
         "real_time_factor": 0.0,
+        "traffic_s": float(max(out.simulated_s - min(out.depart_s, default=0.0), 0.0)),
+        "idle_s": float(out.idle_s),
         "energy_kwh": elec,
         "mechanical_energy_kwh": mech,
         "min_pantograph_voltage_v": _finite(out.pantograph_v[0]),
@@ -171,8 +173,14 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
     add_energy_figures(summary, res.iter_chunks("substations") if out.network else None, scn.topology,
                        eng.cfg.storage_devices)
     summary["wall_s"] = time.perf_counter() - t_start
-    summary["real_time_factor"] = summary["simulated_s"] / max(summary["wall_s"], 1e-9)
+    summary["real_time_factor"] = real_time_factor(summary)
     return res
+
+
+def real_time_factor(summary: dict[str, Any]) -> float:
+    """Simulated time over the traffic (first departure to the end of the run) per wall second: the hours before
+    the first departure, which the clock jumps, do not count."""
+    return float(summary.get("traffic_s", summary["simulated_s"])) / max(float(summary["wall_s"]), 1e-9)
 
 
 def _finite(x: float) -> float | None:
