@@ -36,6 +36,7 @@ _memory_settings()
 
 import typer  # noqa: E402
 
+from railnet import _numba_cache  # noqa: E402
 from railnet.cliutil import exit_with_problems  # noqa: E402
 from railnet.commands import study as study_commands  # noqa: E402
 from railnet.errors import InputError  # noqa: E402
@@ -47,6 +48,10 @@ app.add_typer(study_commands.app, name="study")
 from railnet.commands import optimise as optimise_commands  # noqa: E402
 
 app.add_typer(optimise_commands.app, name="optimise")
+
+
+# measured: the README's single-train run with an empty kernel cache on a quiet 2-core machine (docs/performance.md)
+COLD_COMPILE_S = "2 min"
 
 
 def _fail(exc: InputError) -> None:
@@ -128,10 +133,13 @@ def run(
                 typer.echo(f"{out}: {note} (left by an earlier killed run)", err=True)
             scn = load_scenario(scenario)
             _warn(scn.warnings, set())
+            if _numba_cache.cold():
+                typer.echo(f"compiling numerical kernels, first run of this railnet version on this machine: about "
+                           f"{COLD_COMPILE_S} on 2 cores (later runs load them in a second or two)", err=True)
             total_s = until
             if getattr(scn, "station", None) is None:  # a station scenario's bounds are its engine's
                 size = check_budget(scn, dt, until)  # every bound before anything is allocated
-                total_s = size.horizon_s
+                total_s = size.horizon_s if size.until_given else None  # else only a lower bound
                 if size.estimate_s >= LONG_RUN_S:
                     typer.echo(f"{scenario}: {size}; progress on stderr", err=True)
             with progress_bar(total_s) as progress:

@@ -37,6 +37,15 @@ def source_version() -> str:
     return sources_digest(Path(__file__).parent)
 
 
+_COLD: list[bool] = [False]
+
+
+def cold() -> bool:
+    """True when this process found no compiled kernel for these sources: the first run of this railnet version on
+    this machine (or under this cache directory) compiles them."""
+    return _COLD[0]
+
+
 def configure(root: Path) -> Path | None:
     """Point numba's cache at a directory keyed by the sources under ``root``; the directory, or None when the
     user chose one (``NUMBA_CACHE_DIR``) or none can be created (numba then caches beside the sources)."""
@@ -48,6 +57,7 @@ def configure(root: Path) -> Path | None:
     except OSError:
         return None
     os.environ["NUMBA_CACHE_DIR"] = str(target)
+    _COLD[0] = not any(target.rglob("*.nbi"))
     numba = sys.modules.get("numba")
     if numba is not None:  # imported before railnet: its configuration was read already
         numba.config.CACHE_DIR = str(target)
