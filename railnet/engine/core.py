@@ -201,7 +201,7 @@ class Engine:
         not_departed = [self.ids[i] for i in np.flatnonzero(st.status == WAITING)]
         tables = self.recorder.close()
         for t, i, name, pos, detail in self.safety.events():  # trains that shared track: loud, in the event log too
-            self.log.events.append(TrainEvent(t, self.ids[i], name, pos, float(st.v[i]) * np.nan, detail))
+            self.log.events.append(TrainEvent(t, self.ids[i], name, pos, np.nan, detail))
         events = sorted(self.log.events + self.signalling_events(), key=lambda e: e.t_s)
         return EngineOutput(
             trains=tables["trains"], ledger=self.ledger,
@@ -334,10 +334,9 @@ class Engine:
                     pk.brake_at_t[j] = min(pk.brake_at_t[j], t)
             return
         if k >= pk.n_stops[i] or abs(st.s[i] - pk.stop_s[i, k]) > ARRIVAL_TOLERANCE_M:
-            if not np.isinf(pk.coast_s[i, min(k, pk.n_stops[i] - 1)]):
-                # stopped at a signal: the section's time is lost, the driver drives on without coasting (coasting
-                # from a restart would crawl, or roll away standing on a falling gradient)
-                pk.coast_s[i, min(k, pk.n_stops[i] - 1)] = np.inf
+            # stopped at a signal: the section's time is lost, the driver drives on without coasting (coasting from a
+            # restart would crawl, or roll away standing on a falling gradient)
+            pk.coast_s[i, min(k, pk.n_stops[i] - 1)] = np.inf
             self.event(t, i, "standstill", "stopped away from a stopping point")
             return
         name = pk.routes[i].stop_names[k]

@@ -46,7 +46,6 @@ class Stepper:
         n = eng.n
         self.no_supply = TrainSupply(np.zeros(n), np.zeros(n), np.zeros(n), np.full(n, np.nan), np.zeros(n))
         self.head0 = np.zeros(n)
-        self.track_of = np.array([r.track for r in eng.pack.routes])
         # kernels bound to this engine's record types (railnet.engine.kernels.Bound)
         self.begin_step, self.next_phase, self.plan, self.loads, self.move, self.apply_signal = (
             Bound(k) for k in (begin_step, next_phase, plan, loads, move, apply_signal))

@@ -3,6 +3,7 @@ HTML report. Figures come from summary.json ``energy_kwh`` and ``energy_kwh_net`
 
 from __future__ import annotations
 
+from collections import Counter
 from typing import Any
 
 # (section, label, key of energy_kwh, note)
@@ -93,9 +94,7 @@ def traffic_lines(summary: dict[str, Any]) -> list[str]:
                    + ("-" if gap is None else f"{gap:.0f} m"))
     stalled = summary.get("stalled_trains") or []
     if stalled:
-        causes: dict[str, int] = {}
-        for x in stalled:
-            causes[x.get("cause", "traction")] = causes.get(x.get("cause", "traction"), 0) + 1
+        causes = Counter(x.get("cause", "traction") for x in stalled)
         text = ", ".join(f"{k} {v}" for k, v in sorted(causes.items()))
         out.append(f"{len(stalled)} trains stalled ({text}): see stalled_trains in summary.json")
     return out

@@ -546,6 +546,11 @@ class BlockSystem:
         a = self._aspects_all[self._all["b_off"][li]:self._all["b_off"][li + 1]]
         return {sid: ASPECT_NAMES[a[k]] for k, sid in enumerate(P["ids"]) if not P["virtual"][k]}
 
+    def prepared(self, track: str, direction: int) -> dict | None:
+        """The prepared arrays of the layout of (track, direction) in the line coordinate u = direction * chainage
+        (``boards``, ``ends``, ``l3``, ``system_at``, ``u_end``, ...), or None when the track has none."""
+        return self._prep.get((track, direction))
+
     def signal_location(self, signal_id: str) -> tuple[str, int, float]:
         """(track, direction, chainage [m]) of a signal."""
         key = self._signal_owner[signal_id]

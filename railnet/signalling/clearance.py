@@ -53,7 +53,7 @@ class Fleet:
 
 
 def _layout(blocks: BlockSystem | None, track: str, d: int) -> dict | None:
-    return None if blocks is None else blocks._prep.get((track, d))
+    return None if blocks is None else blocks.prepared(track, d)
 
 
 def _zone(P: dict | None, head_u: float, tail_u: float, margin_m: float) -> tuple[float, float]:
