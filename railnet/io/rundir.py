@@ -21,6 +21,7 @@ only SIGKILL can stop a run between steps 2 and 3. Files railnet did not write a
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import errno
 import fcntl
@@ -106,6 +107,13 @@ def _retry(_signum: int, frame: Any) -> None:
     raise Interrupted(signum)
 
 
+def _cancel_retry() -> None:
+    """Stop a pending retry timer: at interpreter shutdown Python restores SIGALRM's default action, and a timer
+    still running then would kill the exiting process with SIGALRM instead of letting it exit 130/143."""
+    signal.setitimer(signal.ITIMER_REAL, 0)
+    signal.signal(signal.SIGALRM, signal.SIG_IGN)
+
+
 def _hold(signum: int) -> None:
     """Keep ``signum`` pending and raise it :data:`RETRY_S` from now, wherever the program is then."""
     if signum not in _pending:
@@ -132,6 +140,7 @@ def install_signal_handlers() -> None:
     signal.signal(signal.SIGINT, _handler)
     signal.signal(signal.SIGTERM, _handler)
     sys.unraisablehook = _unraisablehook
+    atexit.register(_cancel_retry)
 
 
 @contextlib.contextmanager

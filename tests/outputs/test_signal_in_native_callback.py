@@ -78,3 +78,17 @@ def test_signal_inside_a_weakref_callback_is_raised_after_it(monkeypatch, capfd)
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old_alarm)
+
+
+def test_exit_with_a_retry_timer_armed_is_not_killed_by_sigalrm(tmp_path):
+    """A held signal arms a 50 ms retry timer; when the run then exits at once (the signal was raised by another
+    path), Python restores SIGALRM's default action at shutdown and the timer used to kill the process (exit -14,
+    seen once in CI) instead of letting it exit 143."""
+    import subprocess
+
+    script = tmp_path / "exit_armed.py"
+    script.write_text("import sys\nfrom railnet.io import rundir\nrundir.install_signal_handlers()\n"
+                      "rundir._hold(15)\nrundir._pending.clear()\nsys.exit(143)\n")
+    for _ in range(3):
+        proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 143, (proc.returncode, proc.stderr)
