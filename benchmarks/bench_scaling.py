@@ -47,7 +47,7 @@ def synthetic_4track(length_km: float = 200.0, sub_every_km: float = 15.0, post_
 
 
 def direttissima():
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
 
     return load_topology(ROOT / "topologies" / "direttissima.yaml")
 
@@ -126,7 +126,7 @@ def engine_scenario(n_trains: int, until_s: float, dt_s: float = 1.0, topology: 
                     power_kw: float = 2000.0) -> dict:
     """The scenario (a dict) of :func:`engine_step_ms`: ``n_trains`` ETR 1000 at ``power_kw`` starting at once,
     spread evenly over every track of a bundled topology."""
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
 
     topo = load_topology(ROOT / "topologies" / f"{topology}.yaml")
     length_km = topo.line.length_km

@@ -10,7 +10,7 @@ from railnet import _numba_cache
 _numba_cache.configure(Path(__file__).parent)  # before any kernel is compiled or loaded
 
 from railnet.errors import InputError  # noqa: E402
-from railnet.model.loader import load_topology, load_vehicle  # noqa: E402
+from railnet.io.loader import load_topology, load_vehicle  # noqa: E402
 
 if TYPE_CHECKING:
     from railnet.results import Results

@@ -1,4 +1,4 @@
-"""A scenario ready to run: the validated input (railnet.model.loader) with its vehicles compiled to SI parameters
+"""A scenario ready to run: the validated input (railnet.io.loader) with its vehicles compiled to SI parameters
 (railnet.physics), and the checks ``validate`` makes exactly as ``run`` does (the run's time and step bound).
 
 ``run``, ``validate`` and :func:`railnet.load_scenario` go through here, so both accept the same files.
@@ -10,9 +10,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from railnet.errors import InputError, Problem
+from railnet.io.loader import ScenarioInput, infer_kind, load_topology, load_vehicle, read_scenario
 from railnet.io.yamlio import read_yaml
 from railnet.model.line import Topology
-from railnet.model.loader import ScenarioInput, infer_kind, load_topology, load_vehicle, read_scenario
 from railnet.model.rollingstock import Vehicle
 from railnet.model.scenario import ScenarioFile
 from railnet.physics.vehicle import VehicleParams

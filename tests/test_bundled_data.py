@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from railnet import paths
-from railnet.model.loader import load_topology, load_vehicle
+from railnet.io.loader import load_topology, load_vehicle
 from railnet.physics.vehicle import VehicleParams
 from railnet.scenario import load_scenario, validate_file
 

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from cli import app
 from railnet import load_scenario
 from railnet.errors import InputError
-from railnet.model.loader import read_scenario
+from railnet.io.loader import read_scenario
 
 runner = CliRunner()
 

@@ -17,10 +17,11 @@ from railnet.model.electrical import Electrical
 from railnet.model.signalling import Signalling
 from railnet.model.storage import StorageDevice, storage_problems
 from railnet.model.trackgraph import TrackGraph
+from railnet.model.trackgraph_checks import track_graph_problems
 from railnet.units import KMH
 
 if TYPE_CHECKING:
-    pass
+    from railnet.model.stationgraph import StationGraph
 
 MAX_LENGTH_KM = 10_000.0
 MAX_SPEED_KMH = 600.0
@@ -166,8 +167,8 @@ class Line(Strict):
                 raise ValueError(f"signalling.{path}: {msg}")
         if self.track_graph is not None:
             el = self.electrical
-            for path, msg in self.track_graph.problems(ids, self.length_km,
-                                                       [x.id for x in el.substations] if el else [], el is not None):
+            for path, msg in track_graph_problems(self.track_graph, ids, self.length_km,
+                                                  [x.id for x in el.substations] if el else [], el is not None):
                 raise ValueError(f"track_graph.{path}: {msg}")
         names = [s.name for s in self.stations]
         for i, n in enumerate(names):
@@ -255,8 +256,8 @@ class Topology:
         return x, v
 
     @cached_property
-    def station_graph(self):  # -> railnet.stations.graph.StationGraph | None
+    def station_graph(self) -> StationGraph | None:
         """The track graph of the station area (None for a purely linear line); networkx, no runtime package."""
-        from railnet.stations.graph import StationGraph
+        from railnet.model.stationgraph import StationGraph  # networkx only for station areas
 
         return None if self.line.track_graph is None else StationGraph(self.line.track_graph)

@@ -11,7 +11,7 @@ from railnet.model.outage import Outage
 from railnet.model.rollingstock import AuxKw, PowerKw
 from railnet.model.signalling import ScenarioSignalling
 from railnet.model.storage import StorageDevice
-from railnet.model.timetable import DrivingStyle, OptClockS, Timetable, parse_clock
+from railnet.model.timetable import DrivingStyle, OptClockS, Service, Timetable, _times, parse_clock
 
 MAX_TIME_S = 7 * 86400.0  # the engine's horizon (railnet.engine.core.EngineConfig.max_time_s)
 Seconds = bounded(0.0, MAX_TIME_S, "s")
@@ -184,3 +184,27 @@ class ScenarioFile(Strict):
         if not self.runs and self.timetable is None:
             raise ValueError("runs: give at least one run, or a timetable")
         return self
+
+
+# -- expansion into the engine's runs -------------------------------------------------------------------------
+def expand_services(services: list[Service]) -> list[Run]:
+    """Runs (timetable profiles with scheduled times) of checked services; pure.
+
+    The run departs at the first stop's scheduled departure; intermediate stops keep their scheduled
+    arrival, departure and minimum dwell; the destination's scheduled arrival closes the profile.
+    """
+    runs = []
+    for s in services:
+        first, last = s.stops[0], s.stops[-1]
+        arr_last, _ = _times(last)
+        mids = []
+        for st in s.stops[1:-1]:
+            a, d = _times(st)
+            mids.append(StopSpec(station=st.stop, dwell_s=st.min_dwell_s, arrival_s=a, departure_s=d,
+                                 platform=st.platform))
+        prof = TimetableProfile(kind="timetable", origin=first.stop, destination=last.stop, stops=mids,
+                                supplement_percent=0.0, arrival_s=arr_last, origin_platform=first.platform,
+                                destination_platform=last.platform)
+        runs.append(Run(id=s.id, vehicle=s.vehicle, track=s.route, depart_s=float(first.departure or 0.0),
+                        profile=prof, style=s.style))
+    return runs

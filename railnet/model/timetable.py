@@ -2,8 +2,8 @@
 
 Times are clock times ``HH:MM[:SS]`` (hours may pass 24, as in GTFS) or seconds; inside a pattern they
 are offsets from the departure of each repetition. Everything is converted to seconds here; the
-expansion into the engine's runs is :func:`expand_services` (pure). CSV and GTFS forms are read by
-:mod:`railnet.io.timetable_csv` and :mod:`railnet.io.gtfs` into the same :class:`Service` objects.
+expansion into the engine's runs is :func:`railnet.model.scenario.expand_services` (pure). CSV and GTFS forms
+are read by :mod:`railnet.io.timetable_csv` and :mod:`railnet.io.gtfs` into the same :class:`Service` objects.
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ from railnet.model.base import Strict
 
 if TYPE_CHECKING:
     from railnet.model.line import Topology
-    from railnet.model.scenario import Run
 
 _CLOCK = re.compile(r"^\s*(\d{1,3}):([0-5]\d)(?::([0-5]\d(?:\.\d+)?))?\s*$")
 _DURATION = re.compile(r"^\s*(\d+(?:\.\d+)?)\s*(s|sec|min|h)\s*$")
@@ -421,29 +420,3 @@ def _check_times(s: Service, o: Origin) -> list[Problem]:
                                                   f"{prev_key} {format_clock(prev)} at {s.stops[j - 1].stop!r}"))
         prev, prev_key = (st.departure, "departure") if st.departure is not None else (t, key)
     return probs
-
-
-# -- expansion into the engine's runs -------------------------------------------------------------------------
-def expand_services(services: list[Service]) -> list[Run]:
-    """Runs (timetable profiles with scheduled times) of checked services; pure.
-
-    The run departs at the first stop's scheduled departure; intermediate stops keep their scheduled
-    arrival, departure and minimum dwell; the destination's scheduled arrival closes the profile.
-    """
-    from railnet.model.scenario import Run, StopSpec, TimetableProfile
-
-    runs = []
-    for s in services:
-        first, last = s.stops[0], s.stops[-1]
-        arr_last, _ = _times(last)
-        mids = []
-        for st in s.stops[1:-1]:
-            a, d = _times(st)
-            mids.append(StopSpec(station=st.stop, dwell_s=st.min_dwell_s, arrival_s=a, departure_s=d,
-                                 platform=st.platform))
-        prof = TimetableProfile(kind="timetable", origin=first.stop, destination=last.stop, stops=mids,
-                                supplement_percent=0.0, arrival_s=arr_last, origin_platform=first.platform,
-                                destination_platform=last.platform)
-        runs.append(Run(id=s.id, vehicle=s.vehicle, track=s.route, depart_s=float(first.departure or 0.0),
-                        profile=prof, style=s.style))
-    return runs

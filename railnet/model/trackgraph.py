@@ -20,8 +20,8 @@ stop, or a boundary with one of the topology's linear tracks.
       signals: [{id: S1, section: A, offset_m: 550, direction: up, kind: main}]
       platforms: [{id: "1", section: P1, from_m: 20, to_m: 420}]
 
-Checks that need the whole graph (reachability of platforms) run on the networkx graph of
-:mod:`railnet.stations.graph`, called from :meth:`TrackGraph.problems`.
+Checks that need the line or the whole graph (boundary tracks, reachability of platforms on the networkx graph of
+:mod:`railnet.model.stationgraph`, feeds of the contact lines) are in :mod:`railnet.model.trackgraph_checks`.
 """
 
 from __future__ import annotations
@@ -291,32 +291,19 @@ class TrackGraph(Strict):
                                      f"({lengths[f.section]} m), got {f.offset_m}")
         return self
 
-    def problems(self, track_ids: list[str], length_km: float, line_substations: list[str] | None = None,
-                 line_has_electrical: bool = False) -> list[tuple[str, str]]:
-        """(path, message) of what needs the line or the whole graph: boundary tracks and km, platforms that no
-        train can reach from a boundary, feeders' substations and electrical sections without a feed."""
-        out: list[tuple[str, str]] = []
-        for i, b in enumerate(self.boundaries):
-            if b.track is None or b.km is None:
-                continue
-            if b.track not in track_ids:
-                out.append((f"boundaries[{i}].track", f"unknown track {b.track!r}, expected one of {track_ids}"))
-            if b.km > length_km + 1e-9:
-                out.append((f"boundaries[{i}].km", f"beyond the end of the line (length_km {length_km}), got "
-                                                   f"{b.km}"))
-        if self.electrical is not None:
-            from railnet.stations.power import electrical_problems
 
-            out += electrical_problems(self, line_substations, line_has_electrical)
-        if self.boundaries:
-            from railnet.stations.graph import StationGraph
+def connections(tg: TrackGraph) -> list[tuple[str, str]]:
+    """Port pairs that touch: joints and each switch leg with its stem."""
+    out = [(a, b) for a, b in tg.joints]
+    for w in tg.switches:
+        out += [(w.stem, w.straight), (w.stem, w.diverging)]
+    return out
 
-            reach = StationGraph(self).reachable_sections()
-            for i, p in enumerate(self.platforms):
-                if p.section not in reach:
-                    out.append((f"platforms[{i}].section", f"platform {p.id!r} on section {p.section!r} cannot "
-                                                           "be reached from any boundary"))
-        return out
+
+def contact_lines_joined(el: StationElectrical, a: str, b: str) -> bool:
+    """Whether the contact lines of electrical sections ``a`` and ``b`` are one conductor (the same section or
+    a pair listed in ``joined``)."""
+    return a == b or any({a, b} == {x, y} for x, y in el.joined)
 
 
 def _unique(ids: list[str], what: str) -> None:

@@ -203,11 +203,13 @@ def write_all(outcome: Any, out_dir: Path) -> dict[str, Any]:
 
     out_dir.mkdir(parents=True, exist_ok=True)
     write_scenario(outcome, out_dir)
-    write_table(out_dir / "services", services_table(outcome), "csv")
-    write_table(out_dir / "evaluations", evaluations_table(outcome), "csv")
-    write_table(out_dir / "pairs_base", pairs_table(outcome.base_detail), "csv")
-    write_table(out_dir / "pairs_optimised", pairs_table(outcome.best_detail), "csv")
+    ev, sv = evaluations_table(outcome), services_table(outcome)
+    pb, po = pairs_table(outcome.base_detail), pairs_table(outcome.best_detail)
+    write_table(out_dir / "services", sv, "csv")
+    write_table(out_dir / "evaluations", ev, "csv")
+    write_table(out_dir / "pairs_base", pb, "csv")
+    write_table(out_dir / "pairs_optimised", po, "csv")
     summ = summary(outcome)
-    write_report(outcome, summ, out_dir)
+    write_report(summ, ev, sv, pb, po, out_dir)
     write_json(out_dir / "summary.json", summ)
     return summ

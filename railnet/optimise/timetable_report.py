@@ -85,13 +85,10 @@ def _table(df: pd.DataFrame, max_rows: int = 60) -> str:
     return df.head(max_rows).to_html(index=False, float_format=lambda x: f"{x:,.2f}", border=0, escape=True)
 
 
-def write_report(outcome: Any, summ: dict[str, Any], out_dir: Path) -> list[Path]:
-    """report.html with convergence.png, saving.png, pairs.png."""
-    from railnet.optimise.timetable_output import evaluations_table, pairs_table, services_table
-
-    ev = evaluations_table(outcome)
-    sv = services_table(outcome)
-    pb, po = pairs_table(outcome.base_detail), pairs_table(outcome.best_detail)
+def write_report(summ: dict[str, Any], ev: pd.DataFrame, sv: pd.DataFrame, pb: pd.DataFrame, po: pd.DataFrame,
+                 out_dir: Path) -> list[Path]:
+    """report.html with convergence.png, saving.png, pairs.png from the summary and the tables of
+    :mod:`railnet.optimise.timetable_output` (evaluations, services, base and optimised pairs)."""
     files = [save_png(_convergence(ev), out_dir / "convergence.png"),
              save_png(_saving(summ, sv), out_dir / "saving.png"),
              save_png(_pairs(pb, po), out_dir / "pairs.png")]

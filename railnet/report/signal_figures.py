@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from railnet.report.figures import _time_axis, pyplot
+from railnet.report.canvas import pyplot
+from railnet.report.canvas import time_axis as _time_axis
 
 BLOCK_COLUMNS = ["signal", "track", "from_m", "to_m", "t_from_s", "t_to_s"]
 

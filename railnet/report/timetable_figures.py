@@ -8,7 +8,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from railnet.report.figures import _colours, _time_axis, pyplot
+from railnet.report.canvas import colours as _colours
+from railnet.report.canvas import pyplot
+from railnet.report.canvas import time_axis as _time_axis
 
 
 def stop_positions_km(trains: pd.DataFrame, stops: pd.DataFrame) -> list[tuple[float, str]]:

@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from railnet.report.figures import _time_axis, pyplot
+from railnet.report.canvas import pyplot
+from railnet.report.canvas import time_axis as _time_axis
 
 UMAX2_3KV_V = 3900.0  # EN 50163, 3 kV DC (Umin1 and Umax1 come from summary.json supply_quality)
 

@@ -20,9 +20,8 @@ import networkx as nx  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from railnet.model.trackgraph import port_end, port_section  # noqa: E402
-from railnet.stations.graph import UP, StationGraph  # noqa: E402
-from railnet.stations.power import _connections  # noqa: E402
+from railnet.model.stationgraph import UP, StationGraph  # noqa: E402
+from railnet.model.trackgraph import connections, port_end, port_section  # noqa: E402
 
 DRAW_MAX_M = 350.0  # longer sections are drawn this long
 
@@ -54,7 +53,7 @@ def schematic_coordinates(g: StationGraph) -> dict[str, tuple[float, float, floa
     y = {s: fixed.get(s, (len(plats) - 1) / 2.0) for s in g.sections}
     nb = nx.Graph()
     nb.add_nodes_from(g.sections)
-    nb.add_edges_from((port_section(a), port_section(b)) for a, b in _connections(g.tg))
+    nb.add_edges_from((port_section(a), port_section(b)) for a, b in connections(g.tg))
     for _ in range(300):
         for s in g.sections:
             if s not in fixed and nb.degree(s):
@@ -89,7 +88,7 @@ def layout_png(g: StationGraph, occ: pd.DataFrame, path: Path, at_s: float | Non
         a, b, yy = xy[port_section(port)]
         return (a if port_end(port) == "start" else b), yy
 
-    for p, q in _connections(g.tg):
+    for p, q in connections(g.tg):
         (xa, ya), (xb, yb) = end_xy(p), end_xy(q)
         ax.plot([xa, xb], [ya, yb], color="0.55", lw=1.5, zorder=1)
     for s, (a, b, yy) in xy.items():

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 
-from railnet.stations.graph import UP, StationGraph
+from railnet.model.stationgraph import UP, StationGraph
 from railnet.stations.itinerary import CompiledItinerary
 
 FCFS, TIMETABLE = "fcfs", "timetable"

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from railnet.driving.route import Route, braking_targets, mrsp_with_train_length
-from railnet.stations.graph import UP, PathError, StationGraph, Step
+from railnet.model.stationgraph import UP, PathError, StationGraph, Step
 from railnet.units import KMH
 
 

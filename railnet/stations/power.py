@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from railnet.model.trackgraph import TrackGraph, port_section
+from railnet.model.trackgraph import TrackGraph, connections, contact_lines_joined, port_section
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -36,14 +36,6 @@ def station_track(section: str) -> str:
     return PREFIX + section
 
 
-def _connections(tg: TrackGraph) -> list[tuple[str, str]]:
-    """Port pairs that touch: joints and each switch leg with its stem."""
-    out = [(a, b) for a, b in tg.joints]
-    for w in tg.switches:
-        out += [(w.stem, w.straight), (w.stem, w.diverging)]
-    return out
-
-
 def section_bases(tg: TrackGraph) -> dict[str, float]:
     """Position key [m] of each section's start: the sections in reverse Cuthill-McKee order of their adjacency
     (touching sections, sections fed by one busbar, sections joined to the line), started at the line so that
@@ -52,7 +44,7 @@ def section_bases(tg: TrackGraph) -> dict[str, float]:
 
     adj = nx.Graph()
     adj.add_nodes_from(s.id for s in tg.sections)
-    adj.add_edges_from((port_section(a), port_section(b)) for a, b in _connections(tg))
+    adj.add_edges_from((port_section(a), port_section(b)) for a, b in connections(tg))
     if tg.electrical is not None:
         adj.add_edges_from((("busbar", f.substation), f.section) for f in tg.electrical.feeders)
     joined = [port_section(b.port) for b in tg.boundaries if b.track is not None]
@@ -101,10 +93,6 @@ def station_position(bases: dict[str, float], section: str, offset_m: float) -> 
     return station_track(section), bases[section] + float(offset_m)
 
 
-def _joined(el, a: str, b: str) -> bool:
-    return a == b or any({a, b} == {x, y} for x, y in el.joined)
-
-
 def line_points(topology: Topology) -> list[tuple[str, float]]:
     """(track, position_m) of the line's contact line where joined boundaries meet it (nodes needed there)."""
     tg = topology.line.track_graph
@@ -150,8 +138,8 @@ def add_station(g: nx.MultiGraph, topology: Topology, line_node) -> None:
         sec, _, end = port.rpartition(":")
         return node(sec, 0.0 if end == "start" else length[sec])
 
-    for a, b in _connections(tg):
-        if _joined(el, esec[port_section(a)], esec[port_section(b)]):
+    for a, b in connections(tg):
+        if contact_lines_joined(el, esec[port_section(a)], esec[port_section(b)]):
             g.add_edge(port_node(a), port_node(b), kind="switch", resistance_ohm=0.0)
     if topology.line.electrical is not None:
         for b in tg.boundaries:
@@ -166,40 +154,3 @@ def add_station(g: nx.MultiGraph, topology: Topology, line_node) -> None:
     for f in el.feeders:
         g.add_edge(("substation", f.substation), node(f.section, f.offset_m), kind="feeder",
                    resistance_ohm=f.resistance_ohm, id=f.id)
-
-
-def electrical_problems(tg: TrackGraph, line_substations: list[str] | None, line_has_electrical: bool
-                        ) -> list[tuple[str, str]]:
-    """Feeders naming unknown substations; electrical sections with no feed (no feeder, not joined to a fed
-    section, not joined to the line at a boundary)."""
-    el = tg.electrical
-    assert el is not None
-    out: list[tuple[str, str]] = []
-    known = [s.id for s in el.substations] + list(line_substations or [])
-    for i, f in enumerate(el.feeders):
-        if f.substation not in known:
-            out.append((f"electrical.feeders[{i}].substation", f"unknown substation {f.substation!r}, expected "
-                                                                f"one of {known}"))
-    esec = {s.id: s.electrical_section for s in tg.sections}
-    parent: dict[str, str] = {s: s for s in esec}  # track sections whose contact lines are one conductor
-
-    def find(x: str) -> str:
-        while parent[x] != x:
-            x = parent[x]
-        return x
-
-    for a, b in _connections(tg):
-        sa, sb = port_section(a), port_section(b)
-        if _joined(el, esec[sa], esec[sb]):
-            parent[find(sa)] = find(sb)
-    fed = {find(f.section) for f in el.feeders}
-    if line_has_electrical:
-        fed |= {find(port_section(b.port)) for b in tg.boundaries
-                if b.track is not None and b.id not in el.insulated_boundaries}
-    for k, s in enumerate(tg.sections):
-        if find(s.id) not in fed:
-            out.append((f"sections[{k}].electrical_section", f"the contact line of section {s.id!r} (electrical "
-                                                              f"section {s.electrical_section!r}) has no feed: no "
-                                                              "feeder, not joined to a fed section or to the line"))
-            fed.add(find(s.id))  # one message per unfed group of tracks
-    return out

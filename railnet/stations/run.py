@@ -23,15 +23,15 @@ import pandas as pd
 from railnet import paths
 from railnet.driving.driver import RUNNING
 from railnet.errors import InputError, Problem
+from railnet.io.loader import load_topology, load_vehicle, resolve_input
 from railnet.io.yamlio import read_yaml
 from railnet.model.base import validate
 from railnet.model.line import Topology
-from railnet.model.loader import load_topology, load_vehicle, resolve_input
 from railnet.model.scenario import Run, ScenarioFile, StopSpec, TimetableProfile
+from railnet.model.stationgraph import PathError, StationGraph, entry_port, exit_port
 from railnet.physics.vehicle import VehicleParams
 from railnet.scenario import Scenario
 from railnet.signalling.authority import RED_GAP_M, RED_SPEED_MPS, AuthorityHold
-from railnet.stations.graph import PathError, StationGraph, entry_port, exit_port
 from railnet.stations.interlocking import Interlocking, TrainRoutes
 from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, LinePrefix, compile_itinerary, line_prefix
 from railnet.stations.scenario import (  # noqa: F401

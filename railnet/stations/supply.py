@@ -6,7 +6,7 @@ import numpy as np
 
 from railnet.engine.placement import Placement, place_all
 from railnet.engine.supply import NetworkSupply
-from railnet.stations.graph import exit_port
+from railnet.model.stationgraph import exit_port
 
 
 class StationSupply(NetworkSupply):

@@ -223,8 +223,8 @@ def mission_scenario(vehicle: str, topology: str, span_km: tuple[float, float], 
     ``blending``: overrides the vehicle's strategy (``electric_request``: the thesis's E464 braking).
     """
     from railnet import paths
+    from railnet.io.loader import load_topology, load_vehicle
     from railnet.io.writers import atomic_write
-    from railnet.model.loader import load_topology, load_vehicle
 
     def find(name: str, base: Path, option: str, kind: str) -> Path:
         for cand in (Path(name), base / name, base / f"{name}.yaml"):

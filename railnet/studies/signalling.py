@@ -126,7 +126,7 @@ def _write(doc: dict, path: Path) -> str:
 
 def _substations(topology: str) -> list[tuple[str, float]]:
     from railnet import paths
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
 
     topo = load_topology(paths.topologies_dir() / f"{topology}.yaml")
     return [(s.id, s.km) for s in topo.line.electrical.substations]
@@ -176,7 +176,7 @@ def _red_for_the_running_train(base: dict, notice_m: float, work: Path) -> tuple
     """The red-signal constraint for the train that goes on, and the id of the train that brakes first."""
     from railnet import paths
     from railnet.engine.simulate import simulate
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
     from railnet.scenario import load_scenario
     from railnet.signalling.inputs import build_layouts
 
@@ -208,7 +208,7 @@ def _red_for_the_running_train(base: dict, notice_m: float, work: Path) -> tuple
 
 def _km(topology: str, station: str) -> float:
     from railnet import paths
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
 
     return load_topology(paths.topologies_dir() / f"{topology}.yaml").station(station).km
 

@@ -464,7 +464,7 @@ def sweep(mutants: list[Mutant], directory: Path, timeout_s: float = 30.0, mem_b
     import select
 
     import cli  # noqa: F401  (imported once here, not in every child)
-    import railnet.model.loader  # noqa: F401
+    import railnet.io.loader  # noqa: F401
     import railnet.scenario  # noqa: F401
     import railnet.signalling.frame  # noqa: F401
     import railnet.stations.run  # noqa: F401  (station scenarios)

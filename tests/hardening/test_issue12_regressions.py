@@ -337,7 +337,7 @@ def test_a_report_never_stays_beside_another_run(tmp_path):
 def test_a_pattern_every_second_for_a_week_is_refused_before_expansion(tmp_path):
     """576,000 services (every 1 s for 160 h) were expanded one by one until memory ran out (a SystemError
     traceback after 90 s); now the count is checked first, against the stated bound."""
-    from railnet.model.loader import MAX_RUNS
+    from railnet.io.loader import MAX_RUNS
 
     p = _timetabled(tmp_path, {"patterns": [{"id": "P", "vehicle": "v", "route": "1", "every": "1 s",
                                              "from": "00:00", "until": "160:00", "stops": _STOPS}]})

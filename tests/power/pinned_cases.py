@@ -121,7 +121,7 @@ def _line_steps(rng, topology, n: int, n_steps: int = 3) -> list[tuple]:
 
 def cases() -> Iterator[Case]:
     """Every pinned case, in a fixed order."""
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
 
     for oname, opt in OPTIONS.items():
         rng = np.random.default_rng(20261215)

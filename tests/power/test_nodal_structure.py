@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from railnet.model.loader import load_topology
+from railnet.io.loader import load_topology
 from railnet.power import PowerNetwork
 from railnet.power.nodal import DIM_KG, DIM_N, DIM_TRAIN_NODES, NOD_DIMS, NOD_PNODE, _assemble
 

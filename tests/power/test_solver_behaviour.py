@@ -164,7 +164,7 @@ def test_blocked_line_fed_by_a_clamped_train_is_not_curtailed():
     away, a train at a platform drawing 250 kW of auxiliaries. Newton misses that point from the no-load start
     and from the nodes' voltages; the curtailment search then converges at every scale up to 1 - 2^-14 and
     continues from there to the full demand, so nothing is curtailed (it used to report 15 W)."""
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
 
     net = PowerNetwork(load_topology("topologies/rimini_bologna.yaml"))
     st = net.solve(np.array([0, 1]), np.array([2758.0, 106862.03607048]), np.array([250000.0, -447266.03422111]))

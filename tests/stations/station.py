@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from railnet.model.loader import load_topology
+from railnet.io.loader import load_topology
+from railnet.model.stationgraph import StationGraph
 from railnet.paths import topologies_dir
-from railnet.stations.graph import StationGraph
 from railnet.stations.itinerary import CompiledItinerary, ItineraryStop, compile_itinerary
 
 KINDS = ("through_ew", "through_we", "terminating", "turnback")

@@ -12,7 +12,7 @@ import yaml
 from railnet.errors import InputError
 from railnet.model.base import validate
 from railnet.model.line import Line, Topology
-from railnet.stations.graph import PathError, StationGraph
+from railnet.model.stationgraph import PathError, StationGraph
 
 from .helpers import line_with
 

@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 from railnet.engine.core import Engine, EngineConfig
+from railnet.io.loader import load_vehicle
 from railnet.model.base import validate
 from railnet.model.line import Line, Topology
-from railnet.model.loader import load_vehicle
+from railnet.model.stationgraph import PathError
 from railnet.paths import rollingstock_dir
 from railnet.physics.vehicle import VehicleParams
-from railnet.stations.graph import PathError
 from railnet.stations.itinerary import ItineraryStop, compile_itinerary
 from railnet.stations.virtual import virtual_line
 from railnet.units import KMH
@@ -92,7 +92,7 @@ def test_engine_runs_the_itinerary(g):
 def test_line_prefix_profiles():
     """A run from km 6 of the Direttissima's track 2 to the station boundary at km 0: the line's limits and
     elevation in the running coordinate, then the graph from s = 6000 m."""
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
     from railnet.paths import topologies_dir
     from railnet.stations.itinerary import line_prefix
 

@@ -12,9 +12,9 @@ import pytest
 from power.helpers import diode_drop, have_ngspice, kcl_residuals, netlist, run_ngspice
 
 from railnet.errors import InputError
+from railnet.io.loader import load_topology
 from railnet.model.base import validate
 from railnet.model.line import Line, Topology
-from railnet.model.loader import load_topology
 from railnet.paths import topologies_dir
 from railnet.power import PowerNetwork, PowerOptions
 from railnet.stations.power import section_bases, station_position
@@ -116,7 +116,7 @@ def test_station_network_against_ngspice(seed):
 
 
 def _bundled_topology() -> Topology:
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
     from railnet.paths import topologies_dir
 
     return load_topology(topologies_dir() / "firenze_station.yaml")

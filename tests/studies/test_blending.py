@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from railnet import paths
-from railnet.model.loader import load_vehicle
+from railnet.io.loader import load_vehicle
 from railnet.physics.forces import resolve
 from railnet.physics.vehicle import Fleet, VehicleParams
 

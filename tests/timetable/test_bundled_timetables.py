@@ -28,7 +28,7 @@ def test_bundled_timetable_expands(name, count, first, last):
 
 
 def test_synthetic_topology_is_four_track_and_labelled():
-    from railnet.model.loader import load_topology
+    from railnet.io.loader import load_topology
 
     t = load_topology(paths.topologies_dir() / "synthetic_4track.yaml")
     assert t.track_ids == ["1", "2", "3", "4"] and t.line.length_km == 200.0

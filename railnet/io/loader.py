@@ -283,7 +283,8 @@ def _timetable_runs(spec: ScenarioFile, topo: Topology, base: Path, file: str) -
     """The scenario with its timetable's services (YAML, patterns, CSV, GTFS) appended to its runs."""
     from railnet.io.gtfs import read_gtfs
     from railnet.io.timetable_csv import read_timetable_csv
-    from railnet.model.timetable import check_services, expand_services, timetable_services
+    from railnet.model.scenario import expand_services
+    from railnet.model.timetable import check_services, timetable_services
 
     tt = spec.timetable
     assert tt is not None
