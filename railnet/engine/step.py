@@ -35,7 +35,7 @@ from railnet.signalling.compiled import SigOut
 from railnet.units import MPS_TO_KMH
 
 if TYPE_CHECKING:
-    from railnet.engine.core import Engine
+    from railnet.engine.host import StepHost as Engine  # a view: the Engine builds its Stepper
 
 
 class Stepper:

@@ -33,7 +33,8 @@ from scipy.sparse.linalg import splu
 
 if TYPE_CHECKING:
     from railnet.model.line import Topology
-    from railnet.power.solver import NetworkState, PowerNetwork
+    from railnet.power.views import NetworkStateView as NetworkState  # views: the solver builds RailNetwork
+    from railnet.power.views import PowerNetworkView as PowerNetwork
 
 _G_SOLID = 1e9  # a solidly earthed busbar [S]
 _G_REF = 1e-9  # reference leak of a floating rail network [S]
