@@ -147,7 +147,9 @@ def run(
                                progress=progress, tables=staging.store(fmt))
             res.summary["wall_s"] = time.perf_counter() - t0
             res.summary["real_time_factor"] = real_time_factor(res.summary)
-            res.write(out, fmt, plot=plot, staging=staging)
+            from railnet.report.run_figures import draw
+
+            res.write(out, fmt, plot=draw if plot else None, staging=staging)
         finally:
             staging.close()
     except InputError as exc:

@@ -8,7 +8,7 @@ The set of tables is open: ``set_table("stops", df)`` adds one, written as ``sto
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -27,9 +27,7 @@ EVENT_COLUMNS = ["t_s", "train_id", "event", "position_m", "speed_mps", "detail"
 EVENT_DTYPES = {"t_s": "float64", "train_id": "str", "event": "str", "position_m": "float64",
                 "speed_mps": "float64", "detail": "str"}
 TABLES = ("trains", "substations", "storage", "events")  # written in this order, then any added ones
-PLOT_MAX_TRAINS = 12  # speed_forces.png shows at most this many trains (its title says which)
-PLOT_COLUMNS = ("train_id", "t_s", "position_m", "speed_mps", "tractive_force_n", "brake_electric_n",
-                "brake_pneumatic_n")
+Drawer = Callable[["Results", Path], list[Path]]  # writes a run's figures into a directory (railnet.report.run_figures)
 
 __all__ = ["EVENT_COLUMNS", "STORAGE_COLUMNS", "SUBSTATION_COLUMNS", "Results", "RunFiles", "check_run_dir"]
 
@@ -50,6 +48,7 @@ class Results:
                  energy: pd.DataFrame | None = None, **frames: TableSource | pd.DataFrame):
         self.summary = summary
         self.energy = energy if energy is not None else pd.DataFrame()
+        self.station: Any = None  # a station run's component (railnet.stations.load.StationParts), for its figures
         self._sources: dict[str, TableSource] = {}
         self._cache: dict[str, pd.DataFrame] = {}
         defaults = {"trains": pd.DataFrame(),
@@ -119,9 +118,10 @@ class Results:
         return df.reset_index(drop=True)[list(columns)]
 
     # -- writing -----------------------------------------------------------------------------------
-    def write(self, out_dir: str | Path, format: str = "parquet", plot: bool = True,  # noqa: A002
+    def write(self, out_dir: str | Path, format: str = "parquet", plot: Drawer | None = None,  # noqa: A002
               staging: RunStaging | None = None) -> list[Path]:
-        """Write every output file of the run into ``out_dir`` as one set (see :mod:`railnet.io.rundir`).
+        """Write every output file of the run into ``out_dir`` as one set (see :mod:`railnet.io.rundir`); with
+        ``plot`` (a drawer: :func:`railnet.report.run_figures.draw`) the run's figures too.
 
         Files go to a staging directory inside ``out_dir`` first; the old run's summary.json is removed, the new
         files moved in and summary.json moved last. Tables already streamed into ``staging`` (by
@@ -129,6 +129,8 @@ class Results:
         """
         if format not in ("parquet", "csv"):
             raise ValueError(f"unknown format {format!r}, expected parquet or csv")
+        if plot is not None and plot is not False and not callable(plot):
+            raise TypeError("plot: a figure drawer such as railnet.report.run_figures.draw, or None")
         own = staging is None
         st = staging if staging is not None else RunStaging(Path(out_dir))
         try:
@@ -138,15 +140,13 @@ class Results:
             for name in self.table_names:
                 names.append(self._stage_table(st, name, format).name)
             names.append(write_table(st.path / "energy", self.energy, "csv").name)
-            from railnet.report.energy import write_energy_by_substation
+            from railnet.analysis.energy import write_energy_by_substation
 
             per_sub = write_energy_by_substation(st.path, self.summary)  # flat per-substation energy table
             if per_sub is not None:
                 names.append(per_sub.name)
-            if plot and set(PLOT_COLUMNS) <= set(self._sources["trains"].columns) and self._has_rows("trains"):
-                names.append(self._plot(st.path / "speed_forces.png").name)
-            for fig in (getattr(self, "figures", None) or []) if plot else []:  # a run's own figures (stations)
-                names.append(fig(st.path).name)
+            if plot:
+                names += [p.name for p in plot(self, st.path)]
             self.summary["run_id"] = st.run_id
             written = st.commit(names, self.summary)
         finally:
@@ -158,7 +158,8 @@ class Results:
                 src.path = st.target / src.path.name
         return written
 
-    def _has_rows(self, name: str) -> bool:
+    def has_rows(self, name: str) -> bool:
+        """Whether table ``name`` has a row (reads at most its first chunk's first column)."""
         return any(len(c) for c in self.iter_chunks(name, self._sources[name].columns[:1]))
 
     def _stage_table(self, st: RunStaging, name: str, fmt: str) -> Path:
@@ -173,14 +174,6 @@ class Results:
         out = w.close()
         assert isinstance(out, FileTable)
         return out.path
-
-    def _plot(self, path: Path) -> Path:
-        from railnet.report.plots import select_trains, speed_forces_png
-
-        seen = {str(t) for c in self.iter_chunks("trains", ["train_id"]) for t in c["train_id"].unique()}
-        ids = [t for t in self.summary.get("trains", {}) if t in seen] or sorted(seen)
-        chosen, text = select_trains(self.summary.get("trains", {}), ids, PLOT_MAX_TRAINS)
-        return speed_forces_png(self.trains_subset(PLOT_COLUMNS, chosen), path, text)
 
 
 def read_results(run_dir: str | Path) -> Results:
@@ -236,7 +229,7 @@ def _substation_figures(res: Results, dt_s: float, sub_cols: list[str], series_r
     """Each substation's figures from its whole series, gathering as many substations per pass over the table as
     fit in :data:`SERIES_BUDGET_BYTES` with at most ``series_rows`` rows each (one pass for a few hours, a few
     for a day), in the order the substations first appear; ``series_rows`` 0: all in one pass."""
-    from railnet.report.supply_quality import substation_series_figures
+    from railnet.analysis.supply_quality import substation_series_figures
 
     per_pass = max(1, SERIES_BUDGET_BYTES // (24 * series_rows)) if series_rows > 0 else 1 << 30
     subs: dict[str, Any] = {}
@@ -271,7 +264,7 @@ def _substation_figures(res: Results, dt_s: float, sub_cols: list[str], series_r
 
 
 def stream_supply_quality(res: Results, dt_s: float, series_rows: int = 0) -> dict[str, Any]:
-    """``railnet.report.supply_quality.supply_quality`` of a run, reading its tables chunk by chunk.
+    """``railnet.analysis.supply_quality.supply_quality`` of a run, reading its tables chunk by chunk.
 
     Each train's figures are computed once the train has left the network (its rows are contiguous in time),
     the zone mean is the traction-sample-weighted mean of the trains' means (the same samples), and the
@@ -280,7 +273,7 @@ def stream_supply_quality(res: Results, dt_s: float, series_rows: int = 0) -> di
     simulated time. The chunks are split by train / substation with one sort each (no per-group pandas frames),
     and the figures are those of the whole-table functions, computed on the same arrays.
     """
-    from railnet.report.supply_quality import supply_quality, train_series_figures
+    from railnet.analysis.supply_quality import supply_quality, train_series_figures
 
     cols = ["train_id", "t_s", "power_pantograph_w", "pantograph_voltage_v", "pantograph_current_a"]
     sub_cols = ["t_s", "id", "power_w", "current_a"]

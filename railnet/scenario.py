@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from railnet.errors import InputError, Problem
 from railnet.io.loader import ScenarioInput, infer_kind, load_topology, load_vehicle, read_scenario
@@ -16,6 +17,9 @@ from railnet.model.line import Topology
 from railnet.model.rollingstock import Vehicle
 from railnet.model.scenario import ScenarioFile
 from railnet.physics.vehicle import VehicleParams
+
+if TYPE_CHECKING:
+    from railnet.stations.load import StationParts
 
 
 @dataclass
@@ -28,6 +32,7 @@ class Scenario:
     source: str
     vehicle_models: dict[str, Vehicle] = field(default_factory=dict)
     warnings: list[Problem] = field(default_factory=list)  # unusual values: printed, not refused
+    station: StationParts | None = None  # a station area's component (railnet.stations.load), run by the engine
 
     @property
     def dt_s(self) -> float:
@@ -48,9 +53,10 @@ def compile_scenario(inp: ScenarioInput) -> Scenario:
 def load_scenario(path: str | Path) -> Scenario:
     """Read, validate and compile a scenario with its topology and vehicles (paths relative to the scenario)."""
     if _is_station_scenario(path):  # traffic through a station area's track graph (railnet.stations)
-        from railnet.stations.run import load_station_scenario
+        from railnet.stations.load import load_station_scenario
 
-        scn = load_station_scenario(path)
+        st = load_station_scenario(path)
+        scn = Scenario(st.spec, st.topology, st.vehicles, str(path), {}, station=st.station)
         scn.warnings += platform_warnings(scn)
         return scn
     return compile_scenario(read_scenario(path))
@@ -59,7 +65,7 @@ def load_scenario(path: str | Path) -> Scenario:
 def platform_warnings(scn: Scenario) -> list[Problem]:
     """A station service stopping at a platform shorter than its train: a warning (its tail stands beyond the
     platform's end; an expert may mean it, selective door opening), per service and platform once."""
-    parts = getattr(scn, "station", None)
+    parts = scn.station
     if parts is None:
         return []
     spec = parts.file

@@ -1,5 +1,6 @@
 """railnet.model is a leaf: the input model imports no runtime package (physics, power, signalling, engine,
-driving), so reading and checking input files never loads numba, simpy or the engine."""
+driving) and no file reader, so reading and checking input files (railnet.io.loader) never loads numba, simpy or
+the engine. The import rules as a graph: tests/test_import_graph.py."""
 
 from __future__ import annotations
 
@@ -13,8 +14,7 @@ import railnet.model
 
 RUNTIME = ("railnet.physics", "railnet.power", "railnet.signalling", "railnet.engine", "railnet.driving",
            "railnet.scenario", "numba", "simpy")
-ALLOWED = ("railnet", "railnet._numba_cache", "railnet.errors", "railnet.units", "railnet.paths", "railnet.io",
-           "railnet.io.yamlio", "railnet.io.gtfs", "railnet.io.timetable_csv")
+ALLOWED = ("railnet", "railnet._numba_cache", "railnet.errors", "railnet.units", "railnet.paths")
 
 
 def _imported_by(code: str) -> list[str]:
@@ -28,7 +28,7 @@ def _imported_by(code: str) -> list[str]:
 
 def test_importing_every_model_module_loads_no_runtime_package():
     names = [f"railnet.model.{m.name}" for m in pkgutil.iter_modules(railnet.model.__path__)]
-    assert "railnet.model.loader" in names and "railnet.model.signalling" in names
+    assert "railnet.model.trackgraph_checks" in names and "railnet.model.signalling" in names
     mods = _imported_by("\n".join(f"import {n}" for n in names))
     assert set(names) <= set(mods)  # the probe saw them
     runtime = [m for m in mods if m.startswith(RUNTIME)]
@@ -37,9 +37,9 @@ def test_importing_every_model_module_loads_no_runtime_package():
     assert others == [], f"railnet.model imported {others}"
 
 
-def test_reading_a_scenario_with_the_model_alone_loads_no_runtime_package():
+def test_reading_a_scenario_loads_no_runtime_package():
     # the whole input check of a bundled timetable (topology, vehicles, services, signalling options)
-    mods = _imported_by("from railnet.model.loader import read_scenario\n"
+    mods = _imported_by("from railnet.io.loader import read_scenario\n"
                         "s = read_scenario('timetables/direttissima_peak.yaml')\n"
                         "assert len(s.spec.runs) == 72 and s.spec.signalling.enabled")
     assert [m for m in mods if m.startswith(RUNTIME)] == []

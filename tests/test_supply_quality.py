@@ -1,4 +1,4 @@
-"""Supply quality figures (railnet.report.supply_quality) against hand-computed values on small synthetic tables."""
+"""Supply quality figures (railnet.analysis.supply_quality) against hand-computed values on small synthetic tables."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from railnet.report.supply_quality import (
+from railnet.analysis.supply_quality import (
     sliding_mean_rms,
     substation_loading,
     supply_quality,

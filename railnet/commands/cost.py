@@ -227,12 +227,12 @@ def _read_summary(run_dir: Path) -> dict[str, Any]:
 def net_saving_analysis(run: dict[str, Any], baseline: dict[str, Any], batts: dict[str, dict[str, Any]],
                         base: CostInputs, runs_per_day: float) -> dict[str, Any]:
     """The batteries of ``run`` priced on the net saving against ``baseline`` (summary.json dicts): the saving per
-    run of :func:`railnet.report.energy.storage_saving_kwh`, each battery's investment (its Eq 4.3 energy x price)
+    run of :func:`railnet.analysis.energy.storage_saving_kwh`, each battery's investment (its Eq 4.3 energy x price)
     and life (calendar, or cycle life at its simulated cycling), the cash flows of
     :func:`railnet.optimise.storage_value.cash_flows` (railnet optimise storage's); the efficiency is inside the
     simulation and not applied again."""
+    from railnet.analysis.energy import storage_saving_kwh
     from railnet.optimise.storage_value import Economics, KindCost, cash_flows, investment_eur, life_years
-    from railnet.report.energy import storage_saving_kwh
 
     horizon = base.horizon_years if base.horizon_years is not None else base.life_years
     if float(horizon) != int(horizon):

@@ -347,8 +347,8 @@ def contingency(
 
     Example: railnet study contingency timetables/thesis/etr1000_oneway_sim1.yaml --out out/n1 --workers 2
     """
+    from railnet.analysis.supply_quality import UMIN1_3KV_V
     from railnet.io.writers import write_json, write_table
-    from railnet.report.supply_quality import UMIN1_3KV_V
     from railnet.studies import contingency as cg
     from railnet.sweep import SweepError
 

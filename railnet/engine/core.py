@@ -15,6 +15,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import simpy
@@ -37,6 +38,10 @@ from railnet.physics.resistance import curve_resistance_per_mille
 from railnet.physics.vehicle import Fleet, VehicleParams
 from railnet.signalling.clearance import Fleet as ClearanceFleet
 from railnet.signalling.clearance import train_ahead
+
+if TYPE_CHECKING:
+    from railnet.stations.control import StationControl
+    from railnet.stations.load import StationParts
 
 ARRIVAL_TOLERANCE_M = 1.0
 
@@ -91,7 +96,9 @@ class Engine:
     """N trains on one topology, each with its route, vehicle and departure time."""
 
     def __init__(self, topo: Topology, vehicles: list[VehicleParams], routes: list[Route], depart_s: list[float],
-                 ids: list[str], config: EngineConfig | None = None):
+                 ids: list[str], config: EngineConfig | None = None, station: StationParts | None = None):
+        """``station``: a station area's component (railnet.stations.load.StationParts) when the routes run on
+        its virtual line: its network is the supply, its interlocking the signalling's authority."""
         self.cfg = cfg = config or EngineConfig()
         self.horizon_s = check_budget(cfg.source, cfg.dt_s, cfg.until_s, earliest_end_s(routes, vehicles, depart_s),
                                       cfg.max_time_s, cfg.max_steps)
@@ -124,14 +131,20 @@ class Engine:
         self.log = EventLog(ids, self.route_arrays.start_c, self.route_arrays.direction)
         tracks = [r.track for r in routes]
         self._tracks = np.array([str(t) for t in tracks], dtype=object)
-        use_net = cfg.supply == "auto" and topo.line.electrical is not None
+        use_net = cfg.supply == "auto" and (topo.line.electrical is not None if station is None
+                                            else station.has_network)
         # no network: the ideal receptive supply is integrated by the compiled advance itself
-        self.supply: NetworkSupply | None = (
-            NetworkSupply(topo, tracks, cfg.power_options, cfg.limiter_tau_s,  # type: ignore[arg-type]
-                          cfg.limiter_gain, cfg.storage_devices,
-                          {ids[i]: q.onboard_storage for i, q in enumerate(vehicles) if q.onboard_storage is not None},
-                          ids, cfg.storage_source)
-            if use_net else None)
+        self.supply: NetworkSupply | None = None
+        if use_net and station is not None:
+            from railnet.engine.station import StationSupply
+
+            self.supply = StationSupply(station, cfg, ids)
+        elif use_net:
+            self.supply = NetworkSupply(
+                topo, tracks, cfg.power_options, cfg.limiter_tau_s, cfg.limiter_gain,  # type: ignore[arg-type]
+                cfg.storage_devices,
+                {ids[i]: q.onboard_storage for i, q in enumerate(vehicles) if q.onboard_storage is not None},
+                ids, cfg.storage_source)
         self.network = self.supply is not None
         self.recorder = Recorder(ids, tracks, network=use_net, store=cfg.tables,  # type: ignore[arg-type]
                                  substation_ids=self.supply.sub_ids if self.supply is not None else ())
@@ -140,6 +153,14 @@ class Engine:
         self.safety = SafetyMonitor(ids, tracks, self.route_arrays.direction, self.fleet.length_m,
                                     self.fleet.service_decel, self.signalling is not None)
         self.stepper = Stepper(self)
+        self.station: StationControl | None = None
+        if station is not None:  # the interlocking in the step (signalling is always on in a station run)
+            from railnet.stations.control import StationControl
+
+            assert self.signalling is not None
+            self.station = ctl = StationControl(self, station)
+            self.signalling.authority, self.signalling.entry_gate, self.signalling.hold = (
+                ctl.authority, ctl.entry_gate, ctl.hold)
         self.stretch = StretchRunner(self) if cfg.compiled_loop and compiled_loop_applies(self) else None
         self.env = simpy.Environment()
         self.steps = 0

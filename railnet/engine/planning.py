@@ -124,3 +124,17 @@ def plan_routes(scn: Scenario, dt_s: float, planner: Planner | None = None) -> l
             route = planner.supplement(route, veh, extra or p.supplement_percent)
         routes.append(route)
     return routes
+
+
+def station_routes(scn: Scenario, dt_s: float) -> list[Route]:
+    """A station run's routes: the services' routes on the virtual line (railnet.stations) driven to their
+    scheduled running times as a line timetable's are (coasting points and cruise caps of each section, and the
+    plans for retiming at each departure): without them every service ran at minimum time and stood early."""
+    parts = scn.station
+    assert parts is not None
+    planner = Planner(scn, dt_s)
+    out = []
+    for run, r in zip(scn.spec.runs, parts.virtual.routes, strict=True):
+        timed = r.sched_arrival_s is not None and np.isfinite(r.sched_arrival_s).any()
+        out.append(planner.scheduled(r, scn.vehicles[run.vehicle], run.depart_s) if timed else r)
+    return out

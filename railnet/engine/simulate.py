@@ -1,4 +1,5 @@
-"""``simulate(scenario)``: build routes and the engine, run it, and assemble :class:`Results`."""
+"""``simulate(scenario)``: build routes and the engine, run it, and assemble :class:`Results` (numbers and tables;
+figures are drawn by railnet.report.run_figures after the run)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import pandas as pd
 
 from railnet.driving.plan import styled_vehicle
 from railnet.engine.core import Engine, EngineConfig, EngineOutput
-from railnet.engine.planning import plan_routes
+from railnet.engine.planning import plan_routes, station_routes
 from railnet.engine.stops import departures, punctuality, stops_table
 from railnet.results import EVENT_COLUMNS, Results, stream_supply_quality
 from railnet.scenario import Scenario
@@ -19,38 +20,55 @@ from railnet.units import G_MPS2, J_PER_KWH, MPS_TO_KMH
 
 
 def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None, **overrides: Any) -> Results:
-    """Run a scenario. Overrides: ``dt_s``, ``until_s``, ``record``, ``tables`` (a
-    :class:`railnet.io.tables.TableStore` the time series stream to; default in memory, spilling to a temporary
-    directory for big runs)."""
-    if getattr(scenario, "station", None) is not None:  # traffic through a station area's track graph
-        from railnet.stations.run import simulate_station
-
-        return simulate_station(scenario, progress, **overrides)
+    """Run a scenario: a line's, or a station area's (``scenario.station``: its component runs in the engine as
+    signalling does). Overrides: ``dt_s``, ``until_s``, ``record``, ``supply``, ``signalling`` (False: off; line
+    runs), ``tables`` (a :class:`railnet.io.tables.TableStore` the time series stream to; default in memory,
+    spilling to a temporary directory for big runs)."""
     t_start = time.perf_counter()
     spec = scenario.spec
+    station = scenario.station
     dt_s = float(overrides.get("dt_s") or spec.dt_s)
-    until = overrides.get("until_s", spec.until_s)
-    ps = spec.power
+    cfg = _config(scenario, dt_s, overrides)
+    if station is None:
+        routes = plan_routes(scenario, dt_s)
+        vehicles = [styled_vehicle(scenario.vehicles[r.vehicle], r.style) for r in spec.runs]
+    else:  # the services on the station's virtual line
+        routes = station_routes(scenario, dt_s)
+        vehicles = [scenario.vehicles[r.vehicle] for r in spec.runs]
+    ids = [r.id for r in spec.runs]
+    eng = Engine(scenario.topology, vehicles, routes, [r.depart_s for r in spec.runs], ids, cfg, station)
+    out = eng.run(progress)
+    if eng.station is not None:
+        eng.station.finish_run(out.arrival_s)
+    res = assemble(scenario, eng, out, t_start)
+    if station is not None and eng.station is not None:
+        from railnet.engine.station import station_outputs
+
+        station_outputs(res, station, eng.station, out.simulated_s)
+    return res
+
+
+def _config(scenario: Scenario, dt_s: float, overrides: dict[str, Any]) -> EngineConfig:
+    """The engine's configuration of a scenario with the overrides of :func:`simulate`. A station run has the
+    station's signalling (always on) and no storage devices or outages."""
     from railnet.power.solver import PowerOptions
 
+    spec, ps = scenario.spec, scenario.spec.power
     opts = PowerOptions(max_voltage_v=ps.max_voltage_v, lv_limitation=ps.lv_limitation, lv_full_v=ps.lv_full_v,
                         lv_zero_v=ps.lv_zero_v, substation_limit=ps.substation_limit, simplified=ps.simplified)
-    cfg = EngineConfig(dt_s=dt_s, until_s=until, curve_formula=spec.curve_formula,
-                       record=bool(overrides.get("record", True)), supply=overrides.get("supply", ps.supply),
-                       power_options=opts, limiter_tau_s=ps.limiter_tau_s, limiter_gain=ps.limiter_gain,
-                       storage_devices=(list(spec.storage) if spec.replace_storage
-                                        else list(scenario.topology.line.storage) + list(spec.storage)),
-                       storage_source=scenario.source,
-                       signalling=None if overrides.get("signalling") is False else spec.signalling,
-                       source=scenario.source, tables=overrides.get("tables"),
-                       outages=[(o.substation, float(o.from_s or 0.0), np.inf if o.to_s is None else float(o.to_s))
-                                for o in spec.outages])
-    routes = plan_routes(scenario, dt_s)
-    vehicles = [styled_vehicle(scenario.vehicles[r.vehicle], r.style) for r in spec.runs]
-    ids = [r.id for r in spec.runs]
-    eng = Engine(scenario.topology, vehicles, routes, [r.depart_s for r in spec.runs], ids, cfg)
-    out = eng.run(progress)
-    return assemble(scenario, eng, out, t_start)
+    common = dict(dt_s=dt_s, until_s=overrides.get("until_s", spec.until_s), curve_formula=spec.curve_formula,
+                  record=bool(overrides.get("record", True)), supply=overrides.get("supply", ps.supply),
+                  power_options=opts, limiter_tau_s=ps.limiter_tau_s, limiter_gain=ps.limiter_gain,
+                  source=scenario.source, tables=overrides.get("tables"))
+    if scenario.station is not None:
+        return EngineConfig(**common, signalling=spec.signalling)
+    return EngineConfig(**common,
+                        storage_devices=(list(spec.storage) if spec.replace_storage
+                                         else list(scenario.topology.line.storage) + list(spec.storage)),
+                        storage_source=scenario.source,
+                        signalling=None if overrides.get("signalling") is False else spec.signalling,
+                        outages=[(o.substation, float(o.from_s or 0.0),
+                                  np.inf if o.to_s is None else float(o.to_s)) for o in spec.outages])
 
 
 def _mech_ledger(eng: Engine, out: EngineOutput) -> tuple[dict[str, float], dict[str, np.ndarray]]:
@@ -168,10 +186,15 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
         summary["storage"] = out.storage_summary
     if out.network and out.trains.columns and any(len(c) for c in res.iter_chunks("trains", ["t_s"])):
         summary["supply_quality"] = stream_supply_quality(res, eng.cfg.dt_s, series_rows=eng.steps)
-    from railnet.report.energy import add_energy_figures
+    from railnet.analysis.energy import add_energy_figures, substation_sites
 
-    add_energy_figures(summary, res.iter_chunks("substations") if out.network else None, scn.topology,
-                       eng.cfg.storage_devices)
+    topology, sites = scn.topology, None
+    if scn.station is not None and out.network:  # the station area's line and graph (the virtual line has none)
+        topology = scn.station.area
+        sites = substation_sites(topology) + [{"id": s.id, "km": None, "reversible": s.reversible}
+                                              for s in scn.station.graph.tg.electrical.substations]
+    add_energy_figures(summary, res.iter_chunks("substations") if out.network else None, topology,
+                       eng.cfg.storage_devices, sites)
     summary["wall_s"] = time.perf_counter() - t_start
     summary["real_time_factor"] = real_time_factor(summary)
     return res

@@ -15,7 +15,7 @@ Device models (railnet.model.storage, railnet.power.storage):
   inverter is modelled as a storage converter at the busbar that only absorbs (discharge power 0) above the
   charge threshold (no-load + 100 V), within its rating, with the inverter efficiency as converter efficiency,
   into an ideal sink (a lossless battery too large for its SOC to move). The energy it stores is the energy
-  returned to the grid, so the substations' energy net of storage (railnet.report.energy) counts it as saved.
+  returned to the grid, so the substations' energy net of storage (railnet.analysis.energy) counts it as saved.
 """
 
 from __future__ import annotations

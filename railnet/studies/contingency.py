@@ -3,7 +3,7 @@
 Each case is the scenario with one more outage (``outages: [{substation: ID}]`` over the whole run, see
 railnet.model.outage), run through :func:`railnet.sweep.run_cases` (cached, resumable, local pool or Dask). Per
 case: the lowest pantograph voltage of any train, the train-time below Umin1 (EN 50163, 2000 V on 3 kV DC, from
-railnet.report.supply_quality), the traction energy the supply could not deliver (curtailed), the substations'
+railnet.analysis.supply_quality), the traction energy the supply could not deliver (curtailed), the substations'
 energy and the largest substation peak (the neighbours taking over), and the delays: each train's arrival
 against the base run, and for timetabled runs the delay at the last stop against the timetable.
 """

@@ -467,7 +467,7 @@ def sweep(mutants: list[Mutant], directory: Path, timeout_s: float = 30.0, mem_b
     import railnet.io.loader  # noqa: F401
     import railnet.scenario  # noqa: F401
     import railnet.signalling.frame  # noqa: F401
-    import railnet.stations.run  # noqa: F401  (station scenarios)
+    import railnet.stations.load  # noqa: F401  (station scenarios)
 
     res: dict[str, list[str]] = {}
     pending = list(enumerate(mutants))

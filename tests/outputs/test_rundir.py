@@ -20,6 +20,7 @@ from railnet.io.rundir import (
     deferred_signals,
     install_signal_handlers,
 )
+from railnet.report.run_figures import draw
 from railnet.results import Results
 
 TRAINS = pd.DataFrame({"train_id": ["a", "a", "b"], "track": ["1", "1", "2"], "t_s": [1.0, 2.0, 1.0],
@@ -30,7 +31,7 @@ TRAINS = pd.DataFrame({"train_id": ["a", "a", "b"], "track": ["1", "1", "2"], "t
 def _write(out: Path, fmt: str, value: float = 0.0, plot: bool = False) -> Results:
     tr = TRAINS.assign(position_m=TRAINS["position_m"] + value)
     res = Results({"simulated_s": 2.0}, {"trains": tr}, energy=pd.DataFrame({"train_id": ["a"], "x_kwh": [value]}))
-    res.write(out, fmt, plot=plot)
+    res.write(out, fmt, plot=draw if plot else None)
     return res
 
 

@@ -17,8 +17,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from conftest import mission_run, timetable_run  # noqa: E402
 
 import railnet  # noqa: E402
+from railnet.analysis.supply_quality import supply_quality  # noqa: E402
 from railnet.io.tables import TableStore, parquet_run_id  # noqa: E402
-from railnet.report.supply_quality import supply_quality  # noqa: E402
 from railnet.results import read_results, stream_supply_quality  # noqa: E402
 
 NETWORK_LINE = {

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 import railnet
-from railnet.report.energy import SUBSTATION_TABLE_COLUMNS, net_energy_kwh
+from railnet.analysis.energy import SUBSTATION_TABLE_COLUMNS, net_energy_kwh
 from report.netrun import NET_LINE, net_scenario
 
 
@@ -78,7 +78,7 @@ def test_no_curtailment_reports_zero_steps_and_zero_energy(tmp_path):
 
 
 def test_substation_rows_from_chunks_equal_the_whole_table(run_dir):
-    from railnet.report.energy import substation_rows
+    from railnet.analysis.energy import substation_rows
 
     df = pd.read_csv(run_dir / "substations.csv")
     sites = [{"id": f"S{i}", "km": 12.0 * i} for i in range(4)]

@@ -14,10 +14,10 @@ from typer.testing import CliRunner
 
 import railnet
 from cli import app
+from railnet.analysis.energy import storage_saving_kwh
 from railnet.optimise.storage import PlacementProblem
 from railnet.optimise.storage_model import parse_sites, parse_sizes
 from railnet.optimise.storage_value import Economics
-from railnet.report.energy import storage_saving_kwh
 
 runner = CliRunner()
 

@@ -151,7 +151,9 @@ def test_deadlock_reported_not_run_to_the_limit(tmp_path):
 
 
 def test_run_writes_occupancy_and_figures(tmp_path, res):
-    written = res.write(tmp_path / "out", "csv")
+    from railnet.report.run_figures import draw
+
+    written = res.write(tmp_path / "out", "csv", plot=draw)
     names = {p.name for p in written}
     assert {"route_occupancy.csv", "section_occupancy.csv", "platform_occupancy.csv", "station_layout.png",
             "platform_gantt.png", "summary.json"} <= names
