@@ -4,7 +4,7 @@ On a linear line a train stays on its track and its network chainage is its head
 itinerary through a station area (railnet.stations) changes contact line section by section: its engine
 chainage (on the virtual line) maps, piece by piece, to a section's contact line and a position on it, with an
 optional run on a line track before the graph (prefix) and after its edge (run-out). :func:`place` is that map,
-shared by the Python supply (:class:`railnet.stations.supply.StationSupply`) and the compiled multi-step loop.
+shared by the Python supply (:class:`railnet.engine.station.StationSupply`) and the compiled multi-step loop.
 """
 
 from __future__ import annotations

@@ -33,8 +33,8 @@ def _cases(tmp: Path) -> dict[str, tuple[Path, dict[str, Any]]]:
              "itinerary": {"signals": ["EE", "X6W"]}, "end_platform": "6"}]
     return {
         "firenze_station_hour": (ROOT / "timetables" / "firenze_station_hour.yaml", {}),
-        "services_ideal": (scenario(at("a")), {}),
-        "services_network": (scenario(at("b")), {"supply": "auto"}),
+        "services_ideal": (scenario(at("a")), {"supply": "ideal"}),
+        "services_network": (scenario(at("b")), {}),
         "from_the_line": (scenario(at("c"), line, until_s=1500), {"supply": "auto"}),
         "onto_the_line": (scenario(at("d"), EXIT_SERVICES, until_s=2000), {"supply": "auto"}),
         "deadlock": (deadlock_file(at("e")), {}),
