@@ -11,6 +11,7 @@ import pytest
 import railnet
 from railnet import paths
 from railnet.report.html import build_report
+from railnet.report.run_figures import draw
 from report.browser import WIDTH_PX, chromium, measure
 
 pytestmark = pytest.mark.skipif(chromium() is None, reason="chromium is not installed (apt-get install chromium)")
@@ -19,7 +20,7 @@ pytestmark = pytest.mark.skipif(chromium() is None, reason="chromium is not inst
 def _report(tmp: Path, name: str, until_s: float) -> Path:
     res = railnet.simulate(railnet.load_scenario(paths.timetables_dir() / f"{name}.yaml"), until_s=until_s)
     out = tmp / name
-    res.write(out)
+    res.write(out, plot=draw)  # as railnet run writes it: with the run's figures
     build_report(out)
     return out / "report.html"
 

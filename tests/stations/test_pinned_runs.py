@@ -27,7 +27,7 @@ def _diff(a: Any, b: Any, path: str, out: list[str]) -> None:
     elif isinstance(a, list) and isinstance(b, list):
         if len(a) != len(b):
             out.append(f"{path}: {len(a)} entries pinned, {len(b)} now")
-        for i, (x, y) in enumerate(zip(a, b)):
+        for i, (x, y) in enumerate(zip(a, b, strict=False)):  # a length change is reported above
             _diff(x, y, f"{path}[{i}]", out)
     elif isinstance(a, float) and isinstance(b, (int, float)) and not isinstance(b, bool):
         if not math.isclose(a, b, rel_tol=REL, abs_tol=1e-12):
