@@ -27,6 +27,8 @@ class SupplyBook:
         self.last_curtailed_t = np.full(n_trains, -np.inf)  # last step end [s] a train's traction was curtailed
         self._book = Bound(book_supply)
         self.has_rheostat = np.ascontiguousarray(has_rheostat, dtype=bool)
+        if supply.bank is not None:
+            recorder.storage_buffer(supply.bank.ids)
 
     def book(self, sup: SupplyResult, on_net: np.ndarray, dt: float, t0: float, J: np.ndarray) -> None:
         """Book the step's snapshot (power held over the step) into the ledger ``J`` and the totals."""
@@ -56,7 +58,7 @@ class SupplyBook:
             self.recorder.record_substations(t0 + dt, sup.sub_voltage_v, sup.sub_current_a, sup.sub_power_w,
                                              sup.sub_conducting)
             if bank is not None:
-                self.recorder.record_storage(bank.records(t0 + dt))
+                self.recorder.record_storage(t0 + dt, bank.k.last)
 
     def idle(self, t0: float, dt: float, ticks: int, J: np.ndarray) -> None:
         """``ticks`` steps from ``t0`` [s] with no train on the network, which the engine does not solve: the storage

@@ -16,6 +16,7 @@ import pyarrow as pa
 
 from railnet.engine.kernels import record_rows
 from railnet.io.tables import TableSource, TableStore, arrow_schema
+from railnet.power.storage_laws import N_SROW, S_CONN, S_CUR, S_LINE_P, S_LINE_V, S_POW, S_SOC, S_VOLT
 
 TRAIN_COLUMNS = ("t_s", "position_m", "speed_mps", "accel_mps2", "tractive_force_n", "brake_electric_n",
                  "brake_pneumatic_n", "resistance_n", "gradient_force_n", "power_wheel_w", "power_pantograph_w",
@@ -55,6 +56,17 @@ class Recorder:
         self.sub_t = np.zeros(steps)
         self.sub_buf = np.zeros((4, steps, k))  # voltage_v, current_a, power_w, conducting per step
         self.sub_pos = 0
+        self.storage_buffer([])
+
+    def storage_buffer(self, device_ids: Sequence[str]) -> None:
+        """A block of storage rows per step for these devices (railnet.power.storage_laws.S_* rows; the compiled
+        loop fills it too)."""
+        self.st_ids = np.array([str(d) for d in device_ids], dtype=str)
+        k = len(self.st_ids)
+        steps = max(1, -(-self.store.chunk_rows // max(k, 1)))
+        self.st_t = np.zeros(steps)
+        self.st_buf = np.zeros((steps, N_SROW, k))
+        self.st_pos = 0
 
     def _new_buffer(self) -> np.ndarray:
         """A trains buffer, column-major: a flush hands its columns to pandas as they are (no copy) and takes a
@@ -110,14 +122,32 @@ class Recorder:
             "conducting": b[3].ravel() != 0.0}))
         self.sub_pos = 0
 
-    def record_storage(self, rows: dict[str, list]) -> None:
-        """The storage bank's rows of one step (``StorageBank.records``)."""
-        self.storage.append(rows)
+    def record_storage(self, t_s: float, rows: np.ndarray) -> None:
+        """The storage devices' figures at ``t_s`` (``StorageBank.k.last``: rows storage_laws.S_* per device)."""
+        if self.st_pos == len(self.st_t):
+            self.flush_storage()
+        self.st_t[self.st_pos] = t_s
+        self.st_buf[self.st_pos] = rows
+        self.st_pos += 1
+
+    def flush_storage(self) -> None:
+        """Send the buffered storage rows to the store (time-major, devices in bank order)."""
+        n, k = self.st_pos, len(self.st_ids)
+        if n == 0:
+            return
+        b = self.st_buf[:n]
+        col = {name: b[:, r].ravel() for name, r in (("soc", S_SOC), ("voltage_v", S_VOLT), ("current_a", S_CUR),
+                                                     ("power_w", S_POW), ("line_power_w", S_LINE_P),
+                                                     ("line_voltage_v", S_LINE_V))}
+        self.storage.append({"t_s": np.repeat(self.st_t[:n], k), "id": np.tile(self.st_ids, n), **col,
+                             "connected": b[:, S_CONN].ravel() != 0.0})
+        self.st_pos = 0
 
     def close(self) -> dict[str, TableSource]:
         """Flush everything; the finished tables (``trains``, ``substations``, ``storage``) as lazy sources."""
         self.flush()
         self.flush_substations()
+        self.flush_storage()
         if self.storage.schema is None and not self.storage._pending:
             self.storage.schema = arrow_schema(STORAGE_DTYPES)
         return {w.name: w.close() for w in (self.trains, self.substations, self.storage)}

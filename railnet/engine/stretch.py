@@ -43,9 +43,11 @@ from railnet.engine.kernels import (
     record_rows,
     refresh_forces,
 )
-from railnet.engine.placement import Placement, place
+from railnet.engine.netsolve import Limiter, NetArrays, SubOut, idle_rest, storage_plan, supply_solve
+from railnet.engine.placement import Placement
 from railnet.engine.safety import monitor_tick
-from railnet.power.nodal import solve_core
+from railnet.power.storage import REST_STEP_S, empty_bank
+from railnet.power.storage_laws import bank_advance, tp_room
 from railnet.signalling import compiled as sigc
 from railnet.signalling.authority import AuthorityHold, hold_expired
 from railnet.signalling.supervision import TABLE_CACHE_MAX
@@ -61,46 +63,9 @@ N_TOT, N_CNT = 6, 3
 # then the signalling's reasons (railnet.signalling.compiled.X_*) at X_BASE + reason
 EXIT_DUE, EXIT_MOVED, X_BASE = 0, 1, 2
 EXIT_AUTHORITY = X_BASE + 5  # a station interlocking has work (its held authorities expired)
+EXIT_IDLE = EXIT_AUTHORITY + 1  # no train on the network and a storage converter works the unloaded line
 TABLE_ROOM_MARGIN = 96  # tables a tick may build are kept this far below the supervisor's cache bound
-N_EXIT = EXIT_AUTHORITY + 1
-
-
-class NetArrays(NamedTuple):
-    """The packed network of a :class:`railnet.power.solver.PowerNetwork` (what ``solve_core`` takes), the
-    track index of every train, and empty voltage-limit, injection and converter arrays.
-
-    ``track_index`` is the very array ``NetworkSupply.track_index`` (int64, one per train): the one place a train
-    is mapped to its contact line, read by both the Python and the compiled step; so is ``port_s``, each train's
-    port parameter in its last solve (Newton's start for it, written by every solve). ``pl``: trains that change
-    contact line along an itinerary (a station area), placed by :func:`railnet.engine.placement.place`."""
-
-    seg_f: np.ndarray
-    seg_i: np.ndarray
-    sub_f: np.ndarray
-    sub_node: np.ndarray
-    fe_a: np.ndarray
-    fe_b: np.ndarray
-    fe_g: np.ndarray
-    fix_order: np.ndarray
-    fix_pos: np.ndarray
-    b: np.ndarray
-    opt_f: np.ndarray
-    track_index: np.ndarray
-    vmax: np.ndarray
-    inj: np.ndarray
-    ci: np.ndarray
-    cf: np.ndarray
-    pl: Placement
-    port_s: np.ndarray
-
-
-class SubOut(NamedTuple):
-    """Substation results of the step's last solve: busbar voltage [V], current [A], power [W], conducting."""
-
-    voltage_v: np.ndarray
-    current_a: np.ndarray
-    power_w: np.ndarray
-    conducting: np.ndarray
+N_EXIT = EXIT_IDLE + 1
 
 
 class Book(NamedTuple):
@@ -138,69 +103,26 @@ class SigRec(NamedTuple):
 
 
 class Bufs(NamedTuple):
-    """Preallocated output blocks: trains rows, substation times and rows, events; ``pos`` = fill positions
-    (trains rows, substation steps, events)."""
+    """Preallocated output blocks: trains rows, substation times and rows, events, storage times and rows
+    (railnet.power.storage_laws.S_* per device); ``pos`` = fill positions (trains rows, substation steps, events,
+    storage steps)."""
 
     rows: np.ndarray
     sub_t: np.ndarray
     sub_rows: np.ndarray
     events: np.ndarray
+    st_t: np.ndarray
+    st_rows: np.ndarray
     pos: np.ndarray
 
 
-@njit(cache=True, error_model="numpy")
-def net_solve(na, V, on_net, head, power, out, sub):  # pragma: no cover - compiled
-    """:meth:`NetworkSupply.solve` without storage, limiter filter or rail model: the trains in ``on_net`` at
-    chainage ``head`` [m] (placed on the network by ``na.pl``) drawing ``power`` [W]; per-train results into
-    ``out`` (a TrainSupply; zeros and NaN voltage off the network), substations into ``sub``. Returns (new warm
-    start, source, grid return, substation losses, line losses [W], converged)."""
-    n = on_net.shape[0]
-    m = 0
-    for i in range(n):
-        m += on_net[i]
-    idx = np.empty(m, np.int64)
-    m = 0
-    for i in range(n):
-        if on_net[i]:
-            idx[m] = i
-            m += 1
-    ti = np.empty(m, np.int64)
-    x = np.empty(m)
-    p = np.empty(m)
-    s0 = np.empty(m)
-    for k in range(m):
-        i = idx[k]
-        ti[k], x[k] = place(na.pl, na.track_index, i, head[i])
-        p[k] = power[i]
-        s0[k] = na.port_s[i]
-    fb, ib, Vn = solve_core(na.seg_f, na.seg_i, na.sub_f, na.sub_node, na.fe_a, na.fe_b, na.fe_g, na.fix_order,
-                            na.fix_pos, na.b, na.opt_f, V, ti, x, p, na.vmax, na.inj, na.ci, na.cf, s0)
-    for i in range(n):
-        out.accepted_w[i] = 0.0
-        out.rheostat_w[i] = 0.0
-        out.curtailed_w[i] = 0.0
-        out.voltage_v[i] = np.nan
-        out.current_a[i] = 0.0
-    for k in range(m):
-        i = idx[k]
-        out.voltage_v[i] = fb[k]
-        out.current_a[i] = fb[m + k]
-        out.accepted_w[i] = fb[2 * m + k]
-        out.rheostat_w[i] = fb[3 * m + k]
-        out.curtailed_w[i] = fb[4 * m + k]
-    ns = na.sub_node.shape[0]
-    o = 5 * m
-    for k in range(ns):
-        sub.voltage_v[k] = fb[o + k]
-        sub.current_a[k] = fb[o + ns + k]
-        sub.power_w[k] = fb[o + 2 * ns + k]
-        sub.conducting[k] = ib[2 * m + k] != 0
-    q = o + 3 * ns  # no converters
-    for i in range(n):
-        na.port_s[i] = np.nan
-    for k in range(m):
-        na.port_s[idx[k]] = fb[q + 7 + k]
-    return Vn, fb[q], fb[q + 1], fb[q + 2], fb[q + 3], fb[q + 4] != 0.0
+class Storage(NamedTuple):
+    """The run's storage bank (railnet.power.storage_laws.BankArrays; no devices: none), its solve's plan
+    (railnet.engine.netsolve.StoragePlan) and the voltage limiter's filter (netsolve.Limiter)."""
+
+    K: object
+    sp: object
+    lim: object
 
 
 @njit(cache=True, error_model="numpy")
@@ -289,13 +211,13 @@ def apply_signal(fl, st, w, c):  # pragma: no cover - compiled
 
 @njit(cache=True, error_model="numpy")
 def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, head0, na, V, bk, bufs, sg, mon,
-                k0, k1, dt, horizon_s, stall_s, network, record, rheostat, sig_on, has_blocks, held
+                sto, k0, k1, dt, horizon_s, stall_s, network, record, rheostat, sig_on, has_blocks, held
                 ):  # pragma: no cover - compiled
     """Run ticks ``k0`` .. ``k1 - 1`` (while before ``horizon_s``) as :meth:`Stepper.step` does.
 
     ``mut``/``bak``: the arrays the step writes (tuples by type) and their backups; ``na``/``V``: the network and
     its warm start (``network`` False: the ideal supply); ``bk``: booking; ``bufs``: output blocks; ``mon``: the
-    safety monitor (railnet.engine.safety); ``sg``: the
+    safety monitor (railnet.engine.safety); ``sto``: storage bank and limiter filter (:class:`Storage`); ``sg``: the
     signalling (used when ``sig_on``; ``has_blocks``: the line has a block system; ``held``: a station
     interlocking's authorities ``sg.A`` hold until :func:`railnet.signalling.authority.hold_expired`).
     Returns (ticks run, why it ended: ``END_*``, the network's warm start).
@@ -309,6 +231,9 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
     src, grid, sloss, lloss, conv = 0.0, 0.0, 0.0, 0.0, True
     spos = sg.spos
     nb = sg.B.boards.shape[0]
+    K, sp, lim = sto.K, sto.sp, sto.lim
+    bank = K.is_batt.shape[0] > 0
+    s_ch, s_dis = 0.0, 0.0
     k = k0
     while k < k1:
         t0 = k * dt
@@ -316,7 +241,8 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
             return k - k0, END_LIMIT, V
         if (record and pos[0] + n > rows.shape[0]) or (network and record and pos[1] == sub_t.shape[0]) \
                 or pos[2] + 4 * n > ev.shape[0] \
-                or (sig_on and (spos[0] + nb + n > sg.bev.shape[0] or spos[1] + 5 * n > sg.sev.shape[0])):
+                or (sig_on and (spos[0] + nb + n > sg.bev.shape[0] or spos[1] + 5 * n > sg.sev.shape[0])) \
+                or (bank and ((record and pos[3] == bufs.st_t.shape[0]) or not tp_room(K))):
             return k - k0, END_FLUSH, V
         if held and hold_expired(sg.A, t0, st.s, st.v, st.status):  # the interlocking has work: Python, as is
             sg.exits[EXIT_AUTHORITY] += 1
@@ -327,6 +253,12 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
         sp0, sp1 = spos[0], spos[1]
         n_on, _ = begin_step(st, w, t0, dt)
         if n_on == 0:
+            if bank and not idle_rest(na, V, K, sp, dt, 1, REST_STEP_S):  # a converter works the unloaded line
+                _restore(mut, bak)
+                if sig_on:
+                    _restore(sg.smut, sg.sbak)
+                sg.exits[EXIT_IDLE] += 1
+                return k - k0, END_PYTHON, V
             k += 1
             continue
         ev0 = pos[2]
@@ -361,7 +293,8 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
                     present[i] = w.active[i] and st.status[i] != WAITING and st.status[i] != DONE
                 if sig_on:
                     loads(fl, st, w, present, dt)  # after the signalling's force changes
-                V, src, grid, sloss, lloss, conv = net_solve(na, V, present, w.head, w.demand, sup1, subo)
+                V, src, grid, sloss, lloss, conv, _, s_ch, s_dis = supply_solve(
+                    na, V, present, w.head, w.demand, st.v, rt.direction, dt, sup1, subo, K, sp, lim)
                 sup = sup1
                 has_sup = True
             bits = move(fl, rt, st, w, J, sup, has_sup, phase == 1, stall_s)
@@ -386,9 +319,14 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
             if two_phases:
                 for i in range(n):
                     mean_w[i] = w.acc[i, A_PP] / dt if on_net[i] else 0.0
-                V, src, grid, sloss, lloss, conv = net_solve(na, V, on_net, head0, mean_w, sup2, subo)
+                V, src, grid, sloss, lloss, conv, _, s_ch, s_dis = supply_solve(
+                    na, V, on_net, head0, mean_w, w.v_start, rt.direction, dt, sup2, subo, K, sp, lim)
                 sup = sup2
-            vmin, vmax = book_supply(J, on_net, sup, dt, sup.accepted_w, False, bk.has_rheostat)
+            if bank:
+                bank_advance(K, dt, sp.conv_p, sp.conv_v, sp.conv_conn, sp.conv_mode, True, sp.pre, sp.offline,
+                             sp.active)
+            vmin, vmax = book_supply(J, on_net, sup, dt, sp.onboard_w if bank else sup.accepted_w, bank,
+                                     bk.has_rheostat)
             if vmin <= vmax:
                 bk.v_pant[0] = min(bk.v_pant[0], vmin)
                 bk.v_pant[1] = max(bk.v_pant[1], vmax)
@@ -397,6 +335,8 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
             tot[1] += grid * dt
             tot[2] += sloss * dt
             tot[3] += lloss * dt
+            tot[4] += s_ch * dt
+            tot[5] += s_dis * dt
             bk.cnt[0] += 1
             bk.cnt[1] += int(not conv)
             short = False
@@ -415,6 +355,11 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
                     sub_rows[2, j, q] = subo.power_w[q]
                     sub_rows[3, j, q] = 1.0 if subo.conducting[q] else 0.0
                 pos[1] = j + 1
+                if bank:
+                    j = pos[3]
+                    bufs.st_t[j] = t0 + dt
+                    bufs.st_rows[j, :, :] = K.last
+                    pos[3] = j + 1
         if record:
             for i in range(n):
                 head[i] = rt.start_c[i] + rt.direction[i] * st.s[i]
@@ -435,13 +380,15 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
     return k - k0, END_LIMIT, V
 
 
-def _mutable(st, w, J, port_s) -> tuple:
+def _mutable(st, w, J, port_s, filtered_w) -> tuple:
     """The arrays a step writes that outlive it, grouped by type (float, int, bool 1-D; float 2-D): what a
-    rollback restores (``port_s``: the network solves' warm start per train, ``NetArrays.port_s``). The step's
+    rollback restores (``port_s``: the network solves' warm start per train, ``NetArrays.port_s``; ``filtered_w``:
+    the limiter filter's state, written by the first solve; the storage bank changes only once the tick can no
+    longer roll back). The step's
     scratch arrays (``StepWork``: commands, forces, phase times, demand, ...) are not among them: every step writes
     each of them before it reads it (begin_step, next_phase, plan, loads, move), so the Python step re-running a
     rolled-back tick starts from the same state."""
-    f1 = (st.s, st.v, st.pending, st.vmax_seen, st.anchor_s, st.anchor_t, port_s)
+    f1 = (st.s, st.v, st.pending, st.vmax_seen, st.anchor_s, st.anchor_t, port_s, filtered_w)
     i1 = (st.status, st.next_stop, st.brake_count)
     b1 = (st.latched, st.braking, st.brake_on, st.stalled)
     f2 = (J,)
@@ -452,8 +399,7 @@ def compiled_loop_applies(eng) -> bool:
     """Every part of this engine's step has a compiled form (see the module docstring)."""
     sup = eng.supply
     sc = eng.signalling
-    return (_no_hooks(sc) or sc.hold is not None) and (sup is None or (sup.bank is None and sup.tau_s <= 0.0
-                                                                       and sup.net.rail is None))
+    return (_no_hooks(sc) or sc.hold is not None) and (sup is None or sup.net.rail is None)
 
 
 def _no_hooks(sc) -> bool:
@@ -484,7 +430,8 @@ class StretchRunner:
         n = eng.n
         st, w = eng.state, eng.work
         supply = eng.supply
-        self.mut = _mutable(st, w, eng.ledger.J, supply.port_s if supply is not None else np.zeros(0))
+        self.mut = _mutable(st, w, eng.ledger.J, supply.port_s if supply is not None else np.zeros(0),
+                            supply.filtered_w if supply is not None else np.zeros(0))
         self.bak = tuple(tuple(a.copy() for a in group) for group in self.mut)
 
         def sup_rec():
@@ -495,20 +442,16 @@ class StretchRunner:
         self.head0 = np.zeros(n)
         self.network = supply is not None
         if supply is not None:
-            net = supply.net
-            self.na = NetArrays(net._seg_f, net._seg_i, net._sub_f, net._sub_node, net._fe_a, net._fe_b, net._fe_g,
-                                net._fix_order, net._fix_pos, net._b, net._opt_f,
-                                supply.track_index, np.zeros(0), np.zeros(0),
-                                np.zeros((2, 0), np.int64), np.zeros((6, 0)),
-                                supply.placement if supply.placement is not None else Placement.linear(n),
-                                supply.port_s)
-            ns = len(net.sub_ids)
+            self.na = supply.arrays
+            self.sto = Storage(supply.bank_arrays, supply.plan, supply.limiter)
+            ns = len(supply.net.sub_ids)
         else:
             self.na = NetArrays(np.zeros((0, 1)), np.zeros((0, 1), np.int64), np.zeros((0, 1)),
                                 np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0),
                                 np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(1),
                                 np.zeros(n, np.int64), np.zeros(0), np.zeros(0), np.zeros((2, 0), np.int64),
                                 np.zeros((6, 0)), Placement.linear(n), np.zeros(0))
+            self.sto = Storage(empty_bank(), storage_plan(n, 0), Limiter(0.0, 1.0, np.zeros(n)))
             ns = 0
         self.subo = SubOut(np.zeros(ns), np.zeros(ns), np.zeros(ns), np.zeros(ns, dtype=bool))
         b = eng.book
@@ -516,7 +459,8 @@ class StretchRunner:
                        b.last_curtailed_t if b is not None else np.zeros(n),
                        b.has_rheostat if b is not None else np.zeros(n, dtype=bool))
         self.events = np.zeros((max(4096, 8 * n), N_EV))
-        self.pos = np.zeros(3, np.int64)
+        self.pos = np.zeros(4, np.int64)
+        self.bank = supply.bank if supply is not None else None
         self.rheostat = np.ascontiguousarray(eng.fleet.rheostat, dtype=bool)
         self._run = Bound(run_stretch)
         self._sig, self._save = Bound(_signal), Bound(_save)
@@ -541,7 +485,8 @@ class StretchRunner:
         self.calls = 0  # compiled calls (for the benchmarks' figures)
 
     # -- booking and buffers shared with the Python step ---------------------------------------------------------
-    _TOT = ("substations", "grid_return", "substation_losses", "line_losses")
+    _TOT = ("substations", "grid_return", "substation_losses", "line_losses", "storage_charge",
+            "storage_discharge")
     _CNT = ("snapshots", "non_converged_steps", "curtailed_steps")
 
     def _load(self) -> None:
@@ -552,7 +497,7 @@ class StretchRunner:
             for k, name in enumerate(self._CNT):
                 self.bk.cnt[k] = b.counts[name]
             self.bk.v_pant[:] = b.v_pant
-        self.pos[0], self.pos[1] = r.pos, r.sub_pos
+        self.pos[0], self.pos[1], self.pos[3] = r.pos, r.sub_pos, r.st_pos
 
     def _store(self) -> None:
         e = self.eng
@@ -563,7 +508,7 @@ class StretchRunner:
             for k, name in enumerate(self._CNT):
                 b.counts[name] = int(self.bk.cnt[k])
             b.v_pant = (float(self.bk.v_pant[0]), float(self.bk.v_pant[1]))
-        r.pos, r.sub_pos = int(self.pos[0]), int(self.pos[1])
+        r.pos, r.sub_pos, r.st_pos = int(self.pos[0]), int(self.pos[1]), int(self.pos[3])
         self._log_events()
         self._log_signal_events()
 
@@ -677,8 +622,9 @@ class StretchRunner:
             self.calls += 1
             k, why, V = self._run(e.fleet_arrays, e.route_arrays, e.line_arrays, e.state, e.work, e.ledger.J,
                                   self.mut, self.bak, self.no_supply, self.sup1, self.sup2, self.subo, self.head0,
-                                  self.na, V, self.bk, Bufs(rec.buf, rec.sub_t, rec.sub_buf, self.events, self.pos),
-                                  sg, e.safety.arrays, int(tick + done), int(limit), float(e.cfg.dt_s),
+                                  self.na, V, self.bk, Bufs(rec.buf, rec.sub_t, rec.sub_buf, self.events, rec.st_t,
+                                                            rec.st_buf, self.pos),
+                                  sg, e.safety.arrays, self.sto, int(tick + done), int(limit), float(e.cfg.dt_s),
                                   float(e.horizon_s),
                                   float(e.cfg.stall_time_s), self.network, bool(e.cfg.record), self.rheostat,
                                   self.sc is not None, self.has_blocks, not _no_hooks(self.sc))
@@ -695,3 +641,7 @@ class StretchRunner:
                 rec.flush()
             if rec.sub_pos == len(rec.sub_t):
                 rec.flush_substations()
+            if rec.st_pos == len(rec.st_t):
+                rec.flush_storage()
+            if self.bank is not None:
+                self.bank.spill()

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import numpy as np
+from numba import njit
 
 STORAGE_KEYS = ("storage_charge", "storage_discharge", "storage_losses", "storage_stored_change",
                 "onboard_regen_absorbed", "onboard_supplied_offline")
@@ -73,27 +74,64 @@ def equivalent_full_cycles(series: Iterable[float]) -> float:
     return float(np.abs(np.diff(x)).sum() / 2.0) if len(x) > 1 else 0.0
 
 
-class TurningPoints:
-    """Streaming turning-point recorder per device (keeps memory to the reversals) plus |dSOC| throughput."""
+@njit(cache=True, error_model="numpy")
+def tp_push(buf, cnt, thr, last, values):  # pragma: no cover - compiled
+    """Add one value per device to its turning points (rows of ``buf`` holding ``cnt`` points): flats merged, a move
+    in the same direction extends the last point; ``thr`` sums |change|, ``last`` the values added last."""
+    for k in range(cnt.shape[0]):
+        x = values[k]
+        thr[k] += abs(x - last[k])
+        if x != last[k]:
+            c = cnt[k]
+            b = buf[k]
+            if c >= 2 and (b[c - 1] - b[c - 2]) * (x - b[c - 1]) > 0:
+                b[c - 1] = x
+            else:
+                b[c] = x
+                cnt[k] = c + 1
+        last[k] = x
 
-    def __init__(self, initial: np.ndarray):
-        x = np.asarray(initial, dtype=float)
-        self.points: list[list[float]] = [[float(v)] for v in x]
-        self.throughput = np.zeros(len(x))  # sum |dSOC|
-        self._last = x.copy()
+
+class TurningPoints:
+    """Streaming turning-point recorder per device (keeps memory to the reversals) plus |dSOC| throughput.
+
+    The newest points are in a fixed buffer (``buf`` rows with ``cnt`` points, written by :func:`tp_push`, also from
+    compiled code: railnet.power.storage_laws); :meth:`spill` moves all but the last two to Python lists once the
+    buffer is full (:meth:`room`)."""
+
+    CAP = 1024  # points per device in the buffer
+
+    def __init__(self, initial: np.ndarray, cap: int = CAP):
+        x = np.ascontiguousarray(initial, dtype=float).reshape(-1)
+        n = len(x)
+        self.buf = np.zeros((n, max(int(cap), 3)))
+        self.buf[:, 0] = x
+        self.cnt = np.ones(n, np.int64)
+        self.throughput = np.zeros(n)  # sum |dSOC|
+        self.last = x.copy()
+        self._spilled: list[list[float]] = [[] for _ in range(n)]
 
     def add(self, values: np.ndarray) -> None:
-        v = np.asarray(values, dtype=float)
-        self.throughput += np.abs(v - self._last)
-        moved = np.flatnonzero(v != self._last)
-        for k in moved:
-            pts = self.points[k]
-            x = float(v[k])
-            if len(pts) >= 2 and (pts[-1] - pts[-2]) * (x - pts[-1]) > 0:
-                pts[-1] = x
-            else:
-                pts.append(x)
-        self._last = v.copy()
+        tp_push(self.buf, self.cnt, self.throughput, self.last, np.ascontiguousarray(values, dtype=float))
+        if not self.room():
+            self.spill()
+
+    def room(self) -> bool:
+        """The buffer takes one more point for every device."""
+        return bool(len(self.cnt) == 0 or self.cnt.max() < self.buf.shape[1])
+
+    def spill(self) -> None:
+        """Move the buffered points but the last two (the next point's direction test reads them) to the lists."""
+        for k, c in enumerate(self.cnt.tolist()):
+            if c > 2:
+                self._spilled[k].extend(self.buf[k, :c - 2].tolist())
+                self.buf[k, :2] = self.buf[k, c - 2:c]
+                self.cnt[k] = 2
+
+    @property
+    def points(self) -> list[list[float]]:
+        """Turning points per device, oldest first."""
+        return [self._spilled[k] + self.buf[k, :c].tolist() for k, c in enumerate(self.cnt.tolist())]
 
     def summary(self, k: int, bins: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)) -> dict:
         """Per device: ``equivalent_full_cycles``, ``rainflow_cycles`` (total count), ``rainflow_by_depth``
@@ -121,11 +159,16 @@ class StorageLedger:
     = losses + stored_change.
     """
 
-    def __init__(self) -> None:
-        self.j = dict.fromkeys(STORAGE_KEYS, 0.0)
+    def __init__(self, sums: np.ndarray | None = None) -> None:
+        self.sums = np.zeros(len(STORAGE_KEYS)) if sums is None else sums  # [J], STORAGE_KEYS order, in place
+
+    @property
+    def j(self) -> dict[str, float]:
+        """The accumulators by key [J]."""
+        return {k: float(v) for k, v in zip(STORAGE_KEYS, self.sums.tolist(), strict=True)}
 
     def add(self, key: str, joules: float) -> None:
-        self.j[key] += float(joules)
+        self.sums[STORAGE_KEYS.index(key)] += float(joules)
 
     def kwh(self) -> dict[str, float]:
         return {k: v / 3.6e6 for k, v in self.j.items()}

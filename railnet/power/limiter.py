@@ -3,15 +3,24 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 
-def first_order_step(y: np.ndarray, x: np.ndarray, dt_s: float, tau_s: float, gain: float = 1.0) -> np.ndarray:
+@njit(cache=True, error_model="numpy")
+def filter_step(y, x, dt_s, tau_s, gain):  # pragma: no cover - compiled
     """One exact step of dy/dt = (K x - y) / tau with x held over dt (zero-order hold); tau <= 0 passes K x."""
-    x = np.asarray(x, dtype=float)
     if tau_s <= 0.0:
         return gain * x
     a = 1.0 - np.exp(-dt_s / tau_s)
-    return np.asarray(y, dtype=float) + a * (gain * x - np.asarray(y, dtype=float))
+    return y + a * (gain * x - y)
+
+
+def first_order_step(y: np.ndarray, x: np.ndarray, dt_s: float, tau_s: float, gain: float = 1.0) -> np.ndarray:
+    """:func:`filter_step` element by element (arrays of equal length)."""
+    x = np.asarray(x, dtype=float)
+    y = np.broadcast_to(np.asarray(y, dtype=float), x.shape)
+    return np.array([filter_step(float(a), float(b), float(dt_s), float(tau_s), float(gain))
+                     for a, b in zip(y.ravel(), x.ravel(), strict=True)]).reshape(x.shape)
 
 
 class LimiterFilter:

@@ -30,13 +30,13 @@ from railnet.errors import InputError, Problem
 from railnet.model.storage import (
     Battery,
     EfficiencyTable,
-    Ocv,
     OnBoardStorage,
     StorageDevice,
     Supercapacitor,
     storage_problems,
 )
-from railnet.power.ledger import StorageLedger, TurningPoints
+from railnet.power import storage_laws as SL
+from railnet.power.ledger import STORAGE_KEYS, StorageLedger, TurningPoints
 from railnet.power.solver import ConverterPorts, NetworkState, PowerNetwork
 
 _INF = np.inf
@@ -47,120 +47,103 @@ def _arr(values: list, default: float = _INF) -> np.ndarray:
     return np.array([default if v is None else float(v) for v in values], dtype=float)
 
 
+def _f(x: object) -> np.ndarray:
+    """A contiguous 1-D float64 copy-or-view (what the compiled laws are specialised for)."""
+    return np.ascontiguousarray(x, dtype=float).reshape(-1)
+
+
+def _padded(rows: list[list[float]]) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of unequal length as a NaN-padded 2-D array and their lengths."""
+    m = max((len(r) for r in rows), default=0)
+    out = np.full((len(rows), max(m, 1)), np.nan)
+    for k, r in enumerate(rows):
+        out[k, :len(r)] = r
+    return out, np.array([len(r) for r in rows], dtype=np.int64)
+
+
 # ----------------------------------------------------------------------------------------------- battery
 class BatteryArray:
-    """State and laws of n batteries (vectorised)."""
+    """n batteries: their parameters and SOC packed once (:class:`railnet.power.storage_laws.BatteryLaw`); the
+    laws are the compiled ones of railnet.power.storage_laws, evaluated here device by device."""
 
     def __init__(self, specs: list[Battery]):
         self.specs = specs
         n = len(specs)
         self.n = n
-        self.ns = np.array([b.cells_series for b in specs], dtype=float)
-        self.q_ah = np.array([b.capacity_ah for b in specs], dtype=float)
-        self.r_s = np.array([b.series_ohm for b in specs], dtype=float)
-        self.r_p = _arr([b.parallel_ohm for b in specs])
-        self.soc = np.array([b.soc_initial for b in specs], dtype=float)
-        self.soc_min = np.array([b.soc_min for b in specs], dtype=float)
-        self.soc_max = np.array([b.soc_max for b in specs], dtype=float)
-        self.i_ch = _arr([b.max_charge_current_a for b in specs])
-        self.i_dis = _arr([b.max_discharge_current_a for b in specs])
-        self.p_ch = _arr([b.max_charge_power_w for b in specs])
-        self.p_dis = _arr([b.max_discharge_power_w for b in specs])
-        # OCV groups: devices sharing a curve are evaluated with one call
-        self._ocv_groups: list[tuple[np.ndarray, object]] = []
-        keys: dict[object, list[int]] = {}
-        curves: dict[object, object] = {}
+        ocv_f = np.zeros((n, 6))
+        tab = np.zeros(n, dtype=bool)
+        ocv_rows_s: list[list[float]] = []
+        ocv_rows_v: list[list[float]] = []
         for k, b in enumerate(specs):
             if b.ocv.kind == "table":
-                s, v = b.ocv.cell_points(b.cells_series)
-                key = ("table", tuple(s), tuple(v))
-                curves[key] = (np.array(s), np.array(v))
+                s_, v_ = b.ocv.cell_points(b.cells_series)
+                tab[k] = True
             else:
-                key = ("tremblay", b.ocv.model_dump_json(), b.cell_capacity_ah)
-                curves[key] = (b.ocv, b.cell_capacity_ah)
-            keys.setdefault(key, []).append(k)
-        for key, idx in keys.items():
-            self._ocv_groups.append((np.array(idx), curves[key]))
-        # efficiency: constant per device, or a table
-        self._eta_const = np.array([b.efficiency if isinstance(b.efficiency, float) else np.nan for b in specs])
-        self._eta_tables = [(k, b.efficiency) for k, b in enumerate(specs) if isinstance(b.efficiency, EfficiencyTable)]
+                m = b.ocv
+                ocv_f[k] = (m.e0_v, m.k_v, m.a_v, m.b_per_ah, m.soc_floor, b.cell_capacity_ah)
+                s_, v_ = [], []
+            ocv_rows_s.append([float(x) for x in s_])
+            ocv_rows_v.append([float(x) for x in v_])
+        ocv_s, ocv_m = _padded(ocv_rows_s)
+        ocv_v, _ = _padded(ocv_rows_v)
+        tables = [b.efficiency if isinstance(b.efficiency, EfficiencyTable) else None for b in specs]
+        eta_ca, eta_nc = _padded([list(t.current_a) if t is not None else [] for t in tables])
+        eta_sa, eta_ns = _padded([list(t.soc) if t is not None else [] for t in tables])
+        eta_tab = np.full((n, eta_ca.shape[1], eta_sa.shape[1]), np.nan)
+        for k, t in enumerate(tables):
+            if t is not None:
+                eta_tab[k, :len(t.current_a), :len(t.soc)] = np.asarray(t.eta, dtype=float)
+        self.law = SL.BatteryLaw(
+            ns=np.array([b.cells_series for b in specs], dtype=float),
+            q_ah=np.array([b.capacity_ah for b in specs], dtype=float),
+            r_s=np.array([b.series_ohm for b in specs], dtype=float),
+            r_p=_arr([b.parallel_ohm for b in specs]),
+            soc=np.array([b.soc_initial for b in specs], dtype=float),
+            soc_min=np.array([b.soc_min for b in specs], dtype=float),
+            soc_max=np.array([b.soc_max for b in specs], dtype=float),
+            i_ch=_arr([b.max_charge_current_a for b in specs]), i_dis=_arr([b.max_discharge_current_a for b in specs]),
+            p_ch=_arr([b.max_charge_power_w for b in specs]), p_dis=_arr([b.max_discharge_power_w for b in specs]),
+            ocv_tab=tab, ocv_f=ocv_f, ocv_s=ocv_s, ocv_v=ocv_v, ocv_m=ocv_m,
+            eta_const=np.array([b.efficiency if t is None else np.nan for b, t in zip(specs, tables, strict=True)],
+                               dtype=float),
+            eta_ca=eta_ca, eta_sa=eta_sa, eta_tab=eta_tab, eta_nc=eta_nc, eta_ns=eta_ns)
+        L = self.law
+        self.ns, self.q_ah, self.r_s, self.r_p, self.soc = L.ns, L.q_ah, L.r_s, L.r_p, L.soc  # SOC: written in place
+        self.soc_min, self.soc_max, self.i_ch, self.i_dis = L.soc_min, L.soc_max, L.i_ch, L.i_dis
+        self.p_ch, self.p_dis = L.p_ch, L.p_dis
 
     # laws
     def cell_ocv(self, soc: np.ndarray) -> np.ndarray:
         """Open-circuit voltage per cell [V] at ``soc`` (one value per device)."""
         soc = np.asarray(soc, dtype=float)
-        out = np.empty(self.n)
-        for idx, curve in self._ocv_groups:
-            if isinstance(curve[0], Ocv):
-                m: Ocv = curve[0]
-                s = np.clip(soc[idx], m.soc_floor, 1.0)
-                out[idx] = m.e0_v - m.k_v * (1.0 - s) / s + m.a_v * np.exp(-m.b_per_ah * (1.0 - s) * curve[1])
-            else:
-                out[idx] = np.interp(soc[idx], curve[0], curve[1])
-        return out
+        return np.array([SL.batt_cell_ocv(self.law, j, float(soc[j])) for j in range(self.n)])
 
     def ocv(self, soc: np.ndarray | None = None) -> np.ndarray:
         """Battery open-circuit voltage [V] = cells_series x cell OCV (Eq 3.26)."""
-        return self.ns * self.cell_ocv(self.soc if soc is None else soc)
+        s = self.soc if soc is None else np.asarray(soc, dtype=float)
+        return np.array([SL.batt_ocv(self.law, j, float(s[j])) for j in range(self.n)])
 
     def eta(self, i_abs: np.ndarray, soc: np.ndarray) -> np.ndarray:
         """Coulombic efficiency eta(|I|, SOC) per device."""
-        e = self._eta_const.copy()
-        for k, t in self._eta_tables:
-            ca, sa, tab = np.asarray(t.current_a), np.asarray(t.soc), np.asarray(t.eta)
-            row = np.array([np.interp(soc[k], sa, r) for r in tab])
-            e[k] = np.interp(i_abs[k], ca, row) if len(ca) > 1 else row[0]
-        return e
+        return np.array([SL.batt_eta(self.law, j, float(i_abs[j]), float(soc[j])) for j in range(self.n)])
 
     def limits(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Largest terminal powers [W] (charge, discharge; >= 0) this step can take within the SOC window,
         current and power limits."""
-        voc = self.ocv()
-        leak = np.where(np.isfinite(self.r_p), voc / self.r_p, 0.0)
-        cap_c = 3600.0 * self.q_ah
-        # charge: eta evaluated at the limit current (two passes)
-        head = np.maximum(self.soc_max - self.soc, 0.0) * cap_c / dt_s
-        i = np.minimum(head, self.i_ch)
-        for _ in range(2):
-            e = self.eta(np.abs(i), self.soc)
-            i = np.minimum(head / e, self.i_ch - leak)
-        it = np.maximum(np.minimum(i + leak, self.i_ch), 0.0)
-        p_ch = np.minimum((voc + self.r_s * it) * it, self.p_ch)
-        # discharge
-        head = np.maximum(self.soc - self.soc_min, 0.0) * cap_c / dt_s
-        i = np.minimum(head, self.i_dis + leak)
-        for _ in range(2):
-            e = self.eta(np.abs(i), self.soc)
-            i = np.minimum(head * e, self.i_dis + leak)
-        it = np.maximum(np.minimum(i - leak, self.i_dis), 0.0)
-        with np.errstate(divide="ignore"):
-            it = np.minimum(it, np.where(self.r_s > 0, voc / (2.0 * self.r_s), _INF))  # maximum power point
-        p_dis = np.minimum((voc - self.r_s * it) * it, self.p_dis)
-        return np.maximum(p_ch, 0.0), np.maximum(p_dis, 0.0)
+        out = np.array([SL.batt_limits(self.law, j, float(dt_s)) for j in range(self.n)]).reshape(self.n, 2)
+        return out[:, 0].copy(), out[:, 1].copy()
 
     def current_for_power(self, p_w: np.ndarray) -> np.ndarray:
         """Terminal current [A] delivering terminal power ``p_w`` [W] (+ charging): R_s I^2 + V_oc I = P."""
-        voc = self.ocv()
-        disc = np.maximum(voc**2 + 4.0 * self.r_s * p_w, 0.0)
-        return 2.0 * p_w / (voc + np.sqrt(disc))
+        return np.array([SL.batt_current_for_power(self.law, j, float(p_w[j])) for j in range(self.n)])
 
     def advance_current(self, dt_s: float, i_t: np.ndarray) -> dict[str, np.ndarray]:
         """Hold terminal current ``i_t`` [A] (+ charging) for ``dt_s``; returns per-device arrays ``current_a``,
         ``voltage_v`` (terminal, end of step), ``power_w`` (terminal), ``stored_j`` (stored-energy change),
         ``loss_j`` (internal losses)."""
         i_t = np.asarray(i_t, dtype=float)
-        voc = self.ocv()
-        p_b = (voc + self.r_s * i_t) * i_t
-        leak = np.where(np.isfinite(self.r_p), voc / self.r_p, 0.0)
-        i_src = i_t - leak
-        e = self.eta(np.abs(i_src), self.soc)
-        d_ah = np.where(i_src > 0, e * i_src, i_src / e) * dt_s / 3600.0
-        dsoc = d_ah / self.q_ah
-        new = np.clip(self.soc + dsoc, 0.0, 1.0)
-        stored = voc * (new - self.soc) * 3600.0 * self.q_ah
-        self.soc = new
-        v_end = self.ocv() + self.r_s * i_t
-        return {"current_a": i_t, "voltage_v": v_end, "power_w": p_b, "stored_j": stored, "loss_j": p_b * dt_s - stored}
+        r = np.array([SL.batt_advance(self.law, j, float(dt_s), float(i_t[j])) for j in range(self.n)])
+        return _step_dict(dt_s, i_t, r.reshape(self.n, 3))
 
     def advance_power(self, dt_s: float, p_w: np.ndarray) -> dict[str, np.ndarray]:
         """Hold terminal power ``p_w`` [W] (+ charging) for ``dt_s``; see :meth:`advance_current`."""
@@ -170,75 +153,73 @@ class BatteryArray:
         return self.ocv()
 
 
+def _step_dict(dt_s: float, i_t: np.ndarray, r: np.ndarray) -> dict[str, np.ndarray]:
+    """A device step's figures from the compiled laws' (voltage, power, stored) rows."""
+    return {"current_a": i_t, "voltage_v": r[:, 0].copy(), "power_w": r[:, 1].copy(), "stored_j": r[:, 2].copy(),
+            "loss_j": r[:, 1] * dt_s - r[:, 2]}
+
+
 # ----------------------------------------------------------------------------------------------- supercap
 class SupercapArray:
-    """State and laws of n supercapacitor banks (vectorised)."""
+    """n supercapacitor banks: parameters and capacitor voltage packed once
+    (:class:`railnet.power.storage_laws.CapLaw`); the compiled laws of railnet.power.storage_laws."""
 
     def __init__(self, specs: list[Supercapacitor]):
         self.specs = specs
         self.n = len(specs)
-        self.c = np.array([s.capacitance_f for s in specs], dtype=float)
-        self.esr = np.array([s.esr_ohm for s in specs], dtype=float)
-        self.r_l = _arr([s.leakage_ohm for s in specs])
-        self.v_min = np.array([s.v_min_v for s in specs], dtype=float)
-        self.v_max = np.array([s.v_max_v for s in specs], dtype=float)
-        self.i_max = _arr([s.max_current_a for s in specs])
         v0 = [s.v_initial_v if s.v_initial_v is not None
               else float(np.sqrt(s.v_min_v**2 + s.soc_initial * (s.v_max_v**2 - s.v_min_v**2))) for s in specs]
-        self.v_c = np.array(v0, dtype=float)  # capacitor voltage Q / C [V]
+        self.law = SL.CapLaw(c=np.array([s.capacitance_f for s in specs], dtype=float),
+                             esr=np.array([s.esr_ohm for s in specs], dtype=float),
+                             r_l=_arr([s.leakage_ohm for s in specs]),
+                             v_min=np.array([s.v_min_v for s in specs], dtype=float),
+                             v_max=np.array([s.v_max_v for s in specs], dtype=float),
+                             i_max=_arr([s.max_current_a for s in specs]),
+                             v_c=np.array(v0, dtype=float))
+        L = self.law
+        self.c, self.esr, self.r_l, self.v_min, self.v_max, self.i_max = L.c, L.esr, L.r_l, L.v_min, L.v_max, L.i_max
+        self.v_c = L.v_c  # capacitor voltage Q / C [V], written in place
 
     @property
     def soc(self) -> np.ndarray:
         """Usable-energy fraction (V^2 - Vmin^2) / (Vmax^2 - Vmin^2)."""
-        return (self.v_c**2 - self.v_min**2) / (self.v_max**2 - self.v_min**2)
+        return np.array([SL.cap_soc(self.law, j) for j in range(self.n)])
 
     @property
     def charge_c(self) -> np.ndarray:
         """Stored charge Q = C V_c [C]."""
         return self.c * self.v_c
 
-    def _a(self, dt_s: float) -> np.ndarray:
-        return self.esr + dt_s / (2.0 * self.c)
-
     def limits(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Largest terminal powers [W] (charge, discharge; >= 0) this step within the voltage window."""
-        a = self._a(dt_s)
-        i = np.minimum(np.maximum(self.v_max - self.v_c, 0.0) * self.c / dt_s, self.i_max)
-        p_ch = (self.v_c + a * i) * i
-        i = np.minimum(np.maximum(self.v_c - self.v_min, 0.0) * self.c / dt_s, self.i_max)
-        i = np.minimum(i, self.v_c / (2.0 * a))
-        p_dis = (self.v_c - a * i) * i
-        return np.maximum(p_ch, 0.0), np.maximum(p_dis, 0.0)
+        out = np.array([SL.cap_limits(self.law, j, float(dt_s)) for j in range(self.n)]).reshape(self.n, 2)
+        return out[:, 0].copy(), out[:, 1].copy()
 
     def advance_current(self, dt_s: float, i_t: np.ndarray) -> dict[str, np.ndarray]:
         """Hold terminal current ``i_t`` [A] (+ charging) for ``dt_s`` (see :meth:`BatteryArray.advance_current`)."""
         i_t = np.asarray(i_t, dtype=float)
-        v0 = self.v_c
-        p_b = (v0 + self._a(dt_s) * i_t) * i_t  # mid-step capacitor voltage + ESR drop
-        tau = self.r_l * self.c
-        with np.errstate(invalid="ignore"):
-            leaky = np.isfinite(tau)
-            decay = np.where(leaky, np.exp(-dt_s / np.where(leaky, tau, 1.0)), 1.0)
-            v1 = np.where(leaky, i_t * self.r_l + (v0 - i_t * np.where(leaky, self.r_l, 0.0)) * decay,
-                          v0 + i_t * dt_s / self.c)
-        v1 = np.maximum(v1, 0.0)
-        stored = 0.5 * self.c * (v1**2 - v0**2)
-        self.v_c = v1
-        return {"current_a": i_t, "voltage_v": v1 + self.esr * i_t, "power_w": p_b, "stored_j": stored,
-                "loss_j": p_b * dt_s - stored}
+        r = np.array([SL.cap_advance(self.law, j, float(dt_s), float(i_t[j])) for j in range(self.n)])
+        return _step_dict(dt_s, i_t, r.reshape(self.n, 3))
 
     def advance_power(self, dt_s: float, p_w: np.ndarray) -> dict[str, np.ndarray]:
         """Hold terminal power ``p_w`` [W] for ``dt_s``: I from (ESR + dt/2C) I^2 + V_c I = P."""
         p_w = np.asarray(p_w, dtype=float)
-        a = self._a(dt_s)
-        disc = np.maximum(self.v_c**2 + 4.0 * a * p_w, 0.0)
-        return self.advance_current(dt_s, 2.0 * p_w / (self.v_c + np.sqrt(disc)))
+        i = np.array([SL.cap_current_for_power(self.law, j, float(dt_s), float(p_w[j])) for j in range(self.n)])
+        return self.advance_current(dt_s, i)
 
     def terminal_voltage(self) -> np.ndarray:
         return self.v_c.copy()
 
 
 # ----------------------------------------------------------------------------------------------- the bank
+def empty_bank() -> SL.BankArrays:
+    """A bank without devices: what the compiled solve takes for a run without storage."""
+    f, i, b = np.zeros(0), np.zeros(0, np.int64), np.zeros(0, dtype=bool)
+    return SL.BankArrays(b, i, BatteryArray([]).law, SupercapArray([]).law, f, f, f, f, f, i, i, f, f, f, f, b, b, f,
+                         f, b, np.zeros(len(STORAGE_KEYS)), np.zeros((3, 0)), np.zeros((0, TurningPoints.CAP)), i,
+                         f, f, np.zeros((SL.N_SROW, 0)))
+
+
 @dataclass
 class StorageStep:
     """One step of every device (bank order: lineside devices, then on-board ones). Device-side figures at the
@@ -335,13 +316,30 @@ class StorageBank:
         self.v_charge_v, self.v_discharge_v = vch, vdis
         pol = [d.control for d in self.devices]
         self._switched = np.array([c.policy == "thesis_switch" for c in pol], dtype=bool)
-        self._min_speed = np.array([c.min_speed_mps for c in pol])
+        self._min_speed = np.array([c.min_speed_mps for c in pol], dtype=float)
         self._rear = np.array([c.rule == "rear" for c in pol], dtype=bool)
-        self.span_km = np.array(sorted({s.km for s in el.substations})) if el is not None else np.zeros(0)
-        # running state
+        self.span_km = np.array(sorted({s.km for s in el.substations}), dtype=float) if el is not None \
+            else np.zeros(0)
+        sub = np.zeros(self.n, np.int64)
+        sub[self._bi], sub[self._ci] = np.arange(len(self._bi)), np.arange(len(self._ci))
+        absorb = np.array([False] * self.nl + [self.onboard[t].absorb_regeneration for t in self.onboard_trains],
+                          dtype=bool)
+        # running state (in the packed arrays, written in place by the compiled step)
         self.ledger = StorageLedger()
-        self._tp = TurningPoints(self.soc)
         self.device_j = np.zeros((3, self.n))  # per device: line-side charge, line-side discharge, stored change [J]
+        soc0 = np.zeros(self.n)
+        soc0[self._bi] = self.batt.soc
+        soc0[self._ci] = self.caps.soc
+        self._tp = TurningPoints(soc0)
+        tp = self._tp
+        self.k = SL.BankArrays(
+            is_batt=self.is_batt, sub=sub, B=self.batt.law, C=self.caps.law, eta_c=_f(self.eta_c),
+            rating_ch=_f(self.rating_ch), rating_dis=_f(self.rating_dis), band=_f(self.band), droop=_f(self.droop),
+            node=node, track_ix=tix, position_m=pos, km=km, v_charge=vch, v_discharge=vdis,
+            switched=self._switched, rear=self._rear, min_speed=self._min_speed, span_km=self.span_km,
+            absorb=absorb, led=self.ledger.sums, dev_j=self.device_j, tp_buf=tp.buf, tp_cnt=tp.cnt,
+            tp_thr=tp.throughput, tp_last=tp.last, last=np.zeros((SL.N_SROW, self.n)))
+        self._ob_where = {t: k for k, t in enumerate(self.onboard_trains)}
         self._plan: dict | None = None
         self.last: StorageStep | None = None
 
@@ -350,15 +348,8 @@ class StorageBank:
     def soc(self) -> np.ndarray:
         """SOC per device (bank order)."""
         out = np.empty(self.n)
-        out[self._bi] = self.batt.soc
-        out[self._ci] = self.caps.soc
+        SL.bank_soc_all(self.k, out)
         return out
-
-    def _soc_window(self) -> tuple[np.ndarray, np.ndarray]:
-        lo = np.zeros(self.n)
-        hi = np.ones(self.n)
-        lo[self._bi], hi[self._bi] = self.batt.soc_min, self.batt.soc_max
-        return lo, hi
 
     def switch_closed(self, position_m: np.ndarray | None, speed_mps: np.ndarray | None,
                       direction: np.ndarray | None) -> np.ndarray:
@@ -368,52 +359,34 @@ class StorageBank:
         within the span it is in or ahead of it (span switch A_i); ``rear`` devices listen only to the rearmost
         train of each direction. direction: +1 increasing chainage, -1 decreasing (None: +1).
         """
+        x, v, d = self._trains(position_m, speed_mps, direction)
         closed = np.ones(self.nl, dtype=bool)
-        if not self._switched.any():
-            return closed
-        if position_m is None or len(position_m) == 0:
-            closed[self._switched] = False
-            return closed
-        x = np.asarray(position_m, dtype=float) / 1000.0
-        v = np.zeros(len(x)) if speed_mps is None else np.abs(np.asarray(speed_mps, dtype=float))
-        d = np.ones(len(x)) if direction is None else np.where(np.asarray(direction) < 0, -1.0, 1.0)
-        kms = self.span_km
-        if len(kms) >= 2:
-            i = np.clip(np.searchsorted(kms, x, side="right") - 1, 0, len(kms) - 2)
-            lo, hi = kms[i], kms[i + 1]
-        else:
-            lo, hi = np.full(len(x), -np.inf), np.full(len(x), np.inf)
-        dev_km = self.km[: self.nl]
-        ahead = np.where(d[:, None] > 0, dev_km[None, :] >= lo[:, None] - 1e-9, dev_km[None, :] <= hi[:, None] + 1e-9)
-        moving = v[:, None] >= self._min_speed[None, :]
-        any_rule = (ahead & moving).any(axis=0)
-        rear = np.zeros(len(x), dtype=bool)
-        for sgn in (1.0, -1.0):
-            grp = np.flatnonzero(d == sgn)
-            if len(grp):
-                rear[grp[np.argmin(x[grp] * sgn)]] = True
-        rear_rule = (ahead & moving & rear[:, None]).any(axis=0)
-        closed[self._switched] = np.where(self._rear, rear_rule, any_rule)[self._switched]
+        SL.bank_switch(self.k, x, v, d, closed)
         return closed
+
+    @staticmethod
+    def _trains(position_m, speed_mps, direction) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        x = np.zeros(0) if position_m is None else _f(position_m)
+        v = np.zeros(len(x)) if speed_mps is None else _f(speed_mps)
+        d = np.ones(len(x)) if direction is None else _f(direction)
+        return x, v, d
 
     # ------------------------------------------------------------------ step
     def available_w(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Line-side power available this step [W] (charge, discharge): device limits through the converter,
         the rating, and the linear derating within ``derate_soc_band`` of the SOC limits."""
-        pc = np.zeros(self.n)
-        pd = np.zeros(self.n)
-        if len(self._bi):
-            pc[self._bi], pd[self._bi] = self.batt.limits(dt_s)
-        if len(self._ci):
-            pc[self._ci], pd[self._ci] = self.caps.limits(dt_s)
-        soc = self.soc
-        lo, hi = self._soc_window()
-        with np.errstate(divide="ignore", invalid="ignore"):
-            der_c = np.where(self.band > 0, np.clip((hi - soc) / self.band, 0.0, 1.0), 1.0)
-            der_d = np.where(self.band > 0, np.clip((soc - lo) / self.band, 0.0, 1.0), 1.0)
-        p_ch = np.minimum(pc / self.eta_c, self.rating_ch * der_c)
-        p_dis = np.minimum(pd * self.eta_c, self.rating_dis * der_d)
+        p_ch, p_dis = np.zeros(self.n), np.zeros(self.n)
+        SL.bank_available(self.k, float(dt_s), p_ch, p_dis)
         return p_ch, p_dis
+
+    def onboard_loads(self, train_ids: list[str] | None) -> np.ndarray:
+        """The load index carrying each device (-1: lineside, or its train not among ``train_ids``)."""
+        dev = np.full(self.n, -1, np.int64)
+        for i, t in enumerate(train_ids or []):
+            k = self._ob_where.get(t)
+            if k is not None:
+                dev[self.nl + k] = i
+        return dev
 
     def prepare(self, dt_s: float, track_index: np.ndarray | None = None, position_m: np.ndarray | None = None,
                 power_w: np.ndarray | None = None, speed_mps: np.ndarray | None = None,
@@ -422,48 +395,16 @@ class StorageBank:
 
         Train arrays as for :meth:`PowerNetwork.solve` (+ speed [m/s], direction +-1, ids for on-board devices).
         """
-        ti = np.zeros(0, np.int64) if track_index is None else np.asarray(track_index, dtype=np.int64)
-        x = np.zeros(len(ti)) if position_m is None else np.asarray(position_m, dtype=float)
-        p = np.zeros(len(ti)) if power_w is None else np.asarray(power_w, dtype=float).copy()
-        p_ch, p_dis = self.available_w(dt_s)
-        closed = self.switch_closed(x, speed_mps, direction)
-        p_ch[: self.nl] *= closed
-        p_dis[: self.nl] *= closed
-        node = self.node.copy()
-        tix = self.track_ix.copy()
-        pos = self.position_m.copy()
-        pre = np.zeros(self.n)  # on-board line-side power exchanged before the solve (+ absorbed regeneration)
-        offline = np.zeros(self.n, dtype=bool)
-        active = np.ones(self.n, dtype=bool)
-        active[: self.nl] = closed
-        if self.onboard_trains:
-            where = {t: i for i, t in enumerate(train_ids or [])}
-            _, _, ok = self.net.locate(ti, x) if len(ti) else (None, None, np.zeros(0, bool))
-            for j, t in enumerate(self.onboard_trains):
-                k = self.nl + j
-                i = where.get(t)
-                if i is None:  # train not running: device idle
-                    p_ch[k] = p_dis[k] = 0.0
-                    active[k] = False
-                    continue
-                tix[k], pos[k] = ti[i], x[i]
-                ob = self.onboard[t]
-                if p[i] < 0 and ob.absorb_regeneration:
-                    a = min(-p[i], p_ch[k])
-                    pre[k] += a
-                    p[i] += a
-                if p[i] > 0 and not ok[i]:
-                    s = min(p[i], p_dis[k])
-                    pre[k] -= s
-                    p[i] -= s
-                    offline[k] = True
-                p_ch[k] = 0.0
-                p_dis[k] = min(p_dis[k], max(p[i], 0.0)) if ok[i] else 0.0
-        node = np.where(node == -2, -1, node)
-        tix = np.where(self.node == -2, -1, tix)
-        ports = ConverterPorts(node=node, v_charge_v=self.v_charge_v, v_discharge_v=self.v_discharge_v,
-                               p_charge_w=p_ch, p_discharge_w=p_dis, track_index=tix, position_m=pos,
-                               droop_ohm=self.droop)
+        ti = np.zeros(0, np.int64) if track_index is None else np.ascontiguousarray(track_index, dtype=np.int64)
+        x, v, d = self._trains(np.zeros(len(ti)) if position_m is None else position_m, speed_mps, direction)
+        p = np.zeros(len(ti)) if power_w is None else np.array(power_w, dtype=float)
+        ok = self.net.locate(ti, x)[2] if len(ti) else np.zeros(0, bool)
+        ci, cf = np.zeros((2, self.n), np.int64), np.zeros((6, self.n))
+        pre, offline, active = np.zeros(self.n), np.zeros(self.n, bool), np.zeros(self.n, bool)
+        SL.bank_prepare(self.k, float(dt_s), ti, x, p, v, d, self.onboard_loads(train_ids), ok, ci, cf, pre,
+                        offline, active)
+        ports = ConverterPorts(node=ci[0], v_charge_v=cf[1], v_discharge_v=cf[2], p_charge_w=cf[3],
+                               p_discharge_w=cf[4], track_index=ci[1], position_m=cf[0], droop_ohm=cf[5])
         self._plan = {"pre": pre, "offline": offline, "active": active}
         return StepPlan(power_w=p, ports=ports)
 
@@ -472,39 +413,36 @@ class StorageBank:
         if self._plan is None:
             raise RuntimeError("StorageBank.advance called without prepare")
         plan, self._plan = self._plan, None
-        port_p = state.conv_power_w if len(state.conv_power_w) == self.n else np.zeros(self.n)
-        line_p = port_p + plan["pre"]
-        p_dev = np.where(line_p > 0, line_p * self.eta_c, line_p / self.eta_c)
-        cur = np.zeros(self.n)
-        volt = np.zeros(self.n)
-        pw = np.zeros(self.n)
-        stored = np.zeros(self.n)
-        for idx, arr in ((self._bi, self.batt), (self._ci, self.caps)):
-            if len(idx):
-                r = arr.advance_power(dt_s, p_dev[idx])
-                cur[idx], volt[idx], pw[idx], stored[idx] = r["current_a"], r["voltage_v"], r["power_w"], r["stored_j"]
-        loss = line_p * dt_s - stored
-        led = self.ledger
-        led.add("storage_charge", float(np.maximum(port_p, 0.0).sum()) * dt_s)
-        led.add("storage_discharge", float(np.maximum(-port_p, 0.0).sum()) * dt_s)
-        led.add("storage_losses", float(loss.sum()))
-        led.add("storage_stored_change", float(stored.sum()))
-        self.device_j += np.stack([np.maximum(port_p, 0.0), np.maximum(-port_p, 0.0), stored / dt_s]) * dt_s
-        led.add("onboard_regen_absorbed", float(np.maximum(plan["pre"], 0.0).sum()) * dt_s)
-        led.add("onboard_supplied_offline", float(np.maximum(-plan["pre"], 0.0).sum()) * dt_s)
-        soc = self.soc
-        self._tp.add(soc)
-        conn = plan["active"].copy()
-        lv = np.zeros(self.n)
-        mode = np.zeros(self.n, np.int8)
-        if len(state.conv_connected) == self.n:
-            conn &= state.conv_connected | plan["offline"]
-            lv = state.conv_voltage_v.copy()
-            mode = state.conv_mode.copy()
-        mode = np.where(plan["pre"] > 0, 1, np.where(plan["pre"] < 0, -1, mode)).astype(np.int8)
-        self.last = StorageStep(ids=self.ids, soc=soc, voltage_v=volt, current_a=cur, power_w=pw, line_power_w=line_p,
-                                line_voltage_v=lv, connected=conn, mode=mode)
+        has = len(state.conv_power_w) == self.n
+        port_p = _f(state.conv_power_w) if has else np.zeros(self.n)
+        lv = _f(state.conv_voltage_v) if has else np.zeros(self.n)
+        conn = np.ascontiguousarray(state.conv_connected, dtype=bool) if has else np.zeros(self.n, bool)
+        mode = np.ascontiguousarray(state.conv_mode, dtype=np.int64) if has else np.zeros(self.n, np.int64)
+        return self.advanced(dt_s, port_p, lv, conn, mode, has, plan["pre"], plan["offline"], plan["active"])
+
+    def advanced(self, dt_s: float, port_p: np.ndarray, conv_v: np.ndarray, conv_conn: np.ndarray,
+                 conv_mode: np.ndarray, has_conv: bool, pre: np.ndarray, offline: np.ndarray,
+                 active: np.ndarray) -> StorageStep:
+        """:meth:`advance` from the solve's converter arrays (line-side power [W], voltage [V], connected, mode)
+        and the plan's on-board exchange [W], offline and active flags."""
+        SL.bank_advance(self.k, float(dt_s), port_p, conv_v, conv_conn, conv_mode, bool(has_conv), pre, offline,
+                        active)
+        self.spill()
+        self.last = self.step_of(self.k.last)
         return self.last
+
+    def step_of(self, rows: np.ndarray) -> StorageStep:
+        """A :class:`StorageStep` from a step's figures (rows ``storage_laws.S_*``)."""
+        r = rows
+        return StorageStep(ids=self.ids, soc=r[SL.S_SOC].copy(), voltage_v=r[SL.S_VOLT].copy(),
+                           current_a=r[SL.S_CUR].copy(), power_w=r[SL.S_POW].copy(),
+                           line_power_w=r[SL.S_LINE_P].copy(), line_voltage_v=r[SL.S_LINE_V].copy(),
+                           connected=r[SL.S_CONN] != 0.0, mode=r[SL.S_MODE].astype(np.int8))
+
+    def spill(self) -> None:
+        """Make room in the turning-point buffer (the compiled loop needs one point a step per device)."""
+        if not self._tp.room() or self._tp.cnt.max(initial=0) + 2 > self._tp.buf.shape[1]:
+            self._tp.spill()
 
     def rest(self, dt_s: float, ticks: int) -> bool:
         """``ticks`` steps of ``dt_s`` [s] with no train on the network, which the engine does not solve: returns
@@ -523,22 +461,8 @@ class StorageBank:
         self.net._V = warm
         if len(st.conv_power_w) and np.any(np.abs(st.conv_power_w) > 0.0):
             return False
-        stored = np.zeros(self.n)
-        zero_b, zero_c = np.zeros(len(self._bi)), np.zeros(len(self._ci))
-        if len(self._bi) and np.isfinite(self.batt.r_p).any():
-            per = max(1, int(REST_STEP_S // dt_s))  # ticks per rest step
-            left = int(ticks)
-            while left > 0:
-                k = min(per, left)
-                stored[self._bi] += self.batt.advance_current(dt_s * k, zero_b)["stored_j"]
-                left -= k
-        if len(self._ci) and np.isfinite(self.caps.r_l).any():
-            stored[self._ci] += self.caps.advance_current(dt_s * ticks, zero_c)["stored_j"]
-        led = self.ledger
-        led.add("storage_losses", float(-stored.sum()))
-        led.add("storage_stored_change", float(stored.sum()))
-        self.device_j[2] += stored
-        self._tp.add(self.soc)
+        SL.bank_rest(self.k, float(dt_s), int(ticks), REST_STEP_S)
+        self.spill()
         return True
 
     def solve_step(self, dt_s: float, track_index: np.ndarray, position_m: np.ndarray, power_w: np.ndarray,

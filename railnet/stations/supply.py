@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from railnet.engine.placement import Placement, place_all
+from railnet.engine.placement import Placement
 from railnet.engine.supply import NetworkSupply
 from railnet.stations.graph import exit_port
 
@@ -30,8 +30,7 @@ class StationSupply(NetworkSupply):
                   (p.length_m, int(self.net.track_index([p.track])[0]), p.start_m, p.sign)
                   for it in parts.itineraries]
         suffix = [self._runout(it, sec_ti) for it in parts.itineraries]
-        self.placement = _placement(pieces, parts.virtual.offsets_m, prefix, suffix)
-        self._ti = np.zeros(self.n, dtype=np.int64)
+        self.placement = _placement(pieces, parts.virtual.offsets_m, prefix, suffix)  # each solve places by it
 
     def _runout(self, it, sec_ti: dict[str, int]) -> tuple[float, int, float, float] | None:
         """Beyond the graph's edge (s > s_edge): on the line's track joined there (network track, chainage at the
@@ -46,12 +45,6 @@ class StationSupply(NetworkSupply):
                     1.0 if b.line_towards == "increasing" else -1.0)
         off = self.parts.graph.sections[st.section].length_m if st.direction == "up" else 0.0
         return s_edge, sec_ti[st.section], self.bases[st.section] + off, 0.0
-
-    def solve(self, loads, dt_s: float):
-        x = np.zeros(self.n)
-        place_all(self.placement, self._ti, loads.on_net, loads.chainage_m, self._ti, x)
-        self.track_index = self._ti
-        return super().solve(loads._replace(chainage_m=x), dt_s)
 
 
 def _placement(pieces, offsets_m: np.ndarray, prefix, suffix) -> Placement:
