@@ -33,6 +33,7 @@ import railnet  # noqa: E402
 import railnet.engine.core as core  # noqa: E402
 from railnet.engine import stretch as S  # noqa: E402
 from railnet.engine.kernels import move, plan  # noqa: E402
+from railnet.engine.netsolve import supply_solve  # noqa: E402
 from railnet.power.nodal import solve_core  # noqa: E402
 
 
@@ -97,7 +98,9 @@ def main(argv: list[str] | None = None) -> None:
     x, p = np.ascontiguousarray(w.head[idx]), np.ascontiguousarray(w.demand[idx])
     V = e.supply.net._V
     s0 = np.ascontiguousarray(e.supply.port_s[idx])  # before the solve below moves it on
-    V1, _, _, _, _, _ = S.net_solve(runner.na, V, present, w.head, w.demand, runner.sup1, runner.subo)
+    sto = runner.sto
+    supply_solve(runner.na, V, present, w.head, w.demand, st.v, rt.direction, dt, runner.sup1, runner.subo,
+                 sto.K, sto.sp, sto.lim)  # the warm start and port parameters as the step leaves them
     S._save(mut, bak)
     parts = {
         "plan": lambda n: _plan_n(fl, rt, ln, st, w, mut, bak, n, dt),

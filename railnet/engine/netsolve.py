@@ -236,6 +236,8 @@ def idle_rest(na, V, K, sp, dt, ticks, rest_step_s):  # pragma: no cover - compi
     e0 = np.empty(0)
     i0 = np.empty(0, np.int64)
     b0 = np.empty(0, np.bool_)
+    for q in range(nd):
+        sp.dev_load[q] = -1  # no train running: on-board devices idle
     bank_prepare(K, dt, i0, e0, e0.copy(), e0, e0, sp.dev_load, b0, sp.ci, sp.cf, sp.pre, sp.offline, sp.active)
     fb, ib, Vn = _core(na, V.copy(), i0, e0, e0, sp.ci, sp.cf, e0)
     ns = na.sub_node.shape[0]

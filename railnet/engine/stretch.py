@@ -12,15 +12,23 @@ the tick limit Python gives it (the next simpy event or the horizon) or until a 
   asks for and the loop runs the tick again;
 - a station interlocking has work (railnet.signalling.authority: its held authorities expire at the tick's start;
   nothing of the tick has run, so nothing is rolled back);
-- a buffer is full (trains rows, substation rows, events): Python flushes it and calls again.
+- a buffer is full (trains rows, substation rows, storage rows, events, the storage devices' turning points): Python
+  flushes it and calls again.
 
 Events the step only logs (braking by request, a braking point; with signalling aspect changes, SPADs and
 supervision events) go to event buffers that Python turns into the event logs after the call, in the order the
 ordinary step would have logged them.
 
-The loop is used where every part of a step has a compiled form: no storage devices, no voltage limiter filter
-(tau = 0), no rail-potential model; with a station interlocking only if it holds its authorities
-(``SignallingControl.hold``). Other runs use the ordinary step for every tick.
+The network solve is :func:`railnet.engine.netsolve.supply_solve` (storage plan, converter ports, the limiter
+filter of Eq 3.12 and its re-solve), the storage devices advance by
+:func:`railnet.power.storage_laws.bank_advance`: the functions the Python step calls, so storage and the filter
+exist once. A tick with no train on the network self-discharges the devices (``netsolve.idle_rest``), or goes to
+Python when a converter would work the unloaded line; a full storage-rows block or turning-point buffer is
+flushed by Python like the other buffers.
+
+The loop is used where every part of a step has a compiled form: every run but those with a rail-potential model
+(railnet.power.rail, scipy's sparse LU after each solve); with a station interlocking only if it holds its
+authorities (``SignallingControl.hold``). Other runs use the ordinary step for every tick.
 """
 
 from __future__ import annotations

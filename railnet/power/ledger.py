@@ -101,10 +101,10 @@ class TurningPoints:
 
     CAP = 1024  # points per device in the buffer
 
-    def __init__(self, initial: np.ndarray, cap: int = CAP):
+    def __init__(self, initial: np.ndarray, cap: int | None = None):
         x = np.ascontiguousarray(initial, dtype=float).reshape(-1)
         n = len(x)
-        self.buf = np.zeros((n, max(int(cap), 3)))
+        self.buf = np.zeros((n, max(int(cap or self.CAP), 3)))
         self.buf[:, 0] = x
         self.cnt = np.ones(n, np.int64)
         self.throughput = np.zeros(n)  # sum |dSOC|

@@ -75,10 +75,11 @@ def test_compiled_loop_flushes_full_blocks_like_the_python_step(monkeypatch):
     assert _summary(cl) == _summary(py)
 
 
-def test_compiled_loop_not_used_where_the_step_needs_python(monkeypatch):
-    """Storage devices (a Python bank) keep the Python step for every tick."""
-    _, ticks = _run(monkeypatch, "thesis/e464_oneway_sim1.yaml", True, until_s=60.0)
-    assert ticks == 0
+def test_compiled_loop_used_with_storage_devices(monkeypatch):
+    """Storage devices have a compiled form (railnet.power.storage_laws): their runs use the loop
+    (test_compiled_storage.py compares them with the Python step)."""
+    res, ticks = _run(monkeypatch, "thesis/e464_oneway_sim1.yaml", True, until_s=60.0)
+    assert ticks > 0.9 * res.summary["steps"]
 
 
 def test_compiled_loop_with_a_substation_outage_same_as_python_step(monkeypatch, tmp_path):

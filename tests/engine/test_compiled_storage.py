@@ -59,6 +59,21 @@ def test_storage_runs_in_the_compiled_loop_same_as_python_step(monkeypatch, tmp_
     assert cl.events.equals(py.events)
 
 
+def test_full_turning_point_buffers_spill_between_stretches_as_in_the_python_step(monkeypatch, tmp_path):
+    from railnet.power.ledger import TurningPoints
+
+    path, kw = P.cases(tmp_path)["mixed_storage"]
+    monkeypatch.setattr(TurningPoints, "CAP", 5)
+    py, _ = _run(monkeypatch, path, False, **kw)
+    monkeypatch.setattr(TurningPoints, "CAP", 5)
+    cl, ticks = _run(monkeypatch, path, True, **kw)
+    assert ticks > 0.9 * cl.summary["solver"]["snapshots"]
+    assert _summary(cl) == _summary(py)
+    assert cl.storage.equals(py.storage)
+    ref, _ = _run(monkeypatch, path, True, **kw)  # the default buffer: the same cycle counts
+    assert _summary(ref) == _summary(cl)
+
+
 def test_rail_potential_model_stays_on_the_python_step(tmp_path):
     path, _ = P.cases(tmp_path)["rail_battery"]
     eng_applies = []

@@ -40,3 +40,14 @@ def test_streaming_matches_batch():
         assert s["equivalent_full_cycles"] == pytest.approx(equivalent_full_cycles(x[:, k]), rel=1e-12)
         assert s["rainflow_cycles"] == pytest.approx(sum(n for _, _, n in rainflow(x[:, k])))
         assert sum(s["rainflow_by_depth"].values()) == pytest.approx(s["rainflow_cycles"])
+
+
+def test_streaming_through_a_small_buffer_matches_batch():
+    """The turning-point buffer spills to Python lists when full (the compiled loop's flush): same points."""
+    rng = np.random.default_rng(5)
+    x = np.cumsum(rng.normal(0, 0.01, (400, 3)), axis=0) + 0.5
+    tp = TurningPoints(x[0], cap=4)
+    for row in x[1:]:
+        tp.add(row)
+    for k in range(3):
+        assert tp.points[k] == reversals(x[:, k])
