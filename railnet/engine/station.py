@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from railnet.engine.placement import Placement, place_all
+from railnet.engine.placement import Placement
 from railnet.engine.supply import NetworkSupply
 from railnet.stations.placement import AreaPlacement, area_placement
 
@@ -27,14 +27,7 @@ class StationSupply(NetworkSupply):
         area = area_placement(parts)
         super().__init__(parts.area, [area.first_track] * len(ids), cfg.power_options, cfg.limiter_tau_s,
                          cfg.limiter_gain, [], {}, ids, cfg.storage_source)
-        self.placement = _placement(area, self.net.track_index)
-        self._ti = np.zeros(self.n, dtype=np.int64)
-
-    def solve(self, loads, dt_s: float):
-        x = np.zeros(self.n)
-        place_all(self.placement, self._ti, loads.on_net, loads.chainage_m, self._ti, x)
-        self.track_index = self._ti
-        return super().solve(loads._replace(chainage_m=x), dt_s)
+        self.placement = _placement(area, self.net.track_index)  # each solve places by it
 
 
 def _placement(area: AreaPlacement, track_index) -> Placement:
