@@ -373,3 +373,65 @@ def contingency(
         typer.echo(line)
     files = [out / "contingency.csv", out / "contingency.json", fig, out / "contingency.html"]
     typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s: " + ", ".join(str(f) for f in files))
+
+
+@app.command("delays")
+def delays(
+    scenario: Annotated[Path, typer.Argument(help="scenario file (runs or a timetable; its delays: block, if any)")],
+    runs: Annotated[int, typer.Option(help="Monte-Carlo runs (each one seeded run of the delay model)")] = 20,
+    seed: Annotated[int, typer.Option(help="seed of the runs: run k draws from SeedSequence([SEED, k])")] = 0,
+    out: Annotated[Path, typer.Option(help="output directory")] = Path("out/delays"),
+    saving: Annotated[bool, typer.Option(
+        help="also run every draw without lineside storage: the distribution of the storage's saving")] = False,
+    dt: Annotated[float | None, typer.Option("--dt", help="time step [s], overrides the scenario's dt_s")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print only the JSON object (delays.json)")] = False,
+    workers: Workers = 1,
+    scheduler: Scheduler = None,
+    dask_local: DaskLocal = False,
+    cache: Cache = True,
+) -> None:
+    """Operations with delays: RUNS seeded Monte-Carlo runs of the scenario under its delay model (the scenario's
+    delays: block; without one, 30 % of services delayed at entry and 30 % of stops extended, each exponential
+    with a 2 min mean), beside its deterministic run.
+
+    Writes delays_runs.csv (one row per run), delays_drawn.csv (the delays drawn: which service got how much),
+    delays_services.csv (per run and service: injected, terminus and knock-on delay), delays_summary.csv (per
+    figure: deterministic value, mean with its 95 % confidence interval, P5/P50/P95), delays.json,
+    delays_histograms.png, delays_power_fan.png and delays.html. The same seed gives the same study.
+
+    Example: railnet study delays timetables/direttissima_peak.yaml --runs 50 --seed 1 --workers 2
+    """
+    import json
+
+    from railnet.io.writers import write_json, write_table
+    from railnet.studies.delays import report as rp
+    from railnet.studies.delays.study import delays_study
+
+    t0 = time.perf_counter()
+    try:
+        _out_dir(out)
+        if dt is not None and not (0 < dt <= 10):
+            raise InputError(Problem("--dt", "", f"must be in (0, 10] s, got {dt}"))
+        runner = _runner(out, workers, scheduler, dask_local, cache)
+        if as_json:
+            runner = Runner(workers=runner.workers, scheduler=runner.scheduler, dask_local=runner.dask_local,
+                            cache_dir=runner.cache_dir, progress=False)
+        st = delays_study(scenario, runs, seed, runner, without_storage=saving, dt_s=dt)
+    except InputError as exc:
+        _fail(exc)
+    write_table(out / "delays_runs", st.runs, "csv")
+    write_table(out / "delays_drawn", st.drawn, "csv")
+    write_table(out / "delays_services", st.services, "csv")
+    write_table(out / "delays_summary", st.summary, "csv")
+    doc = st.as_dict()
+    write_json(out / "delays.json", doc)
+    figs = [rp.histograms_png(st, out / "delays_histograms.png"), rp.fan_png(st, out / "delays_power_fan.png")]
+    rp.report_html(st, out / "delays.html", [f.name for f in figs])
+    if as_json:
+        typer.echo(json.dumps(doc, indent=1))
+        return
+    for line in rp.findings(st):
+        typer.echo(line)
+    files = [out / f"delays_{n}.csv" for n in ("runs", "drawn", "services", "summary")]
+    typer.echo(f"{runs} runs and the deterministic one in {time.perf_counter() - t0:.1f} s on {runner.describe()}: "
+               + ", ".join(str(f) for f in [*files, out / "delays.json", *figs, out / "delays.html"]))

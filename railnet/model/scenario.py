@@ -7,6 +7,7 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator, model_validator
 
 from railnet.model.base import SafeId, SafeName, Strict, bounded
+from railnet.model.delays import DelayModel
 from railnet.model.outage import Outage
 from railnet.model.rollingstock import AuxKw, PowerKw
 from railnet.model.signalling import ScenarioSignalling
@@ -153,6 +154,8 @@ class ScenarioFile(Strict):
                                                                  "window (docs/optimise.md, Contingency)")
     signalling: ScenarioSignalling | None = Field(default=None, description="ETCS supervision, driver, constraints; "
                                                                               "absent: trains follow their missions")
+    delays: DelayModel | None = Field(default=None, description="random delays of the delays study (railnet study "
+                                                                 "delays, --delays-runs); ignored by railnet run")
     vehicles: dict[SafeId, VehicleRef] = Field(min_length=1)
     runs: list[Run] = Field(default_factory=list, max_length=10_000)
     timetable: Timetable | None = Field(default=None, description="services, patterns, CSV or GTFS; expanded "
