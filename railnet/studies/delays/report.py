@@ -63,7 +63,10 @@ def fan_png(st: DelaysStudy, path: Path) -> Path:
         ax.set_xlabel("time of day [h]")
         ax.set_ylabel("substations, total busbar power [MW]\n(1 min means)")
         ax.set_title("substation power over the runs", fontsize=11)
-        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        if st.fan_mw.size:
+            ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        else:
+            ax.text(0.5, 0.5, "no DC network: no substation power", ha="center", transform=ax.transAxes)
         fig.tight_layout()
         return save_png(fig, path)
 
