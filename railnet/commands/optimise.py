@@ -14,6 +14,25 @@ from railnet.errors import InputError, Problem
 app = typer.Typer(help="Optimisers with the simulator in the loop: storage placement and sizing, timetable.",
                   no_args_is_help=True)
 
+DelaysRuns = Annotated[int, typer.Option(
+    help="robust: score every candidate on this many seeded runs of the scenario's delay model (its delays: "
+         "block, else the delays study's default), the same seeds for every candidate; 0: deterministic only")]
+DelaysSeed = Annotated[int, typer.Option(help="seed of the runs with delays (run k: SeedSequence([SEED, k]))")]
+DelaysQuantile = Annotated[float | None, typer.Option(
+    help="robust objective: this quantile (0-1) of the candidate's per-run values instead of their mean")]
+
+
+def _robust(runs: int, seed: int, quantile: float | None):
+    from railnet.optimise.robust import RobustSpec
+
+    if runs < 0:
+        raise InputError(Problem("--delays-runs", "", f"must be >= 0, got {runs}"))
+    if runs == 0:
+        if quantile is not None:
+            raise InputError(Problem("--delays-quantile", "", "needs --delays-runs >= 1"))
+        return None
+    return RobustSpec(runs, seed, quantile).check()
+
 
 @app.command("storage")
 def storage(
@@ -47,6 +66,9 @@ def storage(
     workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
     scheduler: Annotated[str | None, typer.Option(help="Dask scheduler tcp://HOST:PORT to run the cases on")] = None,
     dask_local: Annotated[bool, typer.Option(help="start a Dask LocalCluster of --workers processes")] = False,
+    delays_runs: DelaysRuns = 0,
+    delays_seed: DelaysSeed = 0,
+    delays_quantile: DelaysQuantile = None,
 ) -> None:
     """Place and size lineside storage (batteries, supercapacitors, reversible substations) at candidate sites
     within a budget, maximising the net present value of the energy saved (net of the change of stored energy).
@@ -99,7 +121,11 @@ def storage(
         econ = Economics(runs_per_day, days_per_year, energy_price, horizon_years, discount_rate, costs)
         check(econ)
         prob = PlacementProblem(str(scenario), sites, options, budget_eur, econ, objective, keep_storage, dt,
-                                inverter_efficiency)
+                                inverter_efficiency, robust=_robust(delays_runs, delays_seed, delays_quantile))
+        if prob.robust is not None:
+            from railnet.studies.delays.draw import sampler
+
+            sampler(scn)  # the delay model checked before any case
         res = optimise(prob, method=method, max_exhaustive=max_exhaustive, max_devices=max_devices,
                        workers=workers, scheduler=scheduler, dask_local=dask_local, cache_dir=out / "cache")
     except InputError as exc:
@@ -111,7 +137,8 @@ def storage(
         raise typer.Exit(1) from None
     inputs = {"candidates": [s.label for s in sites], "options": [o.label for o in options],
               "budget_eur": budget_eur, "objective": objective, "method": method, "keep_storage": keep_storage,
-              "dt_s": dt, "inverter_efficiency": inverter_efficiency, "economics": econ.as_dict()}
+              "dt_s": dt, "inverter_efficiency": inverter_efficiency, "economics": econ.as_dict(),
+              "delays_runs": delays_runs, "delays_seed": delays_seed, "delays_quantile": delays_quantile}
     paths = write_outputs(prob, res, out, inputs)
     for line in findings(prob, res):
         typer.echo(line)

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from railnet.errors import InputError, Problem
+from railnet.optimise.robust import RobustSpec
 from railnet.optimise.storage_model import Option, Site, device_doc, device_id
 from railnet.optimise.storage_value import Economics, cash_flows, investment_eur, life_years
 from railnet.sweep import case_function, run_cases, scenario_files
@@ -55,7 +56,9 @@ def storage_case(case: dict[str, Any]) -> dict[str, Any]:
     own = list(spec.storage) if case.get("keep_storage") else []
     spec = spec.model_copy(update={"storage": own + devs,
                                    "replace_storage": spec.replace_storage or not case.get("keep_storage")})
-    res = simulate(replace(scn, spec=spec), dt_s=case.get("dt_s"), record=True)
+    from railnet.optimise.robust import perturbed
+
+    res = simulate(perturbed(replace(scn, spec=spec), case), dt_s=case.get("dt_s"), record=True)
     s = res.summary
     e, net = s["energy_kwh"], s["energy_kwh_net"]
     per = (s.get("storage") or {}).get("devices", {})
@@ -88,6 +91,7 @@ class PlacementProblem:
     dt_s: float | None = None
     inverter_efficiency: float = 0.97
     files: list[str] = field(default_factory=list)
+    robust: RobustSpec | None = None  # score each configuration on K runs with delays (common random numbers)
 
     def cost(self, p: Placement) -> float:
         o = self.options[p[1]]
@@ -100,9 +104,13 @@ class PlacementProblem:
         return [device_doc(device_id(self.sites[s], self.options[o]), self.sites[s], self.options[o],
                            self.inverter_efficiency) for s, o in c]
 
-    def case(self, c: Config) -> dict[str, Any]:
-        return {"scenario": self.scenario, "devices": self.devices(c), "keep_storage": self.keep_storage,
-                "dt_s": self.dt_s, "files": self.files}
+    def case(self, c: Config, k: int | None = None) -> dict[str, Any]:
+        """The case of configuration ``c``; ``k``: its run ``k`` with delays (``robust``)."""
+        out = {"scenario": self.scenario, "devices": self.devices(c), "keep_storage": self.keep_storage,
+               "dt_s": self.dt_s, "files": self.files}
+        if k is not None and self.robust is not None:
+            out.update(self.robust.case_params(k))
+        return out
 
 
 class Evaluator:
@@ -114,27 +122,48 @@ class Evaluator:
         self.kw = {"workers": workers, "scheduler": scheduler, "dask_local": dask_local, "cache_dir": cache_dir,
                    "progress": progress}
         self.runs: dict[Config, dict[str, Any]] = {}
+        self.delayed: dict[Config, list[dict[str, Any]]] = {}  # robust: the K runs with delays
         self.simulations = 0  # cases asked of run_cases (cached ones included)
 
     def evaluate(self, configs: list[Config]) -> list[dict[str, Any]]:
         """The value record of each configuration (see :meth:`record`), simulating those not seen yet."""
         todo = [c for c in dict.fromkeys([(), *configs]) if c not in self.runs]
         if todo:
-            res = run_cases(storage_case, [self.prob.case(c) for c in todo], description="storage cases",
-                            **self.kw)
-            self.simulations += len(todo)
-            self.runs.update(zip(todo, res, strict=True))
+            k_runs = self.prob.robust.runs if self.prob.robust is not None else 0
+            cases = [self.prob.case(c, k) for c in todo for k in [None, *range(k_runs)]]
+            res = run_cases(storage_case, cases, description="storage cases", **self.kw)
+            self.simulations += len(cases)
+            step = 1 + k_runs
+            for i, c in enumerate(todo):
+                self.runs[c] = res[i * step]
+                if k_runs:
+                    self.delayed[c] = res[i * step + 1:(i + 1) * step]
         return [self.record(c) for c in configs]
 
-    def record(self, c: Config) -> dict[str, Any]:
-        """Value of a simulated configuration: saving [kWh per run] against no device, NPV [EUR], energy."""
+    def record(self, c: Config, deterministic: bool = False) -> dict[str, Any]:
+        """Value of a simulated configuration: saving [kWh per run] against no device, NPV [EUR], energy. With
+        ``prob.robust`` (and not ``deterministic``) the saving is the objective (mean or quantile) of the K paired
+        savings with delays and the cycles the mean of the K runs'; ``deterministic_saving_kwh_per_run`` and the
+        P5/P50/P95 of the savings with delays are given beside it."""
         p = self.prob
         base, run = self.runs[()], self.runs[c]
-        saving = base["substations_net_kwh"] - run["substations_net_kwh"]
+        det_saving = base["substations_net_kwh"] - run["substations_net_kwh"]
+        saving, extra = det_saving, {}
+        runs = [run]
+        if p.robust is not None and c in self.delayed:
+            per = [b["substations_net_kwh"] - r["substations_net_kwh"]
+                   for b, r in zip(self.delayed[()], self.delayed[c], strict=True)]
+            q = np.percentile(per, [5, 50, 95])
+            extra = {"deterministic_saving_kwh_per_run": det_saving,
+                     "robust_saving_kwh_per_run": p.robust.aggregate(per),
+                     "delayed_saving_mean_kwh": float(np.mean(per)), "delayed_saving_p5_kwh": float(q[0]),
+                     "delayed_saving_p50_kwh": float(q[1]), "delayed_saving_p95_kwh": float(q[2])}
+            if not deterministic:
+                saving, runs = extra["robust_saving_kwh_per_run"], self.delayed[c]
         devs = []
         for s, o in c:
             opt = p.options[o]
-            efc = run["devices"][device_id(p.sites[s], opt)]["efc"]
+            efc = float(np.mean([r["devices"][device_id(p.sites[s], opt)]["efc"] for r in runs]))
             devs.append((p.cost((s, o)), life_years(opt.kind, efc, p.econ)))
         cf = cash_flows(saving, devs, p.econ)
         spent = cf["investment_eur"] + cf["replacement_cost_eur"]
@@ -142,7 +171,7 @@ class Evaluator:
                 "saving_pct": 100.0 * saving / base["substations_net_kwh"] if base["substations_net_kwh"] else None,
                 **cf, "kwh_per_eur": cf["lifetime_saving_mwh"] * 1000.0 / spent if spent > 0 else None,
                 "value": cf["npv_eur"] if p.objective == "npv" else cf["lifetime_saving_mwh"],
-                "run": run}
+                "run": run, **extra}
 
 
 def label(p: PlacementProblem, c: Config) -> str:
@@ -204,6 +233,7 @@ class Outcome:
     evaluated: list[dict[str, Any]]
     simulations: int
     milp: dict[str, Any] | None = None
+    deterministic_best: dict[str, Any] | None = None  # robust: the best by the deterministic runs alone
 
 
 def greedy_path(ev: Evaluator, max_devices: int) -> list[dict[str, Any]]:
@@ -275,4 +305,9 @@ def optimise(p: PlacementProblem, *, method: str = "auto", max_exhaustive: int =
     every = [ev.record(c) for c in ev.runs]
     if recs is None:
         best = max(every, key=lambda r: (r["value"], -len(r["config"])))
-    return Outcome(method, best, ev.record(()), marginal, every, ev.simulations, milp_info)
+    det_best = None
+    if p.robust is not None:
+        det = max((ev.record(c, deterministic=True) for c in ev.runs), key=lambda r: (r["value"], -len(r["config"])))
+        det_best = next(r for r in every if r["config"] == det["config"])
+        det_best = {**det_best, "deterministic_value": det["value"]}
+    return Outcome(method, best, ev.record(()), marginal, every, ev.simulations, milp_info, det_best)

@@ -118,7 +118,33 @@ def findings(p: PlacementProblem, out: Outcome) -> list[str]:
     for r in out.marginal:
         lines.append(f"device {r['step']}: {r['added']}: +{r['marginal_saving_kwh_per_run']:,.1f} kWh per run, "
                      f"marginal NPV {r['marginal_npv_eur']:+,.0f} EUR")
-    return lines
+    return lines + robust_lines(p, out)
+
+
+def robust_lines(p: PlacementProblem, out: Outcome) -> list[str]:
+    """Deterministic against robust answer, side by side (robust runs only)."""
+    if p.robust is None or out.deterministic_best is None:
+        return []
+    rb, db = out.best, out.deterministic_best
+
+    def both(r: dict) -> str:
+        return (f"{r['label']}: deterministic saving {r.get('deterministic_saving_kwh_per_run', 0.0):,.1f} kWh, "
+                f"with delays {p.robust.objective_text} {r.get('robust_saving_kwh_per_run', 0.0):,.1f} kWh "
+                f"(P5 {r.get('delayed_saving_p5_kwh', 0.0):,.1f}, P95 {r.get('delayed_saving_p95_kwh', 0.0):,.1f})")
+    return [f"robust ({p.robust.runs} runs with delays, seed {p.robust.seed}, common random numbers, objective "
+            f"{p.robust.objective_text}): " + both(rb),
+            "deterministic answer: " + both(db) + ("" if db["config"] != rb["config"] else " (the same)")]
+
+
+def robust_doc(p: PlacementProblem, out: Outcome) -> dict[str, Any] | None:
+    """storage.json's ``robust`` part: the deterministic and the robust answer with both their figures."""
+    if p.robust is None or out.deterministic_best is None:
+        return None
+    keys = ("label", "investment_eur", "npv_eur", "deterministic_saving_kwh_per_run", "robust_saving_kwh_per_run",
+            "delayed_saving_mean_kwh", "delayed_saving_p5_kwh", "delayed_saving_p50_kwh", "delayed_saving_p95_kwh")
+    return {"runs": p.robust.runs, "seed": p.robust.seed, "objective": p.robust.objective_text,
+            "robust": {k: out.best.get(k) for k in keys},
+            "deterministic": {k: out.deterministic_best.get(k) for k in keys}}
 
 
 def _clean(x: Any) -> Any:
@@ -144,7 +170,7 @@ def write_outputs(p: PlacementProblem, out: Outcome, out_dir: Path, inputs: dict
     best["devices"] = p.devices(out.best["config"])
     data = {"scenario": p.scenario, "inputs": inputs, "method": out.method, "simulations": out.simulations,
             "findings": lines, "best": best, "base_substations_net_kwh": out.base["run"]["substations_net_kwh"],
-            "marginal": marg.to_dict("records"), "milp": out.milp}
+            "marginal": marg.to_dict("records"), "milp": out.milp, "robust": robust_doc(p, out)}
     write_json(out_dir / "storage.json", _clean(data))
     paths += [out_dir / "storage.json", fig, _html(out_dir / "storage.html", p, conf, marg, lines, fig.name)]
     return paths
