@@ -173,6 +173,9 @@ def timetable(
     scheduler: Annotated[str | None, typer.Option(help="Dask scheduler tcp://HOST:PORT")] = None,
     dask_local: Annotated[bool, typer.Option("--dask-local", help="start a Dask LocalCluster")] = False,
     cache: Annotated[Path | None, typer.Option(help="result cache (default OUT/cache): a rerun resumes")] = None,
+    delays_runs: DelaysRuns = 0,
+    delays_seed: DelaysSeed = 0,
+    delays_quantile: DelaysQuantile = None,
 ) -> None:
     """Departure offsets, dwells and driving style that minimise substation energy net of storage, keeping the
     minimum headways, minimum dwells and the bounds; writes optimised_scenario.yaml (railnet run works on it),
@@ -202,7 +205,8 @@ def timetable(
                       services=tuple(x.strip() for x in services.split(",") if x.strip()),
                       options=RunOptions(workers=workers, scheduler=scheduler, dask_local=dask_local,
                                          cache_dir=str(cache if cache is not None else out / "cache"),
-                                         progress=True))
+                                         progress=True),
+                      robust=_robust(delays_runs, delays_seed, delays_quantile))
         outcome = optimise_timetable(scenario, st)
         summ = write_all(outcome, out)
     except InputError as exc:
@@ -210,6 +214,18 @@ def timetable(
     except SweepError as exc:
         typer.echo(f"railnet optimise timetable: {exc}", err=True)
         raise typer.Exit(2) from None
+    from railnet.io.writers import write_json
+    from railnet.optimise.timetable import robust_summary
+
+    rob = robust_summary(outcome)
+    if rob is not None:
+        write_json(out / "robust.json", rob)
+        for name in ("robust", "deterministic"):
+            r = rob[name]
+            typer.echo(f"{name} answer (evaluation {r['evaluation']}): saving {r['deterministic_saving_kwh']:,.1f} kWh "
+                       f"without delays, {r['robust_saving_kwh']:,.1f} kWh with delays ({rob['objective']} of "
+                       f"{rob['runs']} runs, seed {rob['seed']})" + (" (the same)" if name == "deterministic"
+                                                                     and rob["same"] else ""))
     s, pc, e = summ["saving"], summ["punctuality_cost"], summ["evaluations"]
     typer.echo(f"saving {s['substations_net_kwh']:,.1f} kWh ({s['substations_net_pct'] or 0:.2f} %) of substation "
                f"energy net of storage; punctuality cost {pc['lateness_vs_base_min']:,.1f} min against the base "

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from railnet.errors import InputError, Problem
+from railnet.optimise.robust import RobustSpec
 from railnet.optimise.timetable_headway import min_headways
 from railnet.optimise.timetable_search import Evaluation, Evaluator, RunOptions, search_de, search_pattern
 from railnet.optimise.timetable_vars import (
@@ -48,6 +49,7 @@ class Settings:
     max_delay_s: float = 60.0
     services: tuple[str, ...] = ()
     options: RunOptions = field(default_factory=RunOptions)
+    robust: RobustSpec | None = None  # --delays-runs: the energy scored on K runs with delays
 
 
 @dataclass
@@ -145,7 +147,13 @@ def optimise_timetable(scenario_path: str | Path, st: Settings) -> Outcome:
     scn, prob = setup(scenario_path, st)
     path = str(Path(scenario_path).resolve())
     files = [str(f) for f in scenario_files(path)]
-    ev = Evaluator(prob, path, files, st.weight_kwh_per_min, st.options, max_delay_s=st.max_delay_s)
+    if st.robust is not None:
+        from railnet.studies.delays.draw import sampler
+
+        sampler(scn)  # the delay model checked before any case
+        files += [f for f in sampler(scn).files if f not in files]
+    ev = Evaluator(prob, path, files, st.weight_kwh_per_min, st.options, max_delay_s=st.max_delay_s,
+                   robust=st.robust)
     t1 = time.perf_counter()
     base = ev.evaluate_base()
     if not base.feasible:
@@ -162,3 +170,25 @@ def optimise_timetable(scenario_path: str | Path, st: Settings) -> Outcome:
     return Outcome(prob, scn, st, ev.history, base, best, base.result, best.result, time.perf_counter() - t0,
                    search_wall, ev.simulated)
 
+
+
+def robust_summary(out: Outcome) -> dict[str, Any] | None:
+    """With ``--delays-runs``: the deterministic and the robust answer side by side, each with its saving against
+    the base timetable [kWh] deterministic (no delays) and with delays (the objective over the K runs)."""
+    rb = out.settings.robust
+    if rb is None:
+        return None
+    feas = [h for h in out.history if h.feasible and h.result is not None and "robust_net_kwh" in h.result]
+    w = out.settings.weight_kwh_per_min
+    det = min(feas, key=lambda h: (h.result["substations_net_kwh"] + w * h.lateness_min, h.index))  # type: ignore
+    b = out.base.result or {}
+
+    def row(h: Evaluation) -> dict[str, Any]:
+        r = h.result or {}
+        return {"evaluation": h.index, "substations_net_kwh": r["substations_net_kwh"],
+                "robust_net_kwh": r["robust_net_kwh"],
+                "deterministic_saving_kwh": b["substations_net_kwh"] - r["substations_net_kwh"],
+                "robust_saving_kwh": b["robust_net_kwh"] - r["robust_net_kwh"],
+                "delayed_net_kwh": list(r["delayed_net_kwh"])}
+    return {"runs": rb.runs, "seed": rb.seed, "objective": rb.objective_text, "robust": row(out.best),
+            "deterministic": row(det), "same": det.index == out.best.index}

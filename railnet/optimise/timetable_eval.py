@@ -55,8 +55,12 @@ def candidate_scenario(path: str, changes: dict[str, dict], files: list[str] | N
 def evaluate_case(case: dict[str, Any]) -> dict[str, Any]:
     """Simulate one candidate timetable (see the module docstring)."""
     from railnet import simulate
+    from railnet.optimise.robust import perturbed
 
     scn = candidate_scenario(case["scenario"], case["changes"], list(case["files"]))
+    if case.get("delays_run") is not None:  # robust: only the energy of a run with delays is wanted
+        res = simulate(perturbed(scn, case))
+        return {"substations_net_kwh": float(res.summary["energy_kwh_net"]["substations_net"])}
     res = simulate(scn)
     s = res.summary
     e = s["energy_kwh"]

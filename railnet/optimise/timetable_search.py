@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from railnet.optimise.robust import RobustSpec
 from railnet.optimise.timetable_eval import evaluate_case
 from railnet.optimise.timetable_vars import (
     Change,
@@ -78,6 +79,7 @@ class Evaluator:
     reject_value: float = math.inf
     max_delay_s: float = 60.0
     base_delay_s: dict[str, list[float]] = field(default_factory=dict)  # per service, at each scheduled arrival
+    robust: RobustSpec | None = None  # score the energy on K runs with delays (common random numbers)
 
     def base_arrivals(self) -> dict[str, np.ndarray]:
         return {s.id: np.array(s.arrival_s[1:]) for s in self.prob.services}
@@ -117,7 +119,7 @@ class Evaluator:
         elif not ok:
             why = (f"{worst[1]} arrives at {worst[2]!r} {worst[0]:.0f} s later than its timetable allows "
                    f"(max {self.max_delay_s:.0f} s beyond the base run's delay)")
-        return float(result["substations_net_kwh"]), late_s / 60.0, ok, why
+        return float(result.get("robust_net_kwh", result["substations_net_kwh"])), late_s / 60.0, ok, why
 
     def run(self, batch: list[dict[str, Change]]) -> list[dict[str, Any]]:
         """Simulate a batch of repaired timetables as one ``run_cases`` call (a timetable already simulated in
@@ -127,11 +129,20 @@ class Evaluator:
         keys = [json.dumps(c["changes"], sort_keys=True) for c in cases]
         new = list(dict.fromkeys(k for k in keys if k not in self.memo))
         if new:
-            first = {k: cases[keys.index(k)] for k in new}
-            out = run_cases(evaluate_case, list(first.values()), workers=o.workers, scheduler=o.scheduler,
+            first = [cases[keys.index(k)] for k in new]
+            k_runs = self.robust.runs if self.robust is not None else 0
+            todo = [c if k is None else {**c, **self.robust.case_params(k)}  # type: ignore[union-attr]
+                    for c in first for k in [None, *range(k_runs)]]
+            out = run_cases(evaluate_case, todo, workers=o.workers, scheduler=o.scheduler,
                             dask_local=o.dask_local, cache_dir=o.cache_dir, progress=o.progress,
                             description="timetables")
-            self.memo.update(zip(new, out, strict=True))
+            step = 1 + k_runs
+            for i, key in enumerate(new):
+                r = out[i * step]
+                if k_runs:
+                    per = [x["substations_net_kwh"] for x in out[i * step + 1:(i + 1) * step]]
+                    r = {**r, "delayed_net_kwh": per, "robust_net_kwh": self.robust.aggregate(per)}  # type: ignore
+                self.memo[key] = r
             self.simulated += len(new)
         return [self.memo[k] for k in keys]
 

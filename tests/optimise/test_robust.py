@@ -70,7 +70,8 @@ def test_robust_answer_beside_the_deterministic(robust):
                                                                       abs=1e-9)
     assert out.deterministic_best["config"] == det.best["config"]
     # quantile 0: the worst of the paired savings, never above the mean
-    for a, b in zip(sorted(q0.evaluated, key=lambda r: r["label"]), sorted(out.evaluated, key=lambda r: r["label"])):
+    by = lambda r: r["label"]  # noqa: E731
+    for a, b in zip(sorted(q0.evaluated, key=by), sorted(out.evaluated, key=by), strict=True):
         assert a["robust_saving_kwh_per_run"] <= b["robust_saving_kwh_per_run"] + 1e-12
     assert any(np.isfinite(r["robust_saving_kwh_per_run"]) and r["config"] for r in out.evaluated)
 
@@ -90,3 +91,22 @@ def test_cli_robust_storage_and_bad_options(tmp_path):
         r = CliRunner().invoke(app, ["optimise", "storage", path, "--candidates", "SB", "--budget-eur", "1000000",
                                      "--out", str(out), *bad])
         assert r.exit_code == 2 and opt in r.output and "Traceback" not in r.output, r.output
+
+
+def test_robust_timetable_reports_both_answers(tmp_path):
+    from pathlib import Path
+
+    src = Path(__file__).parents[1] / "data" / "optimise" / "tiny_timetable.yaml"
+    doc = yaml.safe_load(src.read_text())
+    doc["delays"] = {"entry": {"probability": 1.0, "mean_s": 60.0}}
+    path = tmp_path / "tt.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    out = tmp_path / "out"
+    r = CliRunner().invoke(app, ["optimise", "timetable", str(path), "--vars", "braking", "--bounds",
+                                 "braking=0.4:0.9", "--budget-evals", "3", "--min-headway-s", "120",
+                                 "--delays-runs", "2", "--delays-seed", "3", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "robust answer" in r.output and "deterministic answer" in r.output
+    rob = json.loads((out / "robust.json").read_text())
+    assert rob["runs"] == 2 and len(rob["robust"]["delayed_net_kwh"]) == 2
+    assert rob["robust"]["robust_net_kwh"] == pytest.approx(np.mean(rob["robust"]["delayed_net_kwh"]))

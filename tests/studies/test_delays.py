@@ -50,9 +50,10 @@ def test_same_seed_same_draws_different_seeds_differ(tmp_path):
     scn = railnet.load_scenario(_level(tmp_path))
     smp = sampler(scn)
     a, b, c = smp.draw(scn, 7, 3), smp.draw(scn, 7, 3), smp.draw(scn, 8, 3)
-    assert np.array_equal(a.entry_s, b.entry_s) and all(np.array_equal(x, y) for x, y in zip(a.dwell_s, b.dwell_s))
+    assert np.array_equal(a.entry_s, b.entry_s)
+    assert all(np.array_equal(x, y) for x, y in zip(a.dwell_s, b.dwell_s, strict=True))
     assert not (np.array_equal(a.entry_s, c.entry_s) and all(np.array_equal(x, y)
-                                                             for x, y in zip(a.dwell_s, c.dwell_s)))
+                                                             for x, y in zip(a.dwell_s, c.dwell_s, strict=True)))
     assert a.rows(smp.model) == b.rows(smp.model)
 
 
