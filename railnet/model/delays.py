@@ -51,12 +51,17 @@ class DelayDistribution(Strict):
     """
 
     distribution: Literal["none", "exponential", "lognormal", "empirical"] = "exponential"
-    probability: Probability = 0.3  # type: ignore[valid-type]
-    mean_s: bounded(0.0, MAX_CLOCK_S, "s", lo_open=True) = 120.0  # type: ignore[valid-type]
-    sigma: bounded(0.0, 5.0, "", lo_open=True) = 1.0  # type: ignore[valid-type]
-    max_s: bounded(0.0, MAX_CLOCK_S, "s", lo_open=True) | None = None  # type: ignore[valid-type]
-    csv: str | None = None
-    column: str = "delay_s"
+    probability: Probability = Field(  # type: ignore[valid-type]
+        default=0.3, description="share of services (entry) or stops (dwell) delayed at all, 0-1 [-]")
+    mean_s: bounded(0.0, MAX_CLOCK_S, "s", lo_open=True) = Field(  # type: ignore[valid-type]
+        default=120.0, description="mean of a delay, when delayed (exponential, lognormal) [s]")
+    sigma: bounded(0.0, 5.0, "", lo_open=True) = Field(  # type: ignore[valid-type]
+        default=1.0, description="lognormal: standard deviation of the delay's logarithm [-]")
+    max_s: bounded(0.0, MAX_CLOCK_S, "s", lo_open=True) | None = Field(  # type: ignore[valid-type]
+        default=None, description="a drawn delay is at most this [s]; absent: no cap")
+    csv: str | None = Field(default=None, description="empirical: CSV file of observed delays [s], relative to "
+                                                      "the scenario")
+    column: str = Field(default="delay_s", description="empirical: the CSV column of the delays [s]")
 
     @model_validator(mode="after")
     def _csv(self) -> DelayDistribution:
@@ -89,8 +94,10 @@ class DriverVariation(Strict):
     """Per service, values drawn uniformly within [low, high]: the braking deceleration the driver brakes with
     [m/s2] (replacing the service's braking style) and the running-time supplement spent coasting [%]."""
 
-    braking_deceleration_mps2: _range(0.0, 3.0, "m/s2", lo_open=True) | None = None  # type: ignore[valid-type]
-    coasting_supplement_percent: _range(0.0, 100.0, "%") | None = None  # type: ignore[valid-type]
+    braking_deceleration_mps2: _range(0.0, 3.0, "m/s2", lo_open=True) | None = Field(  # type: ignore[valid-type]
+        default=None, description="[low, high] of the braking deceleration, within (0, 3] [m/s2]")
+    coasting_supplement_percent: _range(0.0, 100.0, "%") | None = Field(  # type: ignore[valid-type]
+        default=None, description="[low, high] of the running-time supplement spent coasting, within 0-100 [%]")
 
     @property
     def active(self) -> bool:
@@ -107,9 +114,9 @@ class SpeedRestrictionDisturbance(Strict):
     to_km: Km  # type: ignore[valid-type]
     speed_kmh: bounded(0.0, 600.0, "km/h", lo_open=True)  # type: ignore[valid-type]
     direction: Literal["increasing", "decreasing", "both"] = "both"
-    from_s: ClockS = 0.0
-    until_s: OptClockS = None
-    probability: Probability = 1.0  # type: ignore[valid-type]
+    from_s: ClockS = Field(default=0.0, description="start (clock or s)")
+    until_s: OptClockS = Field(default=None, description="end (clock or s); absent: to the end of the run")
+    probability: Probability = Field(default=1.0, description="chance it happens in a run, 0-1 [-]")  # type: ignore[valid-type]
 
     @field_validator("track", mode="before")
     @classmethod
@@ -130,9 +137,9 @@ class SubstationOutDisturbance(Strict):
 
     kind: Literal["substation_out"]
     substation: SafeId
-    from_s: ClockS = 0.0
-    to_s: OptClockS = None
-    probability: Probability = 1.0  # type: ignore[valid-type]
+    from_s: ClockS = Field(default=0.0, description="start of the outage (clock or s)")
+    to_s: OptClockS = Field(default=None, description="end of the outage (clock or s); absent: to the end")
+    probability: Probability = Field(default=1.0, description="chance it happens in a run, 0-1 [-]")  # type: ignore[valid-type]
 
     @field_validator("substation", mode="before")
     @classmethod
@@ -150,12 +157,19 @@ Disturbance = Annotated[SpeedRestrictionDisturbance | SubstationOutDisturbance, 
 
 
 class DelayModel(Strict):
-    """The ``delays:`` block (see the module docstring)."""
+    """A scenario's ``delays:`` block: the random perturbations of ``railnet study delays`` and of the optimisers'
+    ``--delays-runs`` (``railnet run`` ignores it). Inside a given block a missing ``entry`` or ``dwell`` means no
+    such delay; a scenario without a block gets the default: 30 % of services delayed at entry and 30 % of
+    intermediate stops extended, each exponential with a 2 min mean. Entry delay: the service leaves its origin
+    that much late (its scheduled times stay). Dwell extension: the stop's minimum dwell becomes its scheduled
+    dwell plus the extension. docs/studies.md, Delays."""
 
-    entry: DelayDistribution = NO_DELAY
-    dwell: DelayDistribution = NO_DELAY
-    driver: DriverVariation | None = None
-    disturbances: list[Disturbance] = Field(default_factory=list, max_length=1000)
+    entry: DelayDistribution = Field(default=NO_DELAY, description="per service: delay at its origin")
+    dwell: DelayDistribution = Field(default=NO_DELAY, description="per intermediate stop: dwell extension")
+    driver: DriverVariation | None = Field(default=None, description="per service: braking and coasting drawn")
+    disturbances: list[Disturbance] = Field(default_factory=list, max_length=1000,
+                                            description="speed restrictions and substation outages, each with a "
+                                                        "probability per run")
 
     @property
     def is_zero(self) -> bool:
