@@ -231,3 +231,42 @@ def test_cli_writes_the_study_and_json(tmp_path):
         assert (out / f).is_file(), f
     drawn = pd.read_csv(out / "delays_drawn.csv")
     assert list(drawn.columns) == ["run", "seed", "service_id", "kind", "stop", "value", "unit"]
+
+
+def test_disturbances_happen_with_their_probability_and_act(tmp_path):
+    from tiny_line import scenario
+
+    path = scenario(tmp_path)
+    doc = yaml.safe_load(Path(path).read_text())
+    doc["delays"] = {"disturbances": [{"kind": "substation_out", "substation": "SB", "probability": 1.0},
+                                      {"kind": "substation_out", "substation": "SC", "probability": 0.0}]}
+    Path(path).write_text(yaml.safe_dump(doc))
+    scn = railnet.load_scenario(path)
+    smp = sampler(scn)
+    p = smp.draw(scn, 1, 0)
+    assert p.disturbances == (True, False)
+    moved = apply(scn, p, smp.model)
+    assert [o.substation for o in moved.spec.outages] == ["SB"]
+    out = delays_case({"scenario": path, "seed": 1, "run": 0, "delays": None})
+    det = delays_case({"scenario": path, "seed": None, "run": None, "delays": None})
+    assert out["min_pantograph_voltage_v"] < det["min_pantograph_voltage_v"]  # SB out: the trains see less
+    assert [d["kind"] for d in out["drawn"]] == ["disturbance[0] substation_out"]
+
+
+def test_speed_restriction_disturbance_slows_the_trains(tmp_path):
+    path = _direttissima_pair(tmp_path)
+    doc = yaml.safe_load(Path(path).read_text())
+    doc["delays"] = {"disturbances": [{"kind": "speed_restriction", "track": "1", "from_km": 60, "to_km": 70,
+                                       "speed_kmh": 80, "from_s": "06:00", "probability": 1.0}]}
+    Path(path).write_text(yaml.safe_dump(doc, sort_keys=False))
+    out = delays_case({"scenario": path, "seed": 2, "run": 0, "delays": None})
+    det = delays_case({"scenario": path, "seed": None, "run": None, "delays": None})
+    late = {s["service_id"]: s["terminus_delay_s"] for s in out["services"]}
+    base = {s["service_id"]: s["terminus_delay_s"] for s in det["services"]}
+    assert all(late[k] > base[k] + 30.0 for k in base)
+    assert all(s["knock_on_s"] > 30.0 for s in out["services"])  # a disturbance is delay nobody brought along
+    bad = dict(doc, delays={"disturbances": [{"kind": "speed_restriction", "track": "1", "from_km": 600,
+                                              "to_km": 700, "speed_kmh": 80}]})
+    Path(path).write_text(yaml.safe_dump(bad, sort_keys=False))
+    with pytest.raises(InputError, match="from_km"):
+        sampler(railnet.load_scenario(path))

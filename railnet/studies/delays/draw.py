@@ -208,10 +208,16 @@ def disturbance_problems(scn: Any, m: DelayModel) -> list[Problem]:
             if d.track not in scn.topology.track_ids:
                 out.append(Problem(scn.source, f"{where}.track",
                                    f"unknown track {d.track!r}, expected one of {scn.topology.track_ids}"))
+            length = scn.topology.line.length_km
+            for key in ("from_km", "to_km"):
+                if getattr(d, key) > length + 1e-9:
+                    out.append(Problem(scn.source, f"{where}.{key}",
+                                       f"must lie within the line (0..{length:g} km), got {getattr(d, key):g}"))
             sig = scn.spec.signalling
-            if sig is None or not sig.enabled:
+            line_sig = scn.topology.line.signalling
+            if sig is None or not sig.enabled or not (line_sig and line_sig.tracks):
                 out.append(Problem(scn.source, where, "a speed restriction needs the scenario's signalling "
-                                                      "enabled (signalling: {enabled: true})"))
+                                                      "enabled (signalling: {enabled: true}) on a signalled line"))
     return out
 
 
