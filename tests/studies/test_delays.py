@@ -270,3 +270,27 @@ def test_speed_restriction_disturbance_slows_the_trains(tmp_path):
     Path(path).write_text(yaml.safe_dump(bad, sort_keys=False))
     with pytest.raises(InputError, match="from_km"):
         sampler(railnet.load_scenario(path))
+
+
+def test_saving_needs_storage(tmp_path):
+    r = _cli("study", "delays", _level(tmp_path), "--runs", "1", "--saving", "--out", str(tmp_path / "out"))
+    assert r.exit_code == 2 and "--saving" in r.output and "Traceback" not in r.output, r.output
+
+
+def test_saving_is_paired_run_by_run(tmp_path):
+    from tiny_line import scenario
+
+    from railnet.studies.common import thesis_battery_doc
+
+    path = scenario(tmp_path)
+    doc = yaml.safe_load(Path(path).read_text())
+    doc["storage"] = [thesis_battery_doc("BAT_SB", "SB", 0.0)]
+    doc["delays"] = {"entry": {"probability": 1.0, "mean_s": 30.0}}
+    Path(path).write_text(yaml.safe_dump(doc))
+    st = delays_study(path, 3, 4, QUIET, without_storage=True)
+    assert "saving_kwh" in st.runs.columns
+    assert st.deterministic["saving_kwh"] > 0
+    for k in range(3):
+        r = delays_case({"scenario": path, "seed": 4, "run": k, "delays": None, "without_storage": True})
+        assert r["saving_kwh"] == st.runs["saving_kwh"][k]
+        assert r["saving_kwh"] == pytest.approx(r["substations_net_without_storage_kwh"] - r["substations_net_kwh"])

@@ -76,7 +76,7 @@ def study_cases(scenario: str | Path, runs: int, seed: int, model: DelayModel | 
     check_options(runs, seed)
     scn = load_scenario(scenario)
     smp = sampler(scn, model)
-    if without_storage and not (scn.spec.storage or scn.topology.line.electrical is not None):
+    if without_storage and not (scn.spec.storage or (scn.topology.line.storage and not scn.spec.replace_storage)):
         raise InputError(Problem("--saving", "", "the scenario has no lineside storage to compare against"))
     files = [*scenario_files(scenario), *smp.files]
     doc = None if model is None else model.model_dump(mode="json")
