@@ -37,7 +37,7 @@ _memory_settings()
 import typer  # noqa: E402
 
 from railnet import _numba_cache  # noqa: E402
-from railnet.cliutil import exit_with_problems  # noqa: E402
+from railnet.cliutil import exit_with_problems, writes_output_dir  # noqa: E402
 from railnet.commands import study as study_commands  # noqa: E402
 from railnet.errors import InputError  # noqa: E402
 
@@ -136,12 +136,10 @@ def run(
             if _numba_cache.cold():
                 typer.echo(f"compiling numerical kernels, first run of this railnet version on this machine: about "
                            f"{COLD_COMPILE_S} on 2 cores (later runs load them in a second or two)", err=True)
-            total_s = until
-            if getattr(scn, "station", None) is None:  # a station scenario's bounds are its engine's
-                size = check_budget(scn, dt, until)  # every bound before anything is allocated
-                total_s = size.horizon_s if size.until_given else None  # else only a lower bound
-                if size.estimate_s >= LONG_RUN_S:
-                    typer.echo(f"{scenario}: {size}; progress on stderr", err=True)
+            size = check_budget(scn, dt, until)  # every bound before anything is allocated (as validate checks)
+            total_s = size.horizon_s if size.until_given else None  # else only a lower bound
+            if size.estimate_s >= LONG_RUN_S:
+                typer.echo(f"{scenario}: {size}; progress on stderr", err=True)
             with progress_bar(total_s) as progress:
                 res = simulate(scn, dt_s=dt, until_s=until if until is not None else scn.spec.until_s,
                                progress=progress, tables=staging.store(fmt))
@@ -203,6 +201,7 @@ def list_cmd() -> None:
 
 
 @app.command()
+@writes_output_dir("report", param="run_dir", option="RUN_DIR", create=False)
 def report(run_dir: Annotated[Path, typer.Argument(help="output directory of `railnet run`")]) -> None:
     """Write report.html into a finished run's directory: energy balance, trains, substations and storage tables,
     speed, time-distance, pantograph voltage/current, voltage envelope, substation power and SOC figures (the

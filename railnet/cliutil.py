@@ -7,7 +7,7 @@ import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from railnet.errors import Problem
 
@@ -20,6 +20,39 @@ def exit_with_problems(problems: Iterable[Problem]) -> NoReturn:
     for line in dict.fromkeys(str(p) for p in problems):
         typer.echo(line, err=True)
     raise typer.Exit(2)
+
+
+def writes_output_dir(command: str, param: str = "out", option: str = "--out", create: bool = True
+                      ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Decorate the typer command ``railnet COMMAND`` that writes into the directory given as its parameter
+    ``param``: it runs holding that directory's lock (:func:`railnet.io.rundir.output_lock`, the lock of
+    ``railnet run``), and a directory another railnet process is writing, or one that cannot be a directory, is
+    exit 2 with a message at ``option`` before the command starts. ``param`` None (an optional ``--out`` not
+    given) takes no lock; ``create`` False leaves a missing directory to the command to report."""
+    import contextlib
+    import functools
+
+    def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
+        @functools.wraps(fn)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            target = kwargs.get(param)
+            if target is None:
+                return fn(*args, **kwargs)
+            from pathlib import Path
+
+            from railnet.errors import InputError
+            from railnet.io.rundir import output_lock
+
+            lock = output_lock(Path(target), f"railnet {command}", option, create)
+            try:
+                lock.__enter__()
+            except InputError as exc:
+                exit_with_problems(exc.problems)
+            with contextlib.ExitStack() as stack:
+                stack.push(lock)  # released (and an empty directory made for the command removed) on any exit
+                return fn(*args, **kwargs)
+        return wrapper
+    return deco
 
 
 LONG_RUN_S = 10.0  # a run estimated to take longer states its size first

@@ -129,7 +129,11 @@ def check_budget(scn: Scenario, dt_s: float | None = None, until_s: float | None
     runs = scn.spec.runs
     dt = float(dt_s if dt_s is not None else scn.spec.dt_s)
     until = until_s if until_s is not None else scn.spec.until_s
-    routes = [build_route(scn.topology, r, scn.vehicles[r.vehicle], scn.source, i) for i, r in enumerate(runs)]
+    station = getattr(scn, "station", None)
+    if station is not None:  # a station scenario's runs on its virtual line (their length and dwells, as the engine)
+        routes = list(station.virtual.routes)
+    else:
+        routes = [build_route(scn.topology, r, scn.vehicles[r.vehicle], scn.source, i) for i, r in enumerate(runs)]
     ends = earliest_end_s(routes, [scn.vehicles[r.vehicle] for r in runs], [r.depart_s for r in runs])
     horizon = budget(scn.source, dt, until, ends)
     last = min(horizon, max(ends, default=0.0))
@@ -153,8 +157,7 @@ def validate_file(path: str | Path, warnings: list[Problem] | None = None) -> st
     if kind == "scenario":
         scn = load_scenario(path)
         found = list(scn.warnings)
-        if getattr(scn, "station", None) is None:  # a station scenario's bound is the engine's, checked at run
-            check_budget(scn)
+        check_budget(scn)  # the bounds `run` checks before any work, station scenarios included
     elif kind == "topology":
         found = line_warnings(load_topology(path).line, str(path))
     elif kind == "rollingstock":

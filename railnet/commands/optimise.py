@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from railnet.cliutil import exit_with_problems
+from railnet.cliutil import exit_with_problems, writes_output_dir
 from railnet.errors import InputError, Problem
 
 app = typer.Typer(help="Optimisers with the simulator in the loop: storage placement and sizing, timetable.",
@@ -16,6 +16,7 @@ app = typer.Typer(help="Optimisers with the simulator in the loop: storage place
 
 
 @app.command("storage")
+@writes_output_dir("optimise storage")
 def storage(
     scenario: Annotated[Path, typer.Argument(help="scenario file (the traffic the devices serve)")],
     candidates: Annotated[str, typer.Option(
@@ -120,6 +121,7 @@ def storage(
 
 
 @app.command("timetable")
+@writes_output_dir("optimise timetable")
 def timetable(
     scenario: Annotated[Path, typer.Argument(help="scenario YAML with a timetable (scheduled services)")],
     out: Annotated[Path, typer.Option("--out", help="output directory")],

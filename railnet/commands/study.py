@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from railnet.cliutil import exit_with_problems
+from railnet.cliutil import exit_with_problems, writes_output_dir
 from railnet.errors import InputError, Problem
 from railnet.studies.common import Runner
 
@@ -53,6 +53,7 @@ def _span(text: str) -> tuple[float, float]:
 
 
 @app.command("feasibility")
+@writes_output_dir("study feasibility")
 def feasibility(
     scenario: Annotated[Path | None, typer.Argument(
         help="scenario with one mission run (kind: mission); or give --vehicle and --topology", show_default=False)
@@ -137,6 +138,7 @@ def feasibility(
 
 
 @app.command("traffic")
+@writes_output_dir("study traffic")
 def traffic(
     scenarios: Annotated[list[Path] | None, typer.Argument(
         help="traffic scenario files (default: the ten bundled timetables/thesis/*.yaml)", show_default=False)] = None,
@@ -192,6 +194,7 @@ def traffic(
 
 
 @app.command("signalling")
+@writes_output_dir("study signalling")
 def signalling(
     out: Annotated[Path, typer.Option(help="output directory")] = Path("out/signalling"),
     vehicles: Annotated[str, typer.Option(help="comma list of thesis vehicles: e464, etr1000")] = "e464,etr1000",
@@ -331,6 +334,7 @@ def _ints(text: str, option: str, lo: int, hi: int) -> list[int]:
 
 
 @app.command("contingency")
+@writes_output_dir("study contingency")
 def contingency(
     scenario: Annotated[Path, typer.Argument(help="scenario file (a line with a DC network)")],
     out: Annotated[Path, typer.Option(help="output directory")] = Path("out/contingency"),

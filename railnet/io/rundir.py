@@ -355,8 +355,11 @@ def _read_plan(staging: Path) -> dict[str, list[str]] | None:
 class RunStaging:
     """The staging directory of one run into ``target``; ``commit`` moves its files in as one set."""
 
-    def __init__(self, target: Path, run_id: str | None = None, chunk_rows: int = DEFAULT_CHUNK_ROWS):
+    def __init__(self, target: Path, run_id: str | None = None, chunk_rows: int = DEFAULT_CHUNK_ROWS,
+                 owner: str | None = None, option: str = "--out"):
         self.target = Path(target)
+        self.owner = owner  # the command, shown to a second process ("pid N, railnet study traffic")
+        self.option = option  # the command-line argument naming target, in messages
         self.run_id = run_id or uuid.uuid4().hex
         self.path = self.target / f"{STAGING_PREFIX}{self.run_id}"
         self.chunk_rows = chunk_rows
@@ -381,22 +384,24 @@ class RunStaging:
                 where = next((p for p in self.target.absolute().parents if p.is_dir()), None)
                 problem = f"{self.target} cannot be created in {where}: {exc.strerror or exc}"
         if problem is not None:
-            raise InputError.single("--out", "", problem)
+            raise InputError.single(self.option, "", problem)
         with deferred_signals():
             tfd = _lock(self.target)
             try:
                 self.cleaned = _clean_stale(self.target)
                 busy = _live_runs(self.target)
                 if busy:
-                    raise InputError.single("--out", "", f"another railnet run ({busy[0]}) is writing into "
-                                            f"{self.target}; wait for it to finish or choose another --out")
+                    other = " or choose another --out" if self.option == "--out" else ""
+                    raise InputError.single(self.option, "", f"another railnet run ({busy[0]}) is writing into "
+                                            f"{self.target}; wait for it to finish{other}")
                 try:
                     self.path.mkdir()
                 except OSError as exc:
-                    raise InputError.single("--out", "", f"cannot write into {self.target}: "
+                    raise InputError.single(self.option, "", f"cannot write into {self.target}: "
                                             f"{exc.strerror or exc}") from None
                 self._fd = _lock(self.path)
-                (self.path / OWNER_FILE).write_text(f"pid {os.getpid()}\n", encoding="utf-8")
+                who = f"pid {os.getpid()}" + (f", {self.owner}" if self.owner else "")
+                (self.path / OWNER_FILE).write_text(who + "\n", encoding="utf-8")
             finally:
                 _unlock(tfd)
         return self
@@ -465,6 +470,34 @@ class RunStaging:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+@contextlib.contextmanager
+def output_lock(target: Path, owner: str, option: str = "--out", create: bool = True) -> Iterator[Path]:
+    """Hold ``target``'s output-directory lock while a command other than ``railnet run`` writes into it
+    (studies, sweeps, optimisers, ``report``, ``cost --out``): the lock ``run`` takes, so that no two railnet
+    processes write one directory at once, whichever commands they are.
+
+    ``owner`` names the command for the message a second process prints ("another railnet run (pid N,
+    railnet study traffic) is writing into OUT"). :class:`InputError` at ``option`` when ``target`` cannot be a
+    directory or another process holds it. ``create`` False: a ``target`` that is not a directory is left to
+    the command to report (``report`` of a missing run directory), no lock taken. Directories made here are
+    removed again when the command fails and leaves them empty. The lock goes with the process on exit or kill.
+    """
+    target = Path(target)
+    if not create and not target.is_dir():
+        yield target
+        return
+    staging = RunStaging(target, owner=owner, option=option)
+    staging.open()
+    ok = False
+    try:
+        yield target
+        ok = True
+    finally:
+        staging.close()
+        if not ok:
+            staging.remove_created()
 
 
 # -- checking ----------------------------------------------------------------------------------------

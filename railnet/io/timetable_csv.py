@@ -12,6 +12,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from railnet.errors import InputError, Problem
+from railnet.io.cells import read_error, without_value
 from railnet.io.yamlio import MAX_FILE_BYTES
 from railnet.model.base import problems_from_validation
 from railnet.model.timetable import Origin, Service
@@ -33,7 +34,7 @@ def read_timetable_csv(path: str | Path) -> tuple[list[Service], list[Origin]]:
     except FileNotFoundError:
         raise InputError.single(file, "", "file not found") from None
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise InputError.single(file, "", f"cannot read CSV: {exc}") from None
+        raise InputError.single(file, "", f"cannot read CSV: {read_error(exc)}") from None
     if not rows:
         raise InputError.single(file, "", f"no rows; expected a header {', '.join(REQUIRED)} and one row per stop")
     missing = [c for c in REQUIRED if c not in header]
@@ -46,6 +47,7 @@ def read_timetable_csv(path: str | Path) -> tuple[list[Service], list[Origin]]:
         raise InputError.single(file, "header", f"{msg}; expected {', '.join(REQUIRED)}[, platform]")
     groups: dict[str, list[tuple[int, dict[str, str]]]] = {}
     last = None
+    # messages name rows and columns, never a cell's text (railnet.io.cells)
     problems: list[Problem] = []
     for n, raw in enumerate(rows, start=2):  # row 1 is the header
         row = {k.strip(): (v or "").strip() for k, v in raw.items() if k is not None}
@@ -54,7 +56,9 @@ def read_timetable_csv(path: str | Path) -> tuple[list[Service], list[Origin]]:
             problems.append(Problem(file, f"row {n}.service_id", "required field is empty"))
             continue
         if sid in groups and last != sid:
-            problems.append(Problem(file, f"row {n}.service_id", f"rows of service {sid!r} must be together"))
+            problems.append(Problem(file, f"row {n}.service_id", f"the rows of a service must be together: this "
+                                                                  f"service_id is first used in row "
+                                                                  f"{groups[sid][0][0]}"))
         groups.setdefault(sid, []).append((n, row))
         last = sid
     services, origins = [], []
@@ -63,8 +67,8 @@ def read_timetable_csv(path: str | Path) -> tuple[list[Service], list[Origin]]:
         for key in ("vehicle", "route"):
             for n, r in items[1:]:
                 if r[key] != r0[key]:
-                    problems.append(Problem(file, f"row {n}.{key}", f"service {sid!r} changes {key} from "
-                                                                    f"{r0[key]!r} (row {n0}) to {r[key]!r}"))
+                    problems.append(Problem(file, f"row {n}.{key}", f"differs from row {n0}, the first row of its "
+                                                                    f"service (a service keeps one {key})"))
         stops = [{k: v for k, v in (("stop", r["stop"]), ("arrival", r["arrival"]), ("departure", r["departure"]),
                                     ("min_dwell_s", r["min_dwell_s"]), ("platform", r.get("platform", "")))
                   if v != ""} for _, r in items]
@@ -73,9 +77,9 @@ def read_timetable_csv(path: str | Path) -> tuple[list[Service], list[Origin]]:
             services.append(Service.model_validate(data))
         except ValidationError as exc:
             for p in problems_from_validation(file, exc):
-                problems.append(_row_problem(p, items, n0))
+                problems.append(_row_problem(Problem(p.file, p.path, without_value(p.message)), items, n0))
             continue
-        origins.append(Origin(file, "", tuple(f"row {n}" for n, _ in items)))
+        origins.append(Origin(file, "", tuple(f"row {n}" for n, _ in items), id_key="service_id"))
     if problems:
         raise InputError(problems)
     return services, origins

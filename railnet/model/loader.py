@@ -386,13 +386,13 @@ def _service_id_problems(tt: Any, services: list[Any], origins: list[Any], file:
         why = bad(s.id)
         if why is None:
             continue
-        if o.path.startswith("timetable."):
-            where = f"{o.path}.id"
-        elif o.path:  # GTFS: "trip T1"
-            where = o.path
-        else:  # CSV: the service's first row
-            where = f"{o.stop_paths[0]}.service_id" if o.stop_paths else "service_id"
-        probs.append(Problem(o.file, where, why.replace("must be", "a service id must be", 1)))
+        if o.table:  # a CSV row's service_id, a GTFS stop_times row's trip_id: by row, without the cell's text
+            from railnet.io.cells import without_value
+
+            file, where = o.field(o.id_key or "service_id")
+            probs.append(Problem(file, where, without_value(why.replace("must be", "a service id must be", 1))))
+            continue
+        probs.append(Problem(o.file, f"{o.path}.id", why.replace("must be", "a service id must be", 1)))
     return probs
 
 

@@ -257,15 +257,41 @@ class Timetable(Strict):
 # -- where each service came from (for error messages) ---------------------------------------------------------
 @dataclass(frozen=True)
 class Origin:
-    """Where a service was written: file and field path of the service and of each of its stops."""
+    """Where a service was written: file and field path of the service and of each of its stops.
+
+    ``id_key`` names the column of a table (CSV, GTFS) that gave the service's id; a table's services are named
+    in messages by row, never by their cells' text (a file's content is not echoed, docs/input_rules.md)."""
 
     file: str
     path: str
     stop_paths: tuple[str, ...]
+    id_key: str | None = None  # a table's id column (service_id, trip_id); None: a YAML service
+
+    @property
+    def table(self) -> bool:
+        return self.id_key is not None
 
     def stop(self, j: int, key: str) -> tuple[str, str]:
+        if self.id_key == "trip_id":  # a GTFS stop_times.txt row: its own column names
+            key = {"arrival": "arrival_time", "departure": "departure_time", "stop": "stop_id"}.get(key, key)
         base = self.stop_paths[j] if j < len(self.stop_paths) else self.path
         return self.file, f"{base}.{key}" if base else key
+
+    def field(self, key: str) -> tuple[str, str]:
+        """(file, path) of a field of the whole service: a YAML service's ``key``, a table's first row."""
+        if self.path:
+            return self.file, f"{self.path}.{key}"
+        return self.file, f"{self.stop_paths[0]}.{key}" if self.stop_paths else key
+
+    def service(self, s: Service) -> str:
+        """The service in a message: ``service 'IC1'`` from YAML, ``the service of row N`` from a table."""
+        if not self.table:
+            return f"service {s.id!r}"
+        return f"the service of {self.stop_paths[0]}" if self.stop_paths else "the service"
+
+    def value(self, text: str) -> str:
+        """A value in a message: ``'text'`` from YAML, nothing from a table (its cells are not echoed)."""
+        return "" if self.table else f" {text!r}"
 
 
 # -- pattern expansion ----------------------------------------------------------------------------------------
@@ -369,29 +395,30 @@ def check_services(services: list[Service], origins: list[Origin], topo: Topolog
     seen = set(taken_ids)
     for s, o in zip(services, origins, strict=True):
         if s.id in seen:
-            probs.append(Problem(o.file, f"{o.path}.id" if o.path else "service_id", f"duplicate service id {s.id!r}"))
+            probs.append(Problem(*o.field(o.id_key or "id"), f"duplicate service id{o.value(s.id)}"))
         seen.add(s.id)
         if s.vehicle not in vehicles:
-            probs.append(Problem(o.file, f"{o.path}.vehicle" if o.path else "vehicle",
-                                 f"unknown vehicle {s.vehicle!r}, expected one of {sorted(vehicles)}"))
+            probs.append(Problem(*o.field("vehicle"),
+                                 f"unknown vehicle{o.value(s.vehicle)}, expected one of {sorted(vehicles)}"))
         if s.route not in topo.track_ids:
-            probs.append(Problem(o.file, f"{o.path}.route" if o.path else "route",
-                                 f"unknown route {s.route!r}: expected a track of {topo.name}, one of "
-                                 f"{topo.track_ids}"))
+            probs.append(Problem(*o.field("route"), f"unknown route{o.value(s.route)}: expected a track of "
+                                                    f"{topo.name}, one of {topo.track_ids}"))
             continue
         kms = []
         for j, st in enumerate(s.stops):
             if st.stop not in names:
-                probs.append(Problem(*o.stop(j, "stop"), f"unknown stop {st.stop!r} on {topo.name}"
-                                     + nearest_names(st.stop, names)))
+                probs.append(Problem(*o.stop(j, "stop"), f"unknown stop{o.value(st.stop)} on {topo.name}"
+                                     + nearest_names(st.stop, names)))  # the topology's names, not the cell's
             else:
                 kms.append((j, topo.station(st.stop).stop_km(s.route)))
         if len(kms) == len(s.stops):
             sign = 1.0 if kms[-1][1] >= kms[0][1] else -1.0
             for (_, a), (j, b) in zip(kms, kms[1:], strict=False):
                 if sign * (b - a) <= 0:
-                    probs.append(Problem(*o.stop(j, "stop"), f"{s.stops[j].stop!r} is not beyond "
-                                         f"{s.stops[j - 1].stop!r} in running order of service {s.id!r}"))
+                    what = (f"this stop is not beyond the previous row's stop in running order of {o.service(s)}"
+                            if o.table else f"{s.stops[j].stop!r} is not beyond {s.stops[j - 1].stop!r} in running "
+                                            f"order of service {s.id!r}")
+                    probs.append(Problem(*o.stop(j, "stop"), what))
                     break
         probs += _check_times(s, o)
     return probs
@@ -401,24 +428,27 @@ def _check_times(s: Service, o: Origin) -> list[Problem]:
     probs: list[Problem] = []
     first, last = s.stops[0], s.stops[-1]
     if first.departure is None:
-        probs.append(Problem(*o.stop(0, "departure"), f"the first stop of service {s.id!r} needs a departure time"))
+        probs.append(Problem(*o.stop(0, "departure"), f"the first stop of {o.service(s)} needs a departure time"))
     if last.arrival is None and last.departure is None:
         probs.append(Problem(*o.stop(len(s.stops) - 1, "arrival"),
-                             f"the last stop of service {s.id!r} needs an arrival time"))
+                             f"the last stop of {o.service(s)} needs an arrival time"))
     prev, prev_key = first.departure, "departure"
     for j, st in enumerate(s.stops[1:], start=1):
         if st.arrival is None and st.departure is None:
-            probs.append(Problem(*o.stop(j, "arrival"), f"stop {st.stop!r} of service {s.id!r} needs an arrival "
-                                                        "or a departure time"))
+            probs.append(Problem(*o.stop(j, "arrival"), f"stop{o.value(st.stop)} of {o.service(s)} needs an "
+                                                        "arrival or a departure time"))
             continue
         if st.arrival is not None and st.departure is not None and st.departure < st.arrival:
-            probs.append(Problem(*o.stop(j, "departure"), f"departure {format_clock(st.departure)} is before "
-                                                          f"arrival {format_clock(st.arrival)}"))
+            probs.append(Problem(*o.stop(j, "departure"), "the departure is before the arrival" if o.table else
+                                 f"departure {format_clock(st.departure)} is before arrival "
+                                 f"{format_clock(st.arrival)}"))
         key = "arrival" if st.arrival is not None else "departure"
         t = st.arrival if st.arrival is not None else st.departure
         if prev is not None and t is not None and t <= prev:
-            probs.append(Problem(*o.stop(j, key), f"time goes backwards: {format_clock(t)} is not after the "
-                                                  f"{prev_key} {format_clock(prev)} at {s.stops[j - 1].stop!r}"))
+            probs.append(Problem(*o.stop(j, key), f"time goes backwards: the {key} is not after the {prev_key} "
+                                                  "of the previous row" if o.table else
+                                 f"time goes backwards: {format_clock(t)} is not after the {prev_key} "
+                                 f"{format_clock(prev)} at {s.stops[j - 1].stop!r}"))
         prev, prev_key = (st.departure, "departure") if st.departure is not None else (t, key)
     return probs
 

@@ -367,13 +367,13 @@ def _feed_copy(tmp: Path, rel: str, edit) -> Path:
      "row 3.min_dwell_s", "604800"),
     # stop_sequence inf sorted last and was accepted
     ("feed/stop_times.txt", lambda t: t.replace("ARS,2", "ARS,inf"), "gtfs.yaml", "stop_times.txt",
-     "trip FR1.stop_sequence", "non-negative integer"),
+     "row 3.stop_sequence", "non-negative integer"),
     ("feed/stop_times.txt", lambda t: t.replace("ARS,2", "ARS,3"), "gtfs.yaml", "stop_times.txt",
-     "trip FR1.stop_sequence", "once per trip"),
+     "row 4.stop_sequence", "once per trip"),
     ("feed/trips.txt", lambda t: t.replace("WK,FR2", "WK,"), "gtfs.yaml", "trips.txt", "row 3.trip_id",
      "required field is empty"),
-    ("feed/trips.txt", lambda t: t.replace("WK,FR2", "WK,FR1"), "gtfs.yaml", "trips.txt", "trip FR1",
-     "trip_id given twice"),
+    ("feed/trips.txt", lambda t: t.replace("WK,FR2", "WK,FR1"), "gtfs.yaml", "trips.txt", "row 3.trip_id",
+     "trip_id given twice (first in row 2)"),
     ("feed/calendar.txt", lambda t: t.replace("WK,1,1,", "WK,1,x,"), "gtfs.yaml", "calendar.txt", "row 2.tuesday",
      "must be 0 or 1"),
     # the mapping's mistakes were reported at every trip of stop_times.txt, not at the scenario's field

@@ -71,9 +71,9 @@ def test_bad_pattern(tt, tmp_path):  # noqa: F811
 def test_bad_csv_rows_name_the_csv(tt, tmp_path):  # noqa: F811
     tt.write("bad.csv", CSV.replace("T1,v,1,C,07:25,,30", "T1,v,1,C,07:05,,30").replace("T2,v,2,A", "T2,v,2,Zed"))
     _both(tt.scenario({"csv": "bad.csv"}), tmp_path, "bad.csv: row 4.arrival: time goes backwards",
-          "bad.csv: row 6.stop: unknown stop 'Zed'")
+          "bad.csv: row 6.stop: unknown stop on")  # the cell's text is not shown
     tt.write("bad.csv", CSV.replace("T2,v,2,A", "T2,w,2,A"))
-    _both(tt.scenario({"csv": "bad.csv"}), tmp_path, "bad.csv: row 6.vehicle: service 'T2' changes vehicle")
+    _both(tt.scenario({"csv": "bad.csv"}), tmp_path, "bad.csv: row 6.vehicle: differs from row ")
     tt.write("bad.csv", "service_id,vehicle,stop\nT1,v,A\n")
     _both(tt.scenario({"csv": "bad.csv"}), tmp_path, "bad.csv: header: missing column(s) ['route', 'arrival'")
     tt.write("bad.csv", CSV.replace("T1,v,1,B,07:10,07:12,30", "T1,v,1,B,7:1O,07:12,30"))
@@ -84,20 +84,20 @@ def test_bad_csv_rows_name_the_csv(tt, tmp_path):  # noqa: F811
 def test_gtfs_unmatched_stop_lists_nearest(tt, tmp_path):  # noqa: F811
     write_feed(tt)
     gtfs = {"path": "feed", "date": "2026-12-15", "vehicle": "v", "tracks": {"0": "1", "1": "2"}}
-    _both(tt.scenario({"gtfs": gtfs}), tmp_path, "stops.txt: stop_id SB.stop_name: no station 'Bee Station'",
-          "stations: ['A', 'B', 'C']", "map it under timetable.gtfs.stops")
+    _both(tt.scenario({"gtfs": gtfs}), tmp_path, "stops.txt: row 3.stop_name: no station of this name",
+          "stations: ['A', 'B', 'C']", "map the stop under timetable.gtfs.stops")
     write_feed(tt, dict(GTFS, **{"stops.txt": GTFS["stops.txt"].replace("SC,C,", "SC,c,")}), "feed3")
     _both(tt.scenario({"gtfs": dict(gtfs, path="feed3", stops={"SB": "B"})}), tmp_path,
-          "stops.txt: stop_id SC.stop_name: no station 'c' on the topology; nearest: 'C'")
+          "stops.txt: row 4.stop_name: no station of this name on the topology; nearest: 'C'")
     gtfs.update(stops={"SB": "B"}, tracks={"0": "1"})
-    _both(tt.scenario({"gtfs": gtfs}), tmp_path, "trips.txt: trip T2.direction_id: no track for direction_id '1'")
+    _both(tt.scenario({"gtfs": gtfs}), tmp_path, "trips.txt: row 2.direction_id: no track for this trip's direction_id")
     gtfs.update(tracks={"0": "1", "1": "2"}, date="2030-01-01")
     _both(tt.scenario({"gtfs": gtfs}), tmp_path, "timetable.gtfs.date: no trip of the feed runs on 20300101")
     files = dict(GTFS)
     files["stop_times.txt"] = files["stop_times.txt"].replace("T1,07:25:00,07:25:00", "T1,06:25:00,06:25:00")
     write_feed(tt, files, "feed2")
     gtfs.update(path="feed2", date="2026-12-15")
-    _both(tt.scenario({"gtfs": gtfs}), tmp_path, "stop_times.txt: trip T1 stop_sequence 3.arrival: time goes "
+    _both(tt.scenario({"gtfs": gtfs}), tmp_path, "stop_times.txt: row 3.arrival_time: time goes "
                                                  "backwards")
     _both(tt.scenario({"gtfs": dict(gtfs, path="nowhere")}), tmp_path, "timetable.gtfs.path: GTFS feed directory")
 
