@@ -370,6 +370,10 @@ def _service_id_problems(tt: Any, services: list[Any], origins: list[Any], file:
 
     probs: list[Problem] = []
     for k, p in enumerate(tt.patterns):
+        if not p.id.strip():
+            probs.append(Problem(file, f"timetable.patterns[{k}].id", "required: a pattern's id names its services "
+                                                                     "({id}_HHMM)"))
+            continue
         legs = [("id", p.id, p.id)]  # (field, id given, id its services are named after)
         if p.return_ is not None:
             legs.append(("return.id", p.return_.id, p.return_.id) if p.return_.id else ("id", p.id, f"{p.id}R"))
@@ -494,6 +498,9 @@ def read_scenario(path: str | Path) -> ScenarioInput:
             problems.append(Problem(file, f"vehicles.{key}", msg))
         models[key] = veh
     if spec.timetable is not None:
+        from railnet.model.plausible import pattern_warnings
+
+        warnings += pattern_warnings(spec.timetable.patterns, file)
         spec = _timetable_runs(spec, topo, base, file)
     problems += _check_runs(spec, topo, models, file)
     problems += _check_power(spec, topo, file)
@@ -501,6 +508,11 @@ def read_scenario(path: str | Path) -> ScenarioInput:
         problems += _check_storage(spec, topo, file)
     if spec.signalling is not None:
         problems += _check_signalling(spec, topo, models, file)
+        line_sig = topo.line.signalling
+        if spec.signalling.enabled and not (line_sig and line_sig.tracks) and len(spec.runs) > 1:
+            warnings.append(Problem(file, "signalling.enabled", f"warning: {topo.name} has no signalled tracks "
+                                    "(signalling.tracks of the topology): each train is supervised (ETCS speed and "
+                                    "braking curves) but no block spaces the trains, so they may overlap"))
     if spec.outages:
         from railnet.model.outage import outage_problems
 

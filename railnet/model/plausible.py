@@ -72,3 +72,19 @@ def line_warnings(line: Line, file: str) -> list[Problem]:
         out += CONDUCTOR.check(file, f"electrical.tracks.{tid}.contact_line_ohm_per_km", t.contact_line_ohm_per_km)
         out += CONDUCTOR.check(file, f"electrical.tracks.{tid}.rail_ohm_per_km", t.rail_ohm_per_km)
     return out
+
+
+MIN_USUAL_INTERVAL_S = 60.0  # no railway runs trains on one track closer (a metro's tightest headway is about 90 s)
+
+
+def pattern_warnings(patterns: list, file: str, where: str = "timetable.patterns") -> list[Problem]:
+    """A periodic pattern repeating more often than every minute on one track: a warning (the signalling holds
+    the trains, delaying them; without signalling they overlap), since ``every: 1`` may mean a minute, not 1 s."""
+    out = []
+    for k, p in enumerate(patterns):
+        if p.every < MIN_USUAL_INTERVAL_S:
+            out.append(Problem(file, f"{where}[{k}].every", f"warning: a service every {p.every:g} s on one track is "
+                                                             "closer than any railway's headway (a metro's tightest "
+                                                             "is about 90 s, a high-speed line's 2-3 min); check "
+                                                             "the unit ('5 min', not 5)"))
+    return out

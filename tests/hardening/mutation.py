@@ -310,6 +310,37 @@ ACCEPTED: list[tuple[str, str]] = [
     (r"feed/trips\.txt:row \d+\.route_id:", "route_id selects a vehicle or track only where timetable.gtfs maps "
      "routes; this scenario maps direction_id and names one vehicle"),
     (r"feed/stop_times\.txt:unexpected_column:extra_key$", "GTFS allows extra columns; they are not read"),
+    # from the sweep of the files added since (issue 20): the dense and eco peaks, the station hour, the station
+    # patterns, every topology
+    (r"(gradients|paralleling_posts|signalling\.tracks|track_graph\.signals|track_graph\.platforms):empty$",
+     "an optional part left out of a topology read alone: a level line, no paralleling posts, no signalled "
+     "tracks (a scenario with signalling enabled on it and more than one run is warned that no block spaces "
+     "its trains; constraints on it are an error), a station area without signals or platforms (a station "
+     "scenario naming one is an error at its itinerary or stop)"),
+    (r"profile\.stops:empty$", "a run without intermediate stops: non-stop from origin to destination"),
+    (r"station_services\[\d+\]\.stops:empty$", "a station service that passes through without stopping (the "
+     "default of station_services[].stops)"),
+    (r"station_patterns\.yaml:timetable\.(services|patterns):empty$", "the timetable's other part remains (a "
+     "station timetable of patterns only, or of services only)"),
+    (r"station_patterns\.yaml:timetable\.services\[\d+\]\.stops\[\d+\]\.stop:", "as for the patterns' stops: a "
+     "stop on a platform is identified by its platform; its stop text is a label"),
+    (r"(firenze_station_hour|station_patterns)\.yaml:station:number$", "the station's label in the outputs (stop "
+     "names '7.5 3' for platform 3): any safe name"),
+    (r"interlocking\.(approach_m|departure_lead_s|terminal_hold_s|route_setting_s):zero$", "0 lies in the "
+     "field's documented range: no approach locking, routes set at the departure time, no terminal hold, "
+     "routes set at once"),
+    (r"patterns\[\d+\]\.stops\[0\]\.departure:zero$", "a pattern's first stop departs at offset 0 (the "
+     "pattern's times are offsets from each departure)"),
+    (r"track_graph\.platforms\[\d+\]\.from_m:zero$", "a platform starting at the start of its section (0 m lies "
+     "in 0 .. the section's length)"),
+    (r"track_graph\.sections\[\d+\]\.electrical_section:number$", "an electrical section's label: the section "
+     "becomes a contact-line section of its own, insulated from its neighbours; one left without a feed is an "
+     "error (railnet.stations.power), the mutated one is fed from the line at its boundary"),
+    (r"patterns\[\d+\]\.return\.offset:number$", "the return services depart 7.5 s after the outbound "
+     "repetitions: a shift in the field's range"),
+    (r"timetable\.patterns\[\d+\]\.every:number$", "a service every 7.5 s is warned ('closer than any "
+     "railway's headway ... check the unit'); the signalling holds such trains at their departure, as the dense "
+     "peak's are held"),
 ]
 
 
@@ -318,13 +349,28 @@ def accepted_reason(case_id: str) -> str | None:
     return next((why for pattern, why in ACCEPTED if re.search(pattern, case_id)), None)
 
 
-def sample(mutants: list[Mutant], n: int, seed: int = 12) -> list[Mutant]:
-    """A seeded sample, always including every whole-file mutation of one file of each kind of input."""
+def sample(mutants: list[Mutant], n: int, seed: int = 12, per_file: int = 2) -> list[Mutant]:
+    """A seeded sample: every whole-file mutation of one file, ``per_file`` mutants of every mutated file (so that
+    each bundled file is in it), the rest drawn from all."""
     rng = random.Random(seed)
     broken = [m for m in mutants if not m.loc or m.kind == "duplicate_key"]
     keep = [m for m in broken if m.source in {broken[0].source}]
-    rest = [m for m in mutants if m not in keep]
-    return keep + rng.sample(rest, min(n - len(keep), len(rest)))
+    taken = {id(m) for m in keep}
+    for src in dict.fromkeys(m.source for m in mutants):
+        pool = [m for m in mutants if m.source == src and id(m) not in taken]
+        for m in rng.sample(pool, min(per_file, len(pool))):
+            keep.append(m)
+            taken.add(id(m))
+    rest = [m for m in mutants if id(m) not in taken]
+    return keep + rng.sample(rest, max(0, min(n - len(keep), len(rest))))
+
+
+def shard(mutants: list[Mutant], spec: str) -> list[Mutant]:
+    """Shard ``K/N`` (1-based) of the mutants: every N-th from the K-th, so each shard spans every file."""
+    k, n = (int(x) for x in spec.split("/"))
+    if not 1 <= k <= n:
+        raise ValueError(f"shard must be K/N with 1 <= K <= N, got {spec!r}")
+    return mutants[k - 1::n]
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -537,12 +583,14 @@ def run_subprocess(scenario: Path, out_dir: Path, until_s: float = 60.0, timeout
 
 
 if __name__ == "__main__":  # python tests/hardening/mutation.py [OUT.json]: the full sweep's outcome counts
-    # (SWEEP_TIMEOUT: seconds per case, default 30)
+    # (SWEEP_TIMEOUT: seconds per case, default 30; MUTATION_SHARD=K/N: one shard of it)
     import json
     import tempfile
 
     sys.path.insert(0, str(REPO))
     ms = all_mutants()
+    if os.environ.get("MUTATION_SHARD"):
+        ms = shard(ms, os.environ["MUTATION_SHARD"])
     with tempfile.TemporaryDirectory() as tmp:
         result = sweep(ms, Path(tmp), timeout_s=float(os.environ.get("SWEEP_TIMEOUT", "30")))
     print(json.dumps({k: len(v) for k, v in sorted(result.items())}, indent=1))

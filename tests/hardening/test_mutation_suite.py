@@ -3,12 +3,16 @@ and address space) and, for a few scenarios, a short ``railnet run`` as a subpro
 
 Every case must end with exit 0 or with exit 2 and a ``FILE: field: message`` line naming the mutated field; never
 a traceback, a hang or unbounded memory. NaN and infinity are always rejected. The CI part is a seeded sample;
-the full sweep (about 8,000 mutants) is marked slow: ``python -m pytest -m slow tests/hardening``, or
-``python tests/hardening/mutation.py out.json`` for the outcome counts.
+the full sweep (about 14,000 mutants of every bundled topology, timetable, station area and vehicle, and of the
+CSV/GTFS/outage/station-pattern sets in tests/hardening/data) is marked slow: ``python -m pytest -m slow
+tests/hardening``, in shards with ``MUTATION_SHARD=K/N`` (every N-th mutant from the K-th: ``nice -n 19`` and
+8 shards take a few minutes each on a shared 2-core machine), or ``python tests/hardening/mutation.py out.json``
+for the outcome counts.
 """
 
 from __future__ import annotations
 
+import os
 import random
 from pathlib import Path
 
@@ -20,6 +24,7 @@ from mutation import (
     classify,
     run_subprocess,
     sample,
+    shard,
     sweep,
     validate_forked,
     validate_in_process,
@@ -134,8 +139,21 @@ def test_short_runs_agree_with_validate(mutants, tmp_path):
     assert not bad, bad
 
 
+def test_the_sample_covers_every_file(mutants):
+    """The CI sample holds mutants of every mutated file (the files added since the first round included)."""
+    picked = sample(mutants, CI_SAMPLE)
+    assert len(picked) == CI_SAMPLE
+    assert {m.source for m in picked} == {m.source for m in mutants}
+    assert len({m.case_id for m in picked}) == CI_SAMPLE
+    assert sorted(m.case_id for k in range(1, 5) for m in shard(mutants, f"{k}/4")) == \
+        sorted(m.case_id for m in mutants)
+
+
 @pytest.mark.slow
 def test_full_sweep(mutants, tmp_path):
+    """Every mutant, or the shard ``MUTATION_SHARD=K/N`` of them."""
+    if os.environ.get("MUTATION_SHARD"):
+        mutants = shard(mutants, os.environ["MUTATION_SHARD"])
     outcomes = sweep(mutants, tmp_path, timeout_s=TIMEOUT_S, mem_bytes=MEMORY_BYTES)
     counts = {k: len(v) for k, v in outcomes.items()}
     print(counts)
