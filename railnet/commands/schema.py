@@ -14,7 +14,8 @@ TITLES = {"scenario": "Scenario file (timetables/)", "topology": "Topology file 
           "etcs_frame": "ETCS frame file (railnet etcs curves)"}
 CONSTRAINTS = (("exclusiveMinimum", "> {}"), ("minimum", ">= {}"), ("exclusiveMaximum", "< {}"),
                ("maximum", "<= {}"), ("minLength", "length >= {}"), ("maxLength", "length <= {}"),
-               ("minItems", "items >= {}"), ("maxItems", "items <= {}"), ("pattern", "pattern `{}`"))
+               ("minItems", "items >= {}"), ("maxItems", "items <= {}"), ("pattern", "pattern `{}`"),
+               ("x-unit", "[{}]"))
 
 
 def model_of(kind: str) -> Any:
@@ -77,7 +78,16 @@ def _type(s: dict[str, Any]) -> str:
 def _own(s: dict[str, Any]) -> list[str]:
     """Constraints of one schema node (a fixed-length tuple's item counts are in its type already)."""
     tup = "prefixItems" in s
-    return [fmt.format(s[k]) for k, fmt in CONSTRAINTS if k in s and not (tup and k in ("minItems", "maxItems"))]
+    if "x-range" in s:  # zero_or_bounded: 0 or a range
+        return [s["x-range"]]
+    return [fmt.format(_num(s[k])) for k, fmt in CONSTRAINTS
+            if k in s and not (tup and k in ("minItems", "maxItems"))]
+
+
+def _num(v: Any) -> Any:
+    """A bound as written in the models (1e+06 as 1000000, 0.0 as 0)."""
+    return f"{v:g}" if isinstance(v, float) and v.is_integer() and abs(v) < 1e15 and f"{v:g}".isdigit() else \
+        (int(v) if isinstance(v, float) and v.is_integer() and abs(v) < 1e15 else v)
 
 
 def _constraints(s: dict[str, Any]) -> str:

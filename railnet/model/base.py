@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, ValidationError
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
 
 from railnet.errors import InputError, Problem, format_loc
 
@@ -76,7 +76,15 @@ def bounded(lo: float | None, hi: float | None, unit: str, lo_open: bool = False
         if below or above:
             raise ValueError(f"must be within {rng}, got {v:g}")
         return v
-    return Annotated[float, AfterValidator(check)]
+    # the range in the JSON schema too (railnet schema, docs/formats.md), as pydantic states its own ge/le
+    schema: dict[str, Any] = {}
+    if lo is not None:
+        schema["exclusiveMinimum" if lo_open else "minimum"] = lo
+    if hi is not None:
+        schema["exclusiveMaximum" if hi_open else "maximum"] = hi
+    if unit:
+        schema["x-unit"] = unit
+    return Annotated[float, AfterValidator(check), Field(json_schema_extra=schema)]
 
 
 def zero_or_bounded(lo: float, hi: float, unit: str):
@@ -85,7 +93,8 @@ def zero_or_bounded(lo: float, hi: float, unit: str):
         if v != 0.0 and not lo <= v <= hi:
             raise ValueError(f"must be 0 (none) or within [{lo:g}, {hi:g}] {unit}, got {v:g}")
         return v
-    return Annotated[float, AfterValidator(check)]
+    schema = {"minimum": 0.0, "maximum": hi, "x-range": f"0 or {lo:g} .. {hi:g} {unit}"}
+    return Annotated[float, AfterValidator(check), Field(json_schema_extra=schema)]
 
 
 def _message(err: dict[str, Any]) -> str:
