@@ -16,13 +16,20 @@ import pandas as pd
 
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
-    """Call ``write(tmp_path)`` and move the result to ``path``; no partial file is ever left at ``path``."""
+    """Call ``write(tmp_path)`` and move the result to ``path``; no partial file is ever left at ``path``.
+
+    SIGINT/SIGTERM are held while ``write`` runs and raised once it returns (before the move): a C extension
+    writing the file calls back into Python (matplotlib's Agg renderer), and the interrupt raised in such a
+    callback came out as an unrelated error ("ValueError: Invalid bounding box") and a traceback."""
+    from railnet.io.rundir import deferred_signals
+
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     tmp_path = Path(tmp)
     try:
-        write(tmp_path)
+        with deferred_signals():
+            write(tmp_path)
         os.chmod(tmp_path, 0o666 & ~current_umask())
         os.replace(tmp_path, path)
     except BaseException:

@@ -234,6 +234,23 @@ class Vehicle(Strict):
         return self
 
     @model_validator(mode="after")
+    def _units(self) -> Vehicle:
+        """The units (the consist's vehicles, their tare) add up to the train: their mass 60-105 % of its mass (a
+        passenger load of up to 40 % beside the tare), their length within 10 % of its length (couplings)."""
+        if not self.units:
+            return self
+        mass_t = sum(u.count * u.mass_t for u in self.units)
+        length_m = sum(u.count * u.length_m for u in self.units)
+        train_t = self.total_mass_kg / 1000.0
+        if not 0.6 * train_t <= mass_t <= 1.05 * train_t:
+            raise ValueError(f"units: the units weigh {mass_t:g} t together, the vehicle {train_t:g} t: they must "
+                             "add up to 60-105 % of its mass (the units' tare, a load of up to 40 %)")
+        if not 0.9 * self.length_m <= length_m <= 1.1 * self.length_m:
+            raise ValueError(f"units: the units are {length_m:g} m long together, the vehicle {self.length_m:g} m: "
+                             "they must add up to its length within 10 %")
+        return self
+
+    @model_validator(mode="after")
     def _systems(self) -> Vehicle:
         """Each supply system once; a power map by supply system names only systems the vehicle runs on."""
         for i, sys_name in enumerate(self.supply_systems):

@@ -338,6 +338,13 @@ ACCEPTED: list[tuple[str, str]] = [
      "error (railnet.stations.power), the mutated one is fed from the line at its boundary"),
     (r"patterns\[\d+\]\.return\.offset:number$", "the return services depart 7.5 s after the outbound "
      "repetitions: a shift in the field's range"),
+    (r"units\[\d+\]\.name:(empty|hostile)$", "a unit's name is a label shown as text only (the units give the "
+     "adhesive fraction; their masses and lengths must add up to the train's)"),
+    (r"units:empty$", "a vehicle without units: its adhesive fraction is motored_mass_fraction or 1 (the "
+     "default)"),
+    (r"signalling\.constraints:empty$", "no red signals, restrictions or emergency stops: the default"),
+    (r"signalling\.driver\.reaction_s:zero$", "0 lies in the field's range 0 .. 60 s: a driver (or ATO) reacting "
+     "at once"),
     (r"timetable\.patterns\[\d+\]\.every:number$", "a service every 7.5 s is warned ('closer than any "
      "railway's headway ... check the unit'); the signalling holds such trains at their departure, as the dense "
      "peak's are held"),
