@@ -309,7 +309,21 @@ ACCEPTED: list[tuple[str, str]] = [
      "other dates, and the other trip still runs"),
     (r"feed/trips\.txt:row \d+\.route_id:", "route_id selects a vehicle or track only where timetable.gtfs maps "
      "routes; this scenario maps direction_id and names one vehicle"),
-    (r"feed/stop_times\.txt:unexpected_column:extra_key$", "GTFS allows extra columns; they are not read"),
+    (r"feed/(stop_times|calendar|stops|trips)\.txt:unexpected_column:extra_key$", "GTFS allows extra columns; "
+     "they are not read"),
+    (r"feed/stop_times\.txt:row \d+\.departure_time:empty$", "an empty departure_time where the arrival_time is "
+     "given: the arrival stands for both (as an empty arrival_time)"),
+    (r"feed/stop_times\.txt:row (4|6)\.stop_sequence:huge$", "stop_sequence need only increase along a trip: 1e30 "
+     "at a trip's last stop keeps its order (an integer, not NaN or infinity)"),
+    (r"gtfs\.yaml:timetable\.gtfs\.tracks:extra_key$", "a track for a direction_id or route_id that no trip of the "
+     "date has is not used"),
+    (r"outages:duplicated$", "the same substation out over the same interval twice is one outage (a substation is "
+     "out while any of its intervals covers the time)"),
+    (r"outages:empty$", "no outages: the default"),
+    (r"outages\[\d+\]\.(from_s|to_s):number$", "a clock time may be given in seconds"),
+    (r"outages\[\d+\]\.to_s:empty$", "an empty time is no time: the outage lasts to the end of the run"),
+    (r"services\.csv:row \d+\.min_dwell_s:empty$", "an empty min_dwell_s is the default minimum dwell "
+     "(docs/formats.md, the CSV form)"),
     # from the sweep of the files added since (issue 20): the dense and eco peaks, the station hour, the station
     # patterns, every topology
     (r"(gradients|paralleling_posts|signalling\.tracks|track_graph\.signals|track_graph\.platforms):empty$",
