@@ -111,7 +111,8 @@ def supply_solve(na, V, on_net, head, power, speed, direction, dt, out, sub, K, 
                  ):  # pragma: no cover - compiled
     """:meth:`railnet.engine.supply.NetworkSupply.solve`: the trains in ``on_net`` at chainage ``head`` [m]
     (placed on the network by ``na.pl``) drawing ``power`` [W] at ``speed`` [m/s] in ``direction``; the storage
-    bank ``K`` (railnet.power.storage_laws; no devices: none) planned into ``sp``; the limiter ``lim``. Per-train
+    bank ``K`` (railnet.power.storage_laws; None without devices: numba then prunes the storage code from that
+    specialisation) planned into ``sp``; the limiter ``lim``. Per-train
     results into ``out`` (a TrainSupply; zeros and NaN voltage off the network), substations into ``sub``,
     converters into ``sp``. Returns (new warm start, source, grid return, substation losses, line losses [W],
     converged, curtailed, storage charge, storage discharge [W])."""
@@ -134,11 +135,11 @@ def supply_solve(na, V, on_net, head, power, speed, direction, dt, out, sub, K, 
         ti[k], x[k] = place(na.pl, na.track_index, i, head[i])
         p[k] = power[i]
         s0[k] = na.port_s[i]
-    nd = K.is_batt.shape[0]
     ci, cf = na.ci, na.cf
     for i in range(n):
         sp.onboard_w[i] = 0.0
-    if nd > 0:
+    if K is not None:
+        nd = K.is_batt.shape[0]
         v = np.empty(m)
         d = np.empty(m)
         for k in range(m):
@@ -208,7 +209,7 @@ def supply_solve(na, V, on_net, head, power, speed, direction, dt, out, sub, K, 
     q = o + 3 * ns
     s_ch = 0.0
     s_dis = 0.0
-    if nd > 0:
+    if K is not None:
         for k in range(ncv):
             sp.conv_v[k] = fb[q + k]
             sp.conv_i[k] = fb[q + ncv + k]

@@ -219,15 +219,19 @@ def apply_signal(fl, st, w, c):  # pragma: no cover - compiled
 
 @njit(cache=True, error_model="numpy")
 def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, head0, na, V, bk, bufs, sg, mon,
-                sto, k0, k1, dt, horizon_s, stall_s, network, record, rheostat, sig_on, has_blocks, held
+                K, sp, lim, exits, why, k0, k1, dt, horizon_s, stall_s, network, record, rheostat, has_blocks, held
                 ):  # pragma: no cover - compiled
     """Run ticks ``k0`` .. ``k1 - 1`` (while before ``horizon_s``) as :meth:`Stepper.step` does.
 
     ``mut``/``bak``: the arrays the step writes (tuples by type) and their backups; ``na``/``V``: the network and
     its warm start (``network`` False: the ideal supply); ``bk``: booking; ``bufs``: output blocks; ``mon``: the
-    safety monitor (railnet.engine.safety); ``sto``: storage bank and limiter filter (:class:`Storage`); ``sg``: the
-    signalling (used when ``sig_on``; ``has_blocks``: the line has a block system; ``held``: a station
-    interlocking's authorities ``sg.A`` hold until :func:`railnet.signalling.authority.hold_expired`).
+    safety monitor (railnet.engine.safety); ``K``/``sp``/``lim``: storage bank, its solve's plan and the limiter
+    filter (:class:`Storage`); ``sg``: the signalling (``has_blocks``: the line has a block system; ``held``: a
+    station interlocking's authorities ``sg.A`` hold until :func:`railnet.signalling.authority.hold_expired`);
+    ``exits``/``why``: counters of the reasons a tick went back to Python, and the last one. A run without
+    signalling passes ``sg`` None and one without storage devices ``K`` None: numba prunes the ``is not None``
+    branches of those specialisations before typing them, so such a run never compiles the signalling or the
+    storage kernels (a quarter and more of a first run's compile time).
     Returns (ticks run, why it ended: ``END_*``, the network's warm start).
     """
     n = st.s.shape[0]
@@ -237,10 +241,9 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
     mean_w = np.zeros(n)
     head = np.zeros(n)
     src, grid, sloss, lloss, conv = 0.0, 0.0, 0.0, 0.0, True
-    spos = sg.spos
-    nb = sg.B.boards.shape[0]
-    K, sp, lim = sto.K, sto.sp, sto.lim
-    bank = K.is_batt.shape[0] > 0
+    sig_on = False
+    if sg is not None:
+        sig_on = True
     s_ch, s_dis = 0.0, 0.0
     k = k0
     while k < k1:
@@ -248,25 +251,32 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
         if not t0 < horizon_s - 1e-9:
             return k - k0, END_LIMIT, V
         if (record and pos[0] + n > rows.shape[0]) or (network and record and pos[1] == sub_t.shape[0]) \
-                or pos[2] + 4 * n > ev.shape[0] \
-                or (sig_on and (spos[0] + nb + n > sg.bev.shape[0] or spos[1] + 5 * n > sg.sev.shape[0])) \
-                or (bank and ((record and pos[3] == bufs.st_t.shape[0]) or not tp_room(K))):
+                or pos[2] + 4 * n > ev.shape[0]:
             return k - k0, END_FLUSH, V
-        if held and hold_expired(sg.A, t0, st.s, st.v, st.status):  # the interlocking has work: Python, as is
-            sg.exits[EXIT_AUTHORITY] += 1
-            return k - k0, END_PYTHON, V
+        if sg is not None:
+            if sg.spos[0] + sg.B.boards.shape[0] + n > sg.bev.shape[0] or sg.spos[1] + 5 * n > sg.sev.shape[0]:
+                return k - k0, END_FLUSH, V
+        if K is not None:
+            if (record and pos[3] == bufs.st_t.shape[0]) or not tp_room(K):
+                return k - k0, END_FLUSH, V
+        if sg is not None:
+            if held and hold_expired(sg.A, t0, st.s, st.v, st.status):  # the interlocking has work: Python, as is
+                exits[EXIT_AUTHORITY] += 1
+                return k - k0, END_PYTHON, V
         _save(mut, bak)
-        if sig_on:
+        sp0, sp1 = 0, 0
+        if sg is not None:
             _save(sg.smut, sg.sbak)
-        sp0, sp1 = spos[0], spos[1]
+            sp0, sp1 = sg.spos[0], sg.spos[1]
         n_on, _ = begin_step(st, w, t0, dt)
         if n_on == 0:
-            if bank and not idle_rest(na, V, K, sp, dt, 1, REST_STEP_S):  # a converter works the unloaded line
-                _restore(mut, bak)
-                if sig_on:
-                    _restore(sg.smut, sg.sbak)
-                sg.exits[EXIT_IDLE] += 1
-                return k - k0, END_PYTHON, V
+            if K is not None:
+                if not idle_rest(na, V, K, sp, dt, 1, REST_STEP_S):  # a converter works the unloaded line
+                    _restore(mut, bak)
+                    if sg is not None:
+                        _restore(sg.smut, sg.sbak)
+                    exits[EXIT_IDLE] += 1
+                    return k - k0, END_PYTHON, V
             k += 1
             continue
         ev0 = pos[2]
@@ -282,24 +292,24 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
             two_phases = phase == 2
             if n_due:
                 back = True
-                sg.why[0] = EXIT_DUE
+                why[0] = EXIT_DUE
                 break
             solve = network and phase == 1
             if plan(fl, rt, ln, st, w, solve and not sig_on, dt):
                 pos[2] = _log_flags(st, w, ev, pos[2])
-            if sig_on:
+            if sg is not None:
                 if phase == 1:
                     x = _signal(rt, st, w, sg, has_blocks, t0, dt)
                     if x:
                         back = True
-                        sg.why[0] = X_BASE + x
+                        why[0] = X_BASE + x
                         break
                 apply_signal(fl, st, w, sg.out)
             if solve:
                 head0[:] = w.head
                 for i in range(n):
                     present[i] = w.active[i] and st.status[i] != WAITING and st.status[i] != DONE
-                if sig_on:
+                if sg is not None:
                     loads(fl, st, w, present, dt)  # after the signalling's force changes
                 V, src, grid, sloss, lloss, conv, _, s_ch, s_dis = supply_solve(
                     na, V, present, w.head, w.demand, st.v, rt.direction, dt, sup1, subo, K, sp, lim)
@@ -308,18 +318,18 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
             bits = move(fl, rt, st, w, J, sup, has_sup, phase == 1, stall_s)
             if bits:
                 back = True
-                sg.why[0] = EXIT_MOVED
+                why[0] = EXIT_MOVED
                 break
             for i in range(n):
                 w.remaining[i] = w.remaining[i] - w.dur[i]
                 w.elapsed[i] = w.elapsed[i] + w.dur[i]
         if back:
             _restore(mut, bak)
-            if sig_on:
+            if sg is not None:
                 _restore(sg.smut, sg.sbak)
+                sg.spos[0], sg.spos[1] = sp0, sp1
             pos[2] = ev0
-            spos[0], spos[1] = sp0, sp1
-            sg.exits[sg.why[0]] += 1
+            exits[why[0]] += 1
             return k - k0, END_PYTHON, V0
         for i in range(n):
             on_net[i] = w.on_net[i] and st.status[i] != WAITING
@@ -330,11 +340,12 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
                 V, src, grid, sloss, lloss, conv, _, s_ch, s_dis = supply_solve(
                     na, V, on_net, head0, mean_w, w.v_start, rt.direction, dt, sup2, subo, K, sp, lim)
                 sup = sup2
-            if bank:
+            if K is not None:
                 bank_advance(K, dt, sp.conv_p, sp.conv_v, sp.conv_conn, sp.conv_mode, True, sp.pre, sp.offline,
                              sp.active)
-            vmin, vmax = book_supply(J, on_net, sup, dt, sp.onboard_w if bank else sup.accepted_w, bank,
-                                     bk.has_rheostat)
+                vmin, vmax = book_supply(J, on_net, sup, dt, sp.onboard_w, True, bk.has_rheostat)
+            else:
+                vmin, vmax = book_supply(J, on_net, sup, dt, sup.accepted_w, False, bk.has_rheostat)
             if vmin <= vmax:
                 bk.v_pant[0] = min(bk.v_pant[0], vmin)
                 bk.v_pant[1] = max(bk.v_pant[1], vmax)
@@ -363,7 +374,7 @@ def run_stretch(fl, rt, ln, st, w, J, mut, bak, no_supply, sup1, sup2, subo, hea
                     sub_rows[2, j, q] = subo.power_w[q]
                     sub_rows[3, j, q] = 1.0 if subo.conducting[q] else 0.0
                 pos[1] = j + 1
-                if bank:
+                if K is not None:
                     j = pos[3]
                     bufs.st_t[j] = t0 + dt
                     bufs.st_rows[j, :, :] = K.last
@@ -626,16 +637,17 @@ class StretchRunner:
         rec = e.recorder
         while True:
             self._load()
-            sg = self._signalling()
+            sg = self._signalling() if self.sc is not None else None
             self.calls += 1
             k, why, V = self._run(e.fleet_arrays, e.route_arrays, e.line_arrays, e.state, e.work, e.ledger.J,
                                   self.mut, self.bak, self.no_supply, self.sup1, self.sup2, self.subo, self.head0,
                                   self.na, V, self.bk, Bufs(rec.buf, rec.sub_t, rec.sub_buf, self.events, rec.st_t,
                                                             rec.st_buf, self.pos),
-                                  sg, e.safety.arrays, self.sto, int(tick + done), int(limit), float(e.cfg.dt_s),
-                                  float(e.horizon_s),
+                                  sg, e.safety.arrays, self.sto.K if self.bank is not None else None, self.sto.sp,
+                                  self.sto.lim, self.exits, self.why, int(tick + done), int(limit),
+                                  float(e.cfg.dt_s), float(e.horizon_s),
                                   float(e.cfg.stall_time_s), self.network, bool(e.cfg.record), self.rheostat,
-                                  self.sc is not None, self.has_blocks, not _no_hooks(self.sc))
+                                  self.has_blocks, not _no_hooks(self.sc))
             done += k
             self._store()
             if self.network:

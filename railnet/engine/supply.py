@@ -134,7 +134,8 @@ class NetworkSupply:
         o, sb = self._out, self._sub
         V, src, grid, s_loss, l_loss, conv, curt, s_ch, s_dis = self._solve(
             self._na, self.net._V, on_net, _f64(loads.chainage_m), _f64(loads.power_w), _f64(loads.speed_mps),
-            _f64(loads.direction), float(dt_s), o, sb, self.bank_arrays, self.plan, self.limiter)
+            _f64(loads.direction), float(dt_s), o, sb, self.bank_arrays if self.bank is not None else None,
+            self.plan, self.limiter)
         self.net._V = V
         rail = None
         if self.net.rail is not None:
