@@ -13,6 +13,7 @@ notes:
   - "ELECTRICAL (thesis Table 4.2): 3 kV DC, substations 3700 V no-load behind 0.09 ohm, contact line (loop) 0.05 ohm/km on both tracks; non-reversible (rectifier diodes), each feeding tracks 1 and 2 through one busbar; no power or current rating is published, so none is set (unlimited)."
   - "SUBSTATION POSITIONS ARE ESTIMATES (not published): 18 substations SSE01-SSE18 from km 4.5 to km 254.4, 17 spans with the thesis's spacing (mean 14.7 km, min 12.0 km, max 16.8 km); ends fed one-sided (km 0-4.5 from SSE01, km 254.4-261.03 from SSE18). km 29.0-44.2 is one span holding the km 30 validation manoeuvre. Replace with the real RFI sites when available."
   - "PARALLELING POSTS (ESTIMATES): one midway in every span, bonding tracks 1 and 2 through 0.001 ohm (assumed)."
+  - "RATINGS ARE ESTIMATES (RFI does not publish them per site): every substation two transformer + 12-pulse rectifier groups of 5400 kW (a usual RFI 3 kV DC group size), duty class VI (heavy traction: 150 % for 2 h, 300 % for 1 min after rated load, docs/supply.md); losses per group 12 kW no-load, 50 kW transformer load loss and 10 kW rectifier conduction loss at rated load (about 1.3 % in all, typical of the size); feeder breakers set at 4500 A on every track (above the largest current an ETR 1000 draws in the bundled peak, 4.1 kA); contact line CL540 (2 x 150 mm2 contact wires + 2 x 120 mm2 catenary wires, copper) rated 2400 A continuous and 3600 A for 5 min (copper at 80 degC in still air, estimated)."
 length_km: 261.03
 tracks:
   - {id: "1", direction: increasing}
@@ -126,6 +127,19 @@ electrical:
     - {id: PP15, km: 217.05, resistance_ohm: 0.001, tracks: ["1", "2"]}
     - {id: PP16, km: 232.05, resistance_ohm: 0.001, tracks: ["1", "2"]}
     - {id: PP17, km: 247, resistance_ohm: 0.001, tracks: ["1", "2"]}
+  # Ratings and protection: ESTIMATES (see notes, RATINGS); checked after a run by railnet.supply.
+  ratings:
+    substations:
+      default:
+        groups:
+          - {count: 2, rated_power_kw: 5400, duty_class: VI, no_load_loss_kw: 12, load_loss_kw: 50,
+             rectifier_loss_kw: 10}
+    breakers:
+      - {setting_a: 4500}
+    conductor_types:
+      CL540: {continuous_a: 2400, short_time_a: 3600, short_time_s: 300}
+    conductors:
+      - {type: CL540}
 # Signalling (thesis 2; lines.md: ETCS Level 2 from Rovezzano to Orvieto Sud, conventional signalling elsewhere).
 # Block lengths are ESTIMATES (not published): 2700 m blocks, 3-aspect signals on the conventional ends,
 # ETCS L2 blocks (RBC movement authorities to block ends) in between.

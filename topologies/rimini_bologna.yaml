@@ -16,6 +16,7 @@ notes:
   - "SUBSTATION RATING IS ASSUMED: Table 4.1's 5.4 MW is the MEAN substation power, not a rating; max_power_w 10.8 MW (twice the mean, as if two 5.4 MW rectifier groups) is an assumption. No current limit is set."
   - "SUBSTATION POSITIONS ARE ESTIMATES (not published): 8 substations; 'Forli Villanova' is the real RFI site (km 62.0 is itself an estimate, see above); SSE01-SSE04 (km 1.0-46.8) and SSE06-SSE08 (km 78.2-110.5) are placed about 15-16 km apart; ends fed one-sided. Replace with the real RFI sites when available."
   - "PARALLELING POSTS (ESTIMATES): one midway in every span, bonding tracks 1 and 2 through 0.001 ohm (assumed)."
+  - "RATINGS ARE ESTIMATES (RFI does not publish them per site): every substation two transformer + 12-pulse rectifier groups of 5400 kW (a usual RFI 3 kV DC group size), duty class VI (heavy traction: 150 % for 2 h, 300 % for 1 min after rated load, docs/supply.md); losses per group 12 kW no-load, 50 kW transformer load loss and 10 kW rectifier conduction loss at rated load (about 1.3 % in all, typical of the size); feeder breakers set at 4500 A on every track (above the largest current an ETR 1000 draws in the bundled peak, 4.1 kA); contact line CL440 (2 x 100 mm2 contact wires + 2 x 120 mm2 catenary wires, copper) rated 2000 A continuous and 3000 A for 5 min (copper at 80 degC in still air, estimated)."
 length_km: 111.042
 tracks:
   - {id: "1", direction: increasing}
@@ -87,6 +88,19 @@ electrical:
     - {id: PP05, km: 70.1, resistance_ohm: 0.001, tracks: ["1", "2"]}
     - {id: PP06, km: 86.25, resistance_ohm: 0.001, tracks: ["1", "2"]}
     - {id: PP07, km: 102.4, resistance_ohm: 0.001, tracks: ["1", "2"]}
+  # Ratings and protection: ESTIMATES (see notes, RATINGS); checked after a run by railnet.supply.
+  ratings:
+    substations:
+      default:
+        groups:
+          - {count: 2, rated_power_kw: 5400, duty_class: VI, no_load_loss_kw: 12, load_loss_kw: 50,
+             rectifier_loss_kw: 10}
+    breakers:
+      - {setting_a: 4500}
+    conductor_types:
+      CL440: {continuous_a: 2000, short_time_a: 3000, short_time_s: 300}
+    conductors:
+      - {type: CL440}
 # Signalling (thesis 4.5). ESTIMATED LAYOUT, not the real one: the line has conventional signalling with SCMT
 # train protection; the thesis's 4.5 studies nonetheless supervise the E464 with the ETCS braking curves, so the
 # layout is modelled as ETCS Level 2 with fixed blocks. Block length 1350 m (ESTIMATE: a usual Italian automatic

@@ -11,6 +11,7 @@ notes:
   - "Gradients: a gentle synthetic profile within +-6 per mille; curves: radii 3000-6000 m on the open line, 1000 m in the station throats."
   - "ELECTRICAL (as the Direttissima, thesis Table 4.2): substations 3700 V no-load behind 0.09 ohm, non-reversible, each feeding all four tracks; contact line 0.05 ohm/km per track. 14 substations every 15 km from km 2.5 to km 197.5 (13 spans)."
   - "PARALLELING POSTS: one midway in every span bonding all four tracks through 0.001 ohm."
+  - "RATINGS ARE ESTIMATES (RFI does not publish them per site): every substation two transformer + 12-pulse rectifier groups of 5400 kW (a usual RFI 3 kV DC group size), duty class VI (heavy traction: 150 % for 2 h, 300 % for 1 min after rated load, docs/supply.md); losses per group 12 kW no-load, 50 kW transformer load loss and 10 kW rectifier conduction loss at rated load (about 1.3 % in all, typical of the size); feeder breakers set at 4500 A on every track (above the largest current an ETR 1000 draws in the bundled peak, 4.1 kA); contact line CL540 (2 x 150 mm2 contact wires + 2 x 120 mm2 catenary wires, copper) rated 2400 A continuous and 3600 A for 5 min (copper at 80 degC in still air, estimated)."
 length_km: 200.0
 tracks:
   - {id: "1", direction: increasing}
@@ -75,3 +76,16 @@ electrical:
     - {id: PP11, km: 160.0, resistance_ohm: 0.001, tracks: ["1", "2", "3", "4"]}
     - {id: PP12, km: 175.0, resistance_ohm: 0.001, tracks: ["1", "2", "3", "4"]}
     - {id: PP13, km: 190.0, resistance_ohm: 0.001, tracks: ["1", "2", "3", "4"]}
+  # Ratings and protection: ESTIMATES (see notes, RATINGS); checked after a run by railnet.supply.
+  ratings:
+    substations:
+      default:
+        groups:
+          - {count: 2, rated_power_kw: 5400, duty_class: VI, no_load_loss_kw: 12, load_loss_kw: 50,
+             rectifier_loss_kw: 10}
+    breakers:
+      - {setting_a: 4500}
+    conductor_types:
+      CL540: {continuous_a: 2400, short_time_a: 3600, short_time_s: 300}
+    conductors:
+      - {type: CL540}

@@ -172,6 +172,10 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
 
     add_energy_figures(summary, res.iter_chunks("substations") if out.network else None, scn.topology,
                        eng.cfg.storage_devices)
+    if out.network:  # ratings and protection of the line (railnet.supply; nothing without electrical.ratings)
+        from railnet.supply.adequacy import add_supply_adequacy
+
+        add_supply_adequacy(res, scn.topology, summary.get("outages", []), eng.cfg.storage_devices)
     summary["wall_s"] = time.perf_counter() - t_start
     summary["real_time_factor"] = real_time_factor(summary)
     return res

@@ -17,6 +17,7 @@ from typing import Annotated
 from pydantic import AfterValidator, BeforeValidator, Field, field_validator, model_validator
 
 from railnet.model.base import SafeId, Strict, bounded
+from railnet.model.supply_ratings import SupplyRatings
 
 
 def _ge0(v: float) -> float:
@@ -190,6 +191,7 @@ class Electrical(Strict):
     switches: list[Switch] = Field(default_factory=list)
     section_insulators: list[SectionInsulator] = Field(default_factory=list)
     feeders: list[Feeder] = Field(default_factory=list)
+    ratings: SupplyRatings | None = Field(None, description="ratings and protection (railnet.supply checks a run)")
 
     @field_validator("tracks", mode="before")
     @classmethod
@@ -289,6 +291,9 @@ class Electrical(Strict):
             if f.from_track is not None and f.from_km is not None:
                 if in_line(f"feeders[{i}].from_km", f.from_km) and track_ok(f"feeders[{i}].from_track", f.from_track):
                     on_track(f"feeders[{i}].from_km", f.from_track, f.from_km)
+        if self.ratings is not None:
+            out += [(f"ratings.{p}", m) for p, m in self.ratings.problems(track_ids, [s.id for s in self.substations],
+                                                                          length_km)]
         # feeding points must not lie inside a neutral section
         dead = [(si.track, si.km - si.length_m / 2000.0, si.km + si.length_m / 2000.0, i)
                 for i, si in enumerate(self.section_insulators) if si.length_m > 0]

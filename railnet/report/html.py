@@ -22,6 +22,7 @@ from railnet.report.balance import balance_rows, kwh_text
 from railnet.report.htmlparts import LONG_TABLE_ROWS, cell_text, collapsed, esc, html_table, note, num
 from railnet.report.htmlparts import clock as clock_text
 from railnet.report.sections import loading_columns, supply_section, timetable_section
+from railnet.report.supply_adequacy import adequacy_section
 
 MAX_TRAIN_PANELS = 10  # per-train panels only for runs with at most this many trains
 TABLES = ("trains", "substations", "storage", "events", "stops")
@@ -319,7 +320,8 @@ def build_report(run_dir: Path) -> list[Path]:
     long: list[str] = []
     tt, tt_long = timetable_section(data.table("stops"))
     sq, sq_long = supply_section(s)
-    parts += [tt, sq]
+    ad, ad_long = adequacy_section(s)
+    parts += [tt, sq, ad]
     n_subs = len(s.get("substations") or {})
     if n_subs:
         if n_subs <= LONG_TABLE_ROWS:
@@ -338,7 +340,7 @@ def build_report(run_dir: Path) -> list[Path]:
                           "station's own time-distance diagram and voltage map."))
     if panel_note:
         parts.append(note(panel_note))
-    long = tt_long + sq_long + long + [collapsed(f"Trains ({n_trains})", _trains_html(s, timed),
+    long = tt_long + sq_long + ad_long + long + [collapsed(f"Trains ({n_trains})", _trains_html(s, timed),
                                                  open_=n_trains <= LONG_TABLE_ROWS)]
     parts += ["<h2>Tables</h2>", *long]
     doc = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
