@@ -162,6 +162,8 @@ def run(
     from railnet.report.balance import print_energy_balance
 
     print_energy_balance(res.summary, out)
+    for w in (res.summary.get("protection") or {}).get("warnings", []):  # railnet.supply: breaker settings
+        typer.echo(f"{scn.topology.source}: {w}", err=True)
 
 
 @app.command()

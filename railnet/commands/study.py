@@ -373,3 +373,54 @@ def contingency(
         typer.echo(line)
     files = [out / "contingency.csv", out / "contingency.json", fig, out / "contingency.html"]
     typer.echo(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s: " + ", ".join(str(f) for f in files))
+
+
+@app.command("supply")
+def supply(
+    scenario: Annotated[Path, typer.Argument(help="scenario file (a line with a DC network and electrical.ratings)")],
+    out: Annotated[Path, typer.Option(help="output directory")] = Path("out/supply"),
+    n_1: Annotated[bool, typer.Option("--n-1", help="also run each substation out for the whole run (N-1)")] = False,
+    groups_out: Annotated[list[str] | None, typer.Option(
+        "--groups-out", help="also run with one transformer + rectifier group out at this substation "
+                             "(repeatable; one case each)")] = None,
+    workers: Workers = 1,
+    scheduler: Scheduler = None,
+    dask_local: DaskLocal = False,
+    cache: Cache = False,
+    dt: Annotated[float | None, typer.Option("--dt", help="time step [s], overrides the scenario's dt_s")] = None,
+) -> None:
+    """Supply adequacy: run the scenario and check it against the line's ratings and protection (docs/supply.md).
+
+    Writes adequacy.json (every case's findings and sections), substations.csv (rating use per case),
+    protection.csv (the discrimination check), conductors.csv (contact-line loading), metering.csv (15-min energy
+    of the base run) and adequacy.html.
+
+    Example: railnet study supply timetables/direttissima_peak.yaml --out out/supply --groups-out SSE01
+    """
+    from railnet.io.writers import write_json, write_table
+    from railnet.studies import supply as sup
+    from railnet.studies.common import run_study_cases
+
+    t0 = time.perf_counter()
+    try:
+        _out_dir(out)
+        if dt is not None and not 0 < dt <= 10:
+            raise InputError(Problem("--dt", "", f"must be in (0, 10] s, got {dt}"))
+        runner = _runner(out, workers, scheduler, dask_local, cache)
+        cs = sup.cases(scenario, list(groups_out or []), n_1, dt)
+        results = run_study_cases(sup.supply_case, cs, runner, "supply cases")
+    except InputError as exc:
+        _fail(exc)
+    labels = [c["label"] for c in cs]
+    lines = [x for lab, r in zip(labels, results, strict=True) for x in sup.case_lines(lab, r)]
+    written = []
+    for name, df in sup.tables(labels, results).items():
+        written.append(write_table(out / name, df, "csv"))
+    write_json(out / "adequacy.json", {"scenario": str(scenario), "findings": lines,
+                                       "cases": [{"case": lab, **{k: v for k, v in r.items() if k != "metering"}}
+                                                 for lab, r in zip(labels, results, strict=True)]})
+    written.append(out / "adequacy.json")
+    written.append(sup.report_html(out / "adequacy.html", str(scenario), labels, results))
+    for line in lines:
+        typer.echo(line)
+    typer.echo(f"{len(cs)} case(s) in {time.perf_counter() - t0:.1f} s: " + ", ".join(str(f) for f in written))

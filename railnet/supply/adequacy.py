@@ -97,6 +97,10 @@ def evaluate(topology: Any, substations: pd.DataFrame, trains: pd.DataFrame, dt_
             "supply_adequacy": adequacy}, metering
 
 
+def _duration(s: float) -> str:
+    return "a day" if s >= 86400 else f"{s / 3600:g} h" if s >= 3600 else f"{s / 60:g} min" if s >= 60 else f"{s:g} s"
+
+
 def _findings(topology: Any, subs: dict[str, dict[str, Any]], prot: dict[str, Any], cond: dict[str, Any],
               volt: dict[str, Any], no_load_v: float) -> list[str]:
     """Plain-text findings: where the supply is not adequate, and what the voltage durations mean."""
@@ -111,8 +115,9 @@ def _findings(topology: Any, subs: dict[str, dict[str, Any]], prot: dict[str, An
             worst = max(bad, key=lambda p: p["max_rms_pu"] / p["overload_pu"])
             out.append(f"{sid} (km {km[sid]:g}) overloads: {f['groups_in_service']} group(s) in service, "
                        f"{f['rated_power_w'] / 1e6:.1f} MW rated; load {worst['max_rms_pu']:.2f} pu RMS over "
-                       f"{worst['duration_s']:.0f} s against {worst['overload_pu']:.2f} pu allowed by duty class "
-                       f"{worst['duty_class']} (from t = {f['thermal_limit_first_t_s']:.0f} s, "
+                       f"{worst['used_s']:.0f} s against {worst['overload_pu']:.2f} pu allowed by duty class "
+                       f"{worst['duty_class']} for {_duration(worst['duration_s'])} "
+                       f"(from t = {f['thermal_limit_first_t_s']:.0f} s, "
                        f"{f['thermal_limit_s']:.0f} s beyond the class); 15-min peak {pk:.0%} of rating")
         elif (f.get("overload_s") or 0) > 0:
             out.append(f"{sid} (km {km[sid]:g}) is above its rating for {f['overload_s']:.0f} s (peak "
