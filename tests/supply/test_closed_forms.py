@@ -119,26 +119,27 @@ RATINGS = {"substations": {"default": {"groups": [{"rated_power_kw": 5000, "duty
 
 
 def test_conductor_rms_over_a_window():
-    """One substation at km 0, one train at km 5 drawing I = 1500 A for d = 120 s: the segment between them
-    carries I, the one beyond nothing; its 5-min RMS is I sqrt(d / 300), its 60-min RMS I sqrt(d / 3600)."""
+    """One substation at km 0 feeding a 10 km track, one train at km 5 drawing i_a = 1500 A for d = 120 s: the
+    segment carries i_a at its substation end; its 5-min RMS is i_a sqrt(d / 300), its 60-min RMS
+    i_a sqrt(d / 3600), against the short-time and continuous ratings."""
     topo = _line([("S", 0.0)], ratings=RATINGS)
     net = build_net(topo)
-    I, d, n = 1500.0, 120, 4000
+    i_a, d, n = 1500.0, 120, 4000
     t = DT * np.arange(1, n + 1)
     on = (t > 1000) & (t <= 1000 + d)
-    subs = pd.DataFrame({"t_s": t, "id": "S", "current_a": np.where(on, I, 0.0), "voltage_v": 3500.0,
+    subs = pd.DataFrame({"t_s": t, "id": "S", "current_a": np.where(on, i_a, 0.0), "voltage_v": 3500.0,
                          "power_w": 0.0})
     trains = pd.DataFrame({"t_s": t[on], "train_id": "A", "track": "1", "position_m": 5000.0,
-                           "pantograph_current_a": I})
+                           "pantograph_current_a": i_a})
     seg_i, imbalance = segment_currents(net, float(t[0]), n, DT, subs, trains)
     assert imbalance == pytest.approx(0.0, abs=1e-6)
     load = conductor_loading(net, seg_i, DT, topo.line.electrical.ratings)
     near = next(s for s in load["segments"] if s["from_km"] == 0.0)
-    assert near["rms_a"]["5min"] == pytest.approx(I * math.sqrt(d / 300))
-    assert near["rms_a"]["60min"] == pytest.approx(I * math.sqrt(d / 3600))
-    assert near["loading"]["5min"] == pytest.approx(I * math.sqrt(d / 300) / 2000.0)
-    assert near["loading"]["60min"] == pytest.approx(I * math.sqrt(d / 3600) / 1000.0)
-    assert near["peak_a"] == pytest.approx(I)
+    assert near["rms_a"]["5min"] == pytest.approx(i_a * math.sqrt(d / 300))
+    assert near["rms_a"]["60min"] == pytest.approx(i_a * math.sqrt(d / 3600))
+    assert near["loading"]["5min"] == pytest.approx(i_a * math.sqrt(d / 300) / 2000.0)
+    assert near["loading"]["60min"] == pytest.approx(i_a * math.sqrt(d / 3600) / 1000.0)
+    assert near["peak_a"] == pytest.approx(i_a)
     assert allowed_rms_a(900.0, 1000.0, 2000.0, 300.0) == pytest.approx(math.sqrt(1000**2 + (2000**2 - 1000**2) / 3))
 
 
