@@ -145,6 +145,9 @@ def cost(
     eol_capacity: Annotated[float, typer.Option(help="capacity left at the end of the cycle life (0-1]")] = 0.8,
     usable_fraction: Annotated[float, typer.Option(help="share of the capacity one cycle may use (0-1]")] = 1.0,
     replacement_cost: Annotated[float, typer.Option(help="replacement cost as a share of the investment")] = 1.0,
+    demand_charge: Annotated[float, typer.Option(
+        "--demand-charge-eur-per-kw-month", help="with --baseline: a grid tariff's demand charge [EUR per kW of "
+        "15-min peak per month]; the peak reduction at the substations is valued beside the energy")] = 0.0,
     as_json: Annotated[bool, typer.Option("--json", help="print only the JSON object")] = False,
 ) -> None:
     """Preliminary cost analysis of a lineside battery (thesis 4.6): battery energy (Eq 4.3), saving over its life
@@ -159,6 +162,12 @@ def cost(
                       life_years=life_years, days_per_year=days_per_year, horizon_years=horizon_years,
                       discount_rate=discount_rate, cycle_life_efc=cycle_life_efc, eol_capacity_fraction=eol_capacity,
                       usable_fraction=usable_fraction, replacement_cost_fraction=replacement_cost)
+    if not (math.isfinite(demand_charge) and 0.0 <= demand_charge <= 1000.0):
+        _fail([Problem("railnet cost", "--demand-charge-eur-per-kw-month", f"must be within [0, 1000] EUR/kW/month, "
+                       f"got {demand_charge:g}")])
+    if demand_charge > 0 and baseline is None:
+        _fail([Problem("railnet cost", "--demand-charge-eur-per-kw-month", "only with --from-run and --baseline "
+                       "(the peak reduction is the run's against the baseline's)")])
     if from_run is None:
         missing = [Problem("railnet cost", o, "required (or give --from-run RUN_DIR)")
                    for o, v in (("--recovered-mj", recovered_mj), ("--cycles-per-day", cycles_per_day)) if v is None]
@@ -188,7 +197,7 @@ def cost(
         if device is not None:
             _fail([Problem("railnet cost", "--device", "not with --baseline: the saving is the run's, all its "
                            "batteries together")])
-        _net_saving(from_run, baseline, batts, base, runs_per_day, as_json)
+        _net_saving(from_run, baseline, batts, base, runs_per_day, as_json, demand_charge)
         return
     results: dict[str, dict[str, Any]] = {}
     inputs: dict[str, CostInputs] = {}
@@ -225,12 +234,13 @@ def _read_summary(run_dir: Path) -> dict[str, Any]:
 
 
 def net_saving_analysis(run: dict[str, Any], baseline: dict[str, Any], batts: dict[str, dict[str, Any]],
-                        base: CostInputs, runs_per_day: float) -> dict[str, Any]:
+                        base: CostInputs, runs_per_day: float, demand_eur_per_kw_month: float = 0.0) -> dict[str, Any]:
     """The batteries of ``run`` priced on the net saving against ``baseline`` (summary.json dicts): the saving per
     run of :func:`railnet.report.energy.storage_saving_kwh`, each battery's investment (its Eq 4.3 energy x price)
     and life (calendar, or cycle life at its simulated cycling), the cash flows of
     :func:`railnet.optimise.storage_value.cash_flows` (railnet optimise storage's); the efficiency is inside the
-    simulation and not applied again."""
+    simulation and not applied again. ``demand_eur_per_kw_month`` > 0 adds the demand charge saved on the
+    substations' 15-min peaks (railnet.supply.demand) to the yearly saving and the NPV."""
     from railnet.optimise.storage_value import Economics, KindCost, cash_flows, investment_eur, life_years
     from railnet.report.energy import storage_saving_kwh
 
@@ -247,14 +257,22 @@ def net_saving_analysis(run: dict[str, Any], baseline: dict[str, Any], batts: di
                 life_years("battery", float(v.get("equivalent_full_cycles", 0.0)), econ)) for d, v in batts.items()}
     saving = storage_saving_kwh(baseline, run)
     cf = cash_flows(saving, list(devs.values()), econ)
+    if demand_eur_per_kw_month > 0:
+        from railnet.supply.demand import demand_saving, present_value
+
+        d = demand_saving(baseline, run, demand_eur_per_kw_month)
+        cf["npv_energy_only_eur"] = cf["npv_eur"]
+        cf["npv_eur"] += present_value(d["yearly_demand_saving_eur"], econ.horizon_years, econ.discount_rate)
+        cf["demand"] = d
     return {"saving_kwh_per_run": saving, **cf,
             "devices": {d: {"investment_eur": i, "life_years": life} for d, (i, life) in devs.items()}}
 
 
 def _net_saving(run_dir: Path, baseline_dir: Path, batts: dict[str, dict[str, Any]], base: CostInputs,
-                runs_per_day: float, as_json: bool) -> None:
+                runs_per_day: float, as_json: bool, demand_charge: float = 0.0) -> None:
     try:
-        r = net_saving_analysis(_read_summary(run_dir), _read_summary(baseline_dir), batts, base, runs_per_day)
+        r = net_saving_analysis(_read_summary(run_dir), _read_summary(baseline_dir), batts, base, runs_per_day,
+                                demand_charge)
     except InputError as exc:
         _fail(exc.problems)
     if as_json:
@@ -268,5 +286,9 @@ def _net_saving(run_dir: Path, baseline_dir: Path, batts: dict[str, dict[str, An
             ("saving energy over the horizon", f"{r['lifetime_saving_mwh']:,.0f} MWh"),
             ("replacements (undiscounted)", f"{r['replacement_cost_eur'] / 1e3:,.0f} kEUR"),
             ("residual value at the horizon", f"{r['residual_value_eur'] / 1e3:,.0f} kEUR"),
+            *([("15-min peak reduction (all substations)", f"{r['demand']['peak_reduction_total_kw']:,.0f} kW"),
+               ("yearly demand-charge saving", f"{r['demand']['yearly_demand_saving_eur'] / 1e3:,.1f} kEUR"),
+               ("net present value, energy only", f"{r['npv_energy_only_eur'] / 1e3:,.1f} kEUR")]
+              if "demand" in r else []),
             ("net present value", f"{r['npv_eur'] / 1e3:,.1f} kEUR")],
            f"Batteries of {run_dir} against {baseline_dir}")

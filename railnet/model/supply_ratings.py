@@ -30,12 +30,14 @@ class RectifierGroup(Strict):
     group is energised), ``load_loss_kw`` (transformer windings: with the square of the load) and
     ``rectifier_loss_kw`` (diode conduction: in proportion to the load)."""
 
-    count: int = Field(1, ge=1, le=20)
-    rated_power_kw: Kw
-    duty_class: str
-    no_load_loss_kw: LossKw = 0.0
-    load_loss_kw: LossKw = 0.0
-    rectifier_loss_kw: LossKw = 0.0
+    count: int = Field(1, ge=1, le=20, description="identical groups of this kind")
+    rated_power_kw: Kw = Field(description="rated DC power of one group [kW] (the continuous rating, 1.0 pu)")
+    duty_class: str = Field(description="overload capability: I, II, III, IV, V or VI (docs/supply.md)")
+    no_load_loss_kw: LossKw = Field(0.0, description="no-load loss of one group while energised [kW]")
+    load_loss_kw: LossKw = Field(0.0, description="transformer load loss of one group at rated load [kW] "
+                                                  "(with the square of the load)")
+    rectifier_loss_kw: LossKw = Field(0.0, description="rectifier conduction loss of one group at rated load "
+                                                       "[kW] (in proportion to the load)")
 
     @field_validator("duty_class", mode="before")
     @classmethod
@@ -48,8 +50,8 @@ class RectifierGroup(Strict):
 class SubstationRating(Strict):
     """The groups of one substation; ``groups_out`` of them (the last listed first) are out of service."""
 
-    groups: list[RectifierGroup] = Field(min_length=1)
-    groups_out: int = Field(0, ge=0)
+    groups: list[RectifierGroup] = Field(min_length=1, description="the transformer + rectifier groups")
+    groups_out: int = Field(0, ge=0, description="groups out of service for the whole run (the last listed)")
 
     @model_validator(mode="after")
     def _out(self) -> SubstationRating:
@@ -68,18 +70,18 @@ class Breaker(Strict):
     """Feeder circuit breakers of ``substation`` (absent: every substation) on ``track`` (absent: every track it
     feeds), one per direction, tripping above ``setting_a`` [A]."""
 
-    substation: SafeId | None = None
-    track: SafeId | None = None
-    setting_a: Amp
+    substation: SafeId | None = Field(None, description="substation id; absent: every substation")
+    track: SafeId | None = Field(None, description="track id; absent: every track the substation feeds")
+    setting_a: Amp = Field(description="current setting of the feeder breaker [A]")
 
 
 class ConductorType(Strict):
     """A contact-line conductor (loop) rating: ``continuous_a`` [A] and ``short_time_a`` [A] for
     ``short_time_s`` [s]."""
 
-    continuous_a: Amp
-    short_time_a: Amp
-    short_time_s: Seconds = 300.0
+    continuous_a: Amp = Field(description="continuous current rating [A] (checked against the 60-min RMS)")
+    short_time_a: Amp = Field(description="short-time current rating [A] for short_time_s")
+    short_time_s: Seconds = Field(300.0, description="duration of the short-time rating [s]")
 
     @model_validator(mode="after")
     def _order(self) -> ConductorType:
@@ -92,10 +94,10 @@ class ConductorType(Strict):
 class ConductorSection(Strict):
     """Conductor ``type`` on ``track`` (absent: every track) from ``from_km`` to ``to_km`` (absent: line ends)."""
 
-    type: SafeId
-    track: SafeId | None = None
-    from_km: Km | None = None
-    to_km: Km | None = None
+    type: SafeId = Field(description="a key of conductor_types")
+    track: SafeId | None = Field(None, description="track id; absent: every track")
+    from_km: Km | None = Field(None, description="start [km]; absent: the line's start")
+    to_km: Km | None = Field(None, description="end [km]; absent: the line's end")
 
     @model_validator(mode="after")
     def _extent(self) -> ConductorSection:
@@ -109,8 +111,10 @@ class SupplyRatings(Strict):
 
     substations: dict[SafeId, SubstationRating] = Field(
         default_factory=dict, description="substation id (or 'default': every substation not listed) -> groups")
-    breakers: list[Breaker] = Field(default_factory=list)
-    conductor_types: dict[SafeId, ConductorType] = Field(default_factory=dict)
+    breakers: list[Breaker] = Field(default_factory=list, description="feeder breaker settings (later entries "
+                                                                     "override earlier ones)")
+    conductor_types: dict[SafeId, ConductorType] = Field(default_factory=dict,
+                                                         description="conductor type name -> its ratings")
     conductors: list[ConductorSection] = Field(default_factory=list, description="later entries override "
                                                                                  "earlier ones where they overlap")
     fault_resistance_ohm: bounded(0.0, 10.0, "ohm") = Field(  # type: ignore[valid-type]
