@@ -55,68 +55,99 @@ def _grounded(net: Net) -> sp.csc_matrix:
     return (L + sp.diags(ties)).tocsc()
 
 
+BLOCK_STEPS = 4096  # steps solved at once: memory follows the block, not the run (a day is 60,000 steps)
+
+
 def segment_currents(net: Net, t0: float, steps: int, dt_s: float, subs: pd.DataFrame, trains: pd.DataFrame,
                      storage: pd.DataFrame | None = None,
                      device_site: Mapping[str, str] | None = None) -> tuple[np.ndarray, float]:
     """Current per contact-line segment and step [A] (segments x steps, the larger end), and the largest
-    injection imbalance of a step [A] (the recorded currents' KCL residue)."""
+    injection imbalance of a step [A] (the recorded currents' KCL residue). Solved in blocks of BLOCK_STEPS."""
     m = net.m
-    inj = np.zeros((net.n, steps))
     k_of = lambda t: np.rint((np.asarray(t, dtype=float) - t0) / dt_s).astype(np.int64)  # noqa: E731
     sub_index = {s: i for i, s in enumerate(m.sub_ids)}
+    # injections as (node, step, current) triples: substations, storage, and the trains' shares at segment ends
+    nodes: list[np.ndarray] = []
+    ks: list[np.ndarray] = []
+    cur: list[np.ndarray] = []
     if len(subs):
         si = subs["id"].astype(str).map(sub_index).to_numpy()
         ok = ~pd.isna(si)
         node = m.sub_node[si[ok].astype(np.int64)]
-        k = k_of(subs["t_s"].to_numpy()[ok])
-        cur = np.nan_to_num(subs["current_a"].to_numpy(dtype=float)[ok])
-        good = (node >= 0) & (k >= 0) & (k < steps)
-        np.add.at(inj, (node[good], k[good]), cur[good])
+        good = node >= 0
+        nodes.append(node[good])
+        ks.append(k_of(subs["t_s"].to_numpy()[ok])[good])
+        cur.append(np.nan_to_num(subs["current_a"].to_numpy(dtype=float)[ok])[good])
     if storage is not None and len(storage) and device_site and "line_power_w" in storage and len(subs):
-        vbus = {(str(a), int(b)): v for a, b, v in zip(subs["id"], k_of(subs["t_s"]), subs["voltage_v"],
-                                                     strict=True)}
+        vbus = pd.Series(subs["voltage_v"].to_numpy(dtype=float),
+                         index=pd.MultiIndex.from_arrays([subs["id"].astype(str), k_of(subs["t_s"])]))
         for dev, g in storage.groupby(storage["id"].astype(str)):
             site = device_site.get(dev)
             if site not in sub_index or m.sub_node[sub_index[site]] < 0:
                 continue
-            node = m.sub_node[sub_index[site]]
-            for kk, pw in zip(k_of(g["t_s"]), g["line_power_w"].to_numpy(dtype=float), strict=True):
-                v = vbus.get((site, int(kk)))
-                if v and np.isfinite(pw) and 0 <= kk < steps:
-                    inj[node, kk] -= pw / v
+            kk = k_of(g["t_s"])
+            v = vbus.reindex(pd.MultiIndex.from_arrays([np.full(len(kk), site), kk])).to_numpy()
+            pw = g["line_power_w"].to_numpy(dtype=float)
+            ok = np.isfinite(v) & (v > 0) & np.isfinite(pw)
+            nodes.append(np.full(int(ok.sum()), m.sub_node[sub_index[site]]))
+            ks.append(kk[ok])
+            cur.append(-pw[ok] / v[ok])
     nseg = len(m.seg_x0)
-    part_a = np.zeros((nseg, steps))  # (1 - a) I of the trains on each segment
-    part_b = np.zeros((nseg, steps))
+    tr_seg, tr_k, tr_a, tr_i = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
     if len(trains) and "pantograph_current_a" in trains:
         tr_ix = {t: i for i, t in enumerate(m.track_ids)}
         ti = trains["track"].astype(str).map(tr_ix).to_numpy()
         x = trains["position_m"].to_numpy(dtype=float)
-        cur = np.nan_to_num(trains["pantograph_current_a"].to_numpy(dtype=float))
+        ic = np.nan_to_num(trains["pantograph_current_a"].to_numpy(dtype=float))
         k = k_of(trains["t_s"].to_numpy())
         live = net.seg_live()
+        parts = []
         for t_name, t_i in tr_ix.items():
             segs = net.track_segments(t_name)
             if not len(segs):
                 continue
-            sel = np.flatnonzero((ti == t_i) & (cur != 0.0) & (k >= 0) & (k < steps))
+            sel = np.flatnonzero((ti == t_i) & (ic != 0.0) & (k >= 0) & (k < steps))
             j = np.searchsorted(m.seg_x0[segs], x[sel], side="right") - 1
             inside = j >= 0
-            j = np.where(inside, j, 0)
-            sg = segs[j]
+            sg = segs[np.where(inside, j, 0)]
             inside &= (x[sel] <= m.seg_x1[sg] + 1e-6) & live[sg]
             sel, sg = sel[inside], sg[inside]
             a = np.clip((x[sel] - m.seg_x0[sg]) / (m.seg_x1[sg] - m.seg_x0[sg]), 0.0, 1.0)
-            np.add.at(part_a, (sg, k[sel]), (1.0 - a) * cur[sel])
-            np.add.at(part_b, (sg, k[sel]), a * cur[sel])
-            np.add.at(inj, (m.seg_a[sg], k[sel]), -(1.0 - a) * cur[sel])
-            np.add.at(inj, (m.seg_b[sg], k[sel]), -a * cur[sel])
-    imbalance = float(np.abs(inj.sum(axis=0)).max()) if steps else 0.0
-    V = splu(_grounded(net)).solve(inj) if steps else inj
-    out = np.zeros((nseg, steps))
+            parts.append((sg, k[sel], a, ic[sel]))
+        if parts:
+            tr_seg, tr_k, tr_a, tr_i = (np.concatenate(z) for z in zip(*parts, strict=True))
+        nodes += [m.seg_a[tr_seg], m.seg_b[tr_seg]]
+        ks += [tr_k, tr_k]
+        cur += [-(1.0 - tr_a) * tr_i, -tr_a * tr_i]
+    node_all = np.concatenate(nodes) if nodes else np.zeros(0, np.int64)
+    k_all = np.concatenate(ks) if ks else np.zeros(0, np.int64)
+    c_all = np.concatenate(cur) if cur else np.zeros(0)
+    keep = (k_all >= 0) & (k_all < steps)
+    node_all, k_all, c_all = node_all[keep], k_all[keep], c_all[keep]
+    lu = splu(_grounded(net)) if steps else None
     live = net.seg_live()
-    a_n, b_n = m.seg_a[live], m.seg_b[live]
-    ie = (V[a_n] - V[b_n]) * net.seg_g[live][:, None]
-    out[live] = np.maximum(np.abs(ie + part_a[live]), np.abs(ie - part_b[live]))
+    a_n, b_n, g_l = m.seg_a[live], m.seg_b[live], net.seg_g[live][:, None]
+    out = np.zeros((nseg, steps))
+    imbalance = 0.0
+    o_inj, o_tr = np.argsort(k_all, kind="stable"), np.argsort(tr_k, kind="stable")
+    k_inj, k_tr = k_all[o_inj], tr_k[o_tr]
+    for lo in range(0, steps, BLOCK_STEPS):
+        hi = min(lo + BLOCK_STEPS, steps)
+        n = hi - lo
+        r0, r1 = np.searchsorted(k_inj, [lo, hi])
+        sel = o_inj[r0:r1]
+        inj = np.zeros((net.n, n))
+        np.add.at(inj, (node_all[sel], k_all[sel] - lo), c_all[sel])
+        imbalance = max(imbalance, float(np.abs(inj.sum(axis=0)).max()))
+        V = lu.solve(inj)
+        q0, q1 = np.searchsorted(k_tr, [lo, hi])
+        ts = o_tr[q0:q1]
+        part_a = np.zeros((nseg, n))  # (1 - a) I and a I of the trains on each segment
+        part_b = np.zeros((nseg, n))
+        np.add.at(part_a, (tr_seg[ts], tr_k[ts] - lo), (1.0 - tr_a[ts]) * tr_i[ts])
+        np.add.at(part_b, (tr_seg[ts], tr_k[ts] - lo), tr_a[ts] * tr_i[ts])
+        ie = (V[a_n] - V[b_n]) * g_l
+        out[live, lo:hi] = np.maximum(np.abs(ie + part_a[live]), np.abs(ie - part_b[live]))
     return out, imbalance
 
 

@@ -118,10 +118,14 @@ RATINGS = {"substations": {"default": {"groups": [{"rated_power_kw": 5000, "duty
            "conductors": [{"type": "C"}]}
 
 
-def test_conductor_rms_over_a_window():
+@pytest.mark.parametrize("block", [4096, 333])  # one block, and blocks splitting the pulse
+def test_conductor_rms_over_a_window(monkeypatch, block):
     """One substation at km 0 feeding a 10 km track, one train at km 5 drawing i_a = 1500 A for d = 120 s: the
     segment carries i_a at its substation end; its 5-min RMS is i_a sqrt(d / 300), its 60-min RMS
     i_a sqrt(d / 3600), against the short-time and continuous ratings."""
+    import railnet.supply.conductors as conductors
+
+    monkeypatch.setattr(conductors, "BLOCK_STEPS", block)
     topo = _line([("S", 0.0)], ratings=RATINGS)
     net = build_net(topo)
     i_a, d, n = 1500.0, 120, 4000
