@@ -156,7 +156,8 @@ def add_supply_adequacy(res: Any, topology: Any, outages: Sequence[dict[str, Any
     cols = [c for c in TRAIN_COLUMNS if c in res.source("trains").columns]
     trains = res.trains_subset(cols) if "pantograph_current_a" in cols else pd.DataFrame(columns=TRAIN_COLUMNS)
     site = {d.id: d.substation for d in storage_devices if getattr(d, "substation", None)}
-    sections, metering = evaluate(topology, res.substations, trains, float(res.summary["dt_s"]), outages,
-                                  res.storage, site)
+    # read, not res.substations: the table is not kept in the Results' cache once evaluated
+    sections, metering = evaluate(topology, res.source("substations").read(), trains, float(res.summary["dt_s"]),
+                                  outages, res.source("storage").read() if site else None, site)
     merge_into_summary(res.summary, sections)
     res.set_table("metering", metering)

@@ -284,10 +284,16 @@ ACCEPTED: list[tuple[str, str]] = [
      "are ordered by departure, substations and sections by km, tracks by id)"),
     (r"(arrival|departure|enter|from|until):number$", "a clock time may be given in seconds: 7.5 is 7.5 s after "
      "midnight"),
+    (r"patterns\[\d+\]\.every:number$", "a duration may be given in seconds: every 7.5 s is a (dense) pattern; "
+     "its size is bounded by the scenario's budget checks"),
     (r"(arrival|departure):empty$", "an empty time is no time: the stop's other time and its dwell apply"),
     (r"(storage|stations|sections|speed_limits|curves):empty$", "an empty list of an optional part is its "
      "default: no storage devices, no line limit (the vehicle's top speed), a straight line, a line described by "
      "km without stations, one signalling system over the whole track"),
+    (r"ratings\.(substations|breakers|conductor_types|conductors):empty$", "supply ratings are optional parts: no "
+     "rated substations, no breaker settings, no conductor ratings (those checks are then not made, docs/supply.md)"),
+    (r"ratings\..*(_loss_kw|groups_out|fault_resistance_ohm):zero$", "0 is the documented default: no losses "
+     "stated, every group in service, a bolted fault"),
     (r"return\.id:empty$", "an empty id is no id: the return services take the default id"),
     (r"station_patterns\.yaml:timetable\.patterns\[\d+\]\.stops\[\d+\]\.stop:", "a stop on a platform is "
      "identified by its platform (the scenario's station); its stop text is a label the station scenario does not "
