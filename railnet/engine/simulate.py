@@ -195,6 +195,10 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
                                               for s in scn.station.graph.tg.electrical.substations]
     add_energy_figures(summary, res.iter_chunks("substations") if out.network else None, topology,
                        eng.cfg.storage_devices, sites)
+    if out.network and scn.station is None:  # ratings and protection of the line (railnet.supply; nothing without
+        from railnet.supply.adequacy import add_supply_adequacy  # electrical.ratings; station areas not assessed)
+
+        add_supply_adequacy(res, scn.topology, summary.get("outages", []), eng.cfg.storage_devices)
     summary["wall_s"] = time.perf_counter() - t_start
     summary["real_time_factor"] = real_time_factor(summary)
     return res

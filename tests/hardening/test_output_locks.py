@@ -24,6 +24,8 @@ WRITERS = {
     "study traffic": ["study", "traffic", "--out", "{out}"],
     "study signalling": ["study", "signalling", "--out", "{out}"],
     "study contingency": ["study", "contingency", str(SCN), "--out", "{out}"],
+    "study delays": ["study", "delays", str(SCN), "--runs", "1", "--out", "{out}"],
+    "study supply": ["study", "supply", str(SCN), "--out", "{out}"],
     "optimise storage": ["optimise", "storage", str(SCN), "--candidates", "SSE05", "--budget-eur", "1e6",
                          "--out", "{out}"],
     "optimise timetable": ["optimise", "timetable", str(SCN), "--out", "{out}"],
@@ -142,3 +144,16 @@ def test_validate_refuses_what_run_refuses_for_size(tmp_path):
     data.update(dt_s=0.5, until_s=30600)  # as bundled: both accept (run only up to its size check here)
     p.write_text(yaml.safe_dump(data, sort_keys=False))
     assert CliRunner().invoke(app, ["validate", str(p)]).exit_code == 0
+
+
+def test_every_writing_command_is_listed():
+    """Every study and optimise command (each writes --out) is in WRITERS, so a new one cannot skip the lock test."""
+    import typer.main
+
+    from cli import app as root
+
+    group = typer.main.get_command(root)
+    for sub in ("study", "optimise"):
+        names = set(group.commands[sub].commands)
+        missing = sorted(f"{sub} {n}" for n in names if f"{sub} {n}" not in WRITERS)
+        assert not missing, missing
