@@ -51,7 +51,7 @@ app.add_typer(optimise_commands.app, name="optimise")
 
 
 # measured: the README's single-train run with an empty kernel cache on a quiet 2-core machine (docs/performance.md)
-COLD_COMPILE_S = "2 min"
+COLD_COMPILE_S = "1-2 min"
 
 
 def _fail(exc: InputError) -> None:
@@ -284,7 +284,7 @@ _untruncated_help(app)
 
 def main() -> None:
     """Entry point of the ``railnet`` console script (SIGINT exits 130, SIGTERM 143, temporary files removed)."""
-    from railnet.io.rundir import Interrupted, install_signal_handlers
+    from railnet.io.signals import Interrupted, install_signal_handlers
 
     install_signal_handlers()
     try:

@@ -21,7 +21,7 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     SIGINT/SIGTERM are held while ``write`` runs and raised once it returns (before the move): a C extension
     writing the file calls back into Python (matplotlib's Agg renderer), and the interrupt raised in such a
     callback came out as an unrelated error ("ValueError: Invalid bounding box") and a traceback."""
-    from railnet.io.rundir import deferred_signals
+    from railnet.io.signals import deferred_signals
 
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)

@@ -409,10 +409,10 @@ def test_a_signal_during_an_import_is_raised_after_it(tmp_path, monkeypatch):
     import sys
     import time
 
-    from railnet.io import rundir
+    from railnet.io import signals as rundir
 
     (tmp_path / "slow_module_for_signal_test.py").write_text(
-        "import sys\nfrom railnet.io import rundir\nrundir._handler(15, sys._getframe())\nDONE = True\n")
+        "import sys\nfrom railnet.io import signals as rundir\nrundir._handler(15, sys._getframe())\nDONE = True\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     monkeypatch.setattr(rundir, "_pending", [])
     old_alarm = signal.getsignal(signal.SIGALRM)

@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from railnet.io import rundir
+from railnet.io import signals as rundir  # the signal handling (railnet.io.signals)
 
 
 def test_signal_inside_native_callback_is_raised_after_it(monkeypatch):
@@ -87,7 +87,7 @@ def test_exit_with_a_retry_timer_armed_is_not_killed_by_sigalrm(tmp_path):
     import subprocess
 
     script = tmp_path / "exit_armed.py"
-    script.write_text("import sys\nfrom railnet.io import rundir\nrundir.install_signal_handlers()\n"
+    script.write_text("import sys\nfrom railnet.io import signals as rundir\nrundir.install_signal_handlers()\n"
                       "rundir._hold(15)\nrundir._pending.clear()\nsys.exit(143)\n")
     for _ in range(3):
         proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
