@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 
+import loop_runs
 import pytest
 
 import railnet
@@ -22,21 +23,8 @@ TIMING_KEYS = {"wall_s", "real_time_factor"}
 
 
 def _run(monkeypatch, name: str, compiled: bool, **kw):
-    ticks = [0]
-    if compiled:
-        call = stretch.StretchRunner.__call__
-
-        def counting(self, tick, limit):
-            done, python_next = call(self, tick, limit)
-            ticks[0] += done
-            return done, python_next
-
-        monkeypatch.setattr(stretch.StretchRunner, "__call__", counting)
-    else:
-        monkeypatch.setattr(core, "compiled_loop_applies", lambda eng: False)
-    res = railnet.simulate(railnet.load_scenario(paths.timetables_dir() / name), signalling=False, **kw)
-    monkeypatch.undo()
-    return res, ticks[0]
+    return loop_runs.run(monkeypatch, railnet.load_scenario(paths.timetables_dir() / name), compiled,
+                         signalling=False, **kw)
 
 
 def _summary(res) -> str:

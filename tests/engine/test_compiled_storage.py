@@ -6,32 +6,18 @@ from __future__ import annotations
 
 import json
 
+import loop_runs
 import pytest
 import storage_pinning as P
 
 import railnet
 import railnet.engine.core as core
-from railnet.engine import stretch
 
 TIMING_KEYS = {"wall_s", "real_time_factor"}
 
 
 def _run(monkeypatch, path, compiled: bool, **kw):
-    ticks = [0]
-    if compiled:
-        call = stretch.StretchRunner.__call__
-
-        def counting(self, tick, limit):
-            done, python_next = call(self, tick, limit)
-            ticks[0] += done
-            return done, python_next
-
-        monkeypatch.setattr(stretch.StretchRunner, "__call__", counting)
-    else:
-        monkeypatch.setattr(core, "compiled_loop_applies", lambda eng: False)
-    res = railnet.simulate(railnet.load_scenario(path), **kw)
-    monkeypatch.undo()
-    return res, ticks[0]
+    return loop_runs.run(monkeypatch, railnet.load_scenario(path), compiled, **kw)
 
 
 def _summary(res) -> str:
