@@ -23,7 +23,9 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     """Run a scenario: a line's, or a station area's (``scenario.station``: its component runs in the engine as
     signalling does). Overrides: ``dt_s``, ``until_s``, ``record``, ``supply``, ``signalling`` (False: off; line
     runs), ``tables`` (a :class:`railnet.io.tables.TableStore` the time series stream to; default in memory,
-    spilling to a temporary directory for big runs)."""
+    spilling to a temporary directory for big runs), ``adequacy`` (False: skip the supply-adequacy assessment of
+    lines with ratings, railnet.supply, about a third of a peak run's time: the optimisers' candidate runs, which
+    score energy, pass it)."""
     t_start = time.perf_counter()
     spec = scenario.spec
     station = scenario.station
@@ -40,7 +42,7 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     out = eng.run(progress)
     if eng.station is not None:
         eng.station.finish_run(out.arrival_s)
-    res = assemble(scenario, eng, out, t_start)
+    res = assemble(scenario, eng, out, t_start, bool(overrides.get("adequacy", True)))
     if station is not None and eng.station is not None:
         from railnet.engine.station import station_outputs
 
@@ -106,8 +108,8 @@ def _elec_ledger(out: EngineOutput) -> dict[str, float]:
     return e
 
 
-def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> Results:
-    """Summary, energy table and events of an engine run."""
+def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float, adequacy: bool = True) -> Results:
+    """Summary, energy table and events of an engine run (``adequacy``: with the supply-adequacy assessment)."""
     mech, per = _mech_ledger(eng, out)
     elec = _elec_ledger(out)
     j = out.ledger.j
@@ -195,8 +197,10 @@ def assemble(scn: Scenario, eng: Engine, out: EngineOutput, t_start: float) -> R
                                               for s in scn.station.graph.tg.electrical.substations]
     add_energy_figures(summary, res.iter_chunks("substations") if out.network else None, topology,
                        eng.cfg.storage_devices, sites)
-    if out.network and scn.station is None:  # ratings and protection of the line (railnet.supply; nothing without
-        from railnet.supply.adequacy import add_supply_adequacy  # electrical.ratings; station areas not assessed)
+    if adequacy and out.network and scn.station is None:
+        # ratings and protection of the line (railnet.supply; nothing without electrical.ratings; station areas not
+        # assessed)
+        from railnet.supply.adequacy import add_supply_adequacy
 
         add_supply_adequacy(res, scn.topology, summary.get("outages", []), eng.cfg.storage_devices)
     summary["wall_s"] = time.perf_counter() - t_start

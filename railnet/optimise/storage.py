@@ -58,7 +58,7 @@ def storage_case(case: dict[str, Any]) -> dict[str, Any]:
                                    "replace_storage": spec.replace_storage or not case.get("keep_storage")})
     from railnet.optimise.robust import perturbed
 
-    res = simulate(perturbed(replace(scn, spec=spec), case), dt_s=case.get("dt_s"), record=True)
+    res = simulate(perturbed(replace(scn, spec=spec), case), dt_s=case.get("dt_s"), record=True, adequacy=False)
     s = res.summary
     e, net = s["energy_kwh"], s["energy_kwh_net"]
     per = (s.get("storage") or {}).get("devices", {})

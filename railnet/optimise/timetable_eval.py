@@ -59,9 +59,9 @@ def evaluate_case(case: dict[str, Any]) -> dict[str, Any]:
 
     scn = candidate_scenario(case["scenario"], case["changes"], list(case["files"]))
     if case.get("delays_run") is not None:  # robust: only the energy of a run with delays is wanted
-        res = simulate(perturbed(scn, case))
+        res = simulate(perturbed(scn, case), adequacy=False)
         return {"substations_net_kwh": float(res.summary["energy_kwh_net"]["substations_net"])}
-    res = simulate(scn)
+    res = simulate(scn, adequacy=False)
     s = res.summary
     e = s["energy_kwh"]
     st = res.stops

@@ -53,6 +53,15 @@ def test_summary_keys(run):
     json.dumps(s, allow_nan=False)
 
 
+def test_adequacy_off_skips_only_the_assessment(run, tmp_path):
+    """``simulate(..., adequacy=False)`` (the optimisers' candidate runs) leaves out the assessment's keys and
+    table and changes nothing else."""
+    off = simulate(load_scenario(rated_scenario(tmp_path)), adequacy=False).summary
+    assert not {"protection", "conductors", "supply_adequacy", "voltage_limits"} & set(off)
+    assert "rated_power_w" not in off["substations"]["SA"]
+    assert off["energy_kwh"] == run.summary["energy_kwh"]
+
+
 def test_metering_table_sums_to_the_energies(run):
     m = run.table("metering")
     for sid, g in m.groupby("id"):
