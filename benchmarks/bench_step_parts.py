@@ -100,8 +100,7 @@ def main(argv: list[str] | None = None) -> None:
     s0 = np.ascontiguousarray(e.supply.port_s[idx])  # before the solve below moves it on
     sto = runner.sto
     supply_solve(runner.na, V, present, w.head, w.demand, st.v, rt.direction, dt, runner.sup1, runner.subo,
-                 sto.K if runner.bank is not None else None, sto.sp,
-                 sto.lim)  # the warm start and port parameters as the step leaves them
+                 sto.K, sto.sp, sto.lim)  # the warm start and port parameters as the step leaves them
     S._save(mut, bak)
     parts = {
         "plan": lambda n: _plan_n(fl, rt, ln, st, w, mut, bak, n, dt),

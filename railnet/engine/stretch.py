@@ -54,7 +54,7 @@ from railnet.engine.kernels import (
 from railnet.engine.netsolve import Limiter, NetArrays, SubOut, idle_rest, storage_plan, supply_solve
 from railnet.engine.placement import Placement
 from railnet.engine.safety import monitor_tick
-from railnet.power.storage import REST_STEP_S, empty_bank
+from railnet.power.storage import REST_STEP_S
 from railnet.power.storage_laws import bank_advance, tp_room
 from railnet.signalling import compiled as sigc
 from railnet.signalling.authority import AuthorityHold, hold_expired
@@ -125,7 +125,7 @@ class Bufs(NamedTuple):
 
 
 class Storage(NamedTuple):
-    """The run's storage bank (railnet.power.storage_laws.BankArrays; no devices: none), its solve's plan
+    """The run's storage bank (railnet.power.storage_laws.BankArrays; None without devices), its solve's plan
     (railnet.engine.netsolve.StoragePlan) and the voltage limiter's filter (netsolve.Limiter)."""
 
     K: object
@@ -426,17 +426,6 @@ def _no_hooks(sc) -> bool:
     return sc is None or (sc.authority is None and sc.entry_gate is None)
 
 
-def _empty_sup(n: int) -> sigc.SupArrays:
-    f1, f2, f3 = np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0, 0))
-    i1, i2, b1 = np.zeros(0, np.int64), np.zeros((0, 0), np.int64), np.zeros(0, np.bool_)
-    return sigc.SupArrays(f2, i1, f2, f2, f2, f2, f2, i2, f3, f2, i1, f3, f2, i1, f1, f2, f3, f2, i1, f1, i1, i1,
-                          f1, b1, b1, i1, i1, i1, i1, f2, f3, f2, i1, f1, 0, False, False, 0.0, False)
-
-
-def _empty_drv(n: int) -> sigc.DrvArrays:
-    f1, b1 = np.zeros(0), np.zeros(0, np.bool_)
-    return sigc.DrvArrays(f1, b1, f1, f1, f1, f1, f1, f1, f1, f1, b1, b1)
-
 
 class StretchRunner:
     """Runs stretches of ticks of an :class:`railnet.engine.core.Engine` in :func:`run_stretch` and hands the
@@ -470,7 +459,7 @@ class StretchRunner:
                                 np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(1),
                                 np.zeros(n, np.int64), np.zeros(0), np.zeros(0), np.zeros((2, 0), np.int64),
                                 np.zeros((6, 0)), Placement.linear(n), np.zeros(0))
-            self.sto = Storage(empty_bank(), storage_plan(n, 0), Limiter(0.0, 1.0, np.zeros(n)))
+            self.sto = Storage(None, storage_plan(n, 0), Limiter(0.0, 1.0, np.zeros(n)))
             ns = 0
         self.subo = SubOut(np.zeros(ns), np.zeros(ns), np.zeros(ns), np.zeros(ns, dtype=bool))
         b = eng.book
@@ -498,9 +487,7 @@ class StretchRunner:
         self.sig_out = sigc.SigOut(np.zeros(n), np.zeros(n), np.zeros(n, np.bool_), np.zeros(n, np.bool_))
         self._dir_i = np.asarray(eng.route_arrays.direction, dtype=np.int64)
         self._sbak: tuple | None = None
-        self._empty: SigRec | None = None
-        self._no_hold = AuthorityHold.none(n)
-        self._hold = self._no_hold  # a station interlocking's held authorities (railnet.signalling.authority)
+        self._hold = AuthorityHold.none(n)  # a station interlocking's held authorities (railnet.signalling.authority)
         self.calls = 0  # compiled calls (for the benchmarks' figures)
 
     # -- booking and buffers shared with the Python step ---------------------------------------------------------
@@ -593,19 +580,10 @@ class StretchRunner:
 
     def _signalling(self) -> SigRec:
         """The signalling's arrays as they are now (the Python step may have rebound some of them)."""
-        sc, n = self.sc, self.eng.n
-        if sc is None:
-            if self._empty is None:
-                B, S, D = sigc.empty_block_arrays(n), _empty_sup(n), _empty_drv(n)
-                f1, i1, b1 = sigc.state_arrays(B, S, D)
-                smut = (f1, i1, b1, (np.zeros((0, 0)),))
-                self._empty = SigRec(B, S, D, self.sig_out, self.bev, self.sev, self.spos, smut, smut, self.exits,
-                                     self.want, self.why, self._no_hold)
-            return self._empty
-        else:
-            B = (sigc.block_arrays(sc.blocks, n, sc.length_m, sc.eb_decel, self._dir_i) if self.has_blocks
-                 else sigc.empty_block_arrays(n))
-            S, D = sigc.sup_arrays(sc.sup), sigc.drv_arrays(sc.drv)
+        sc, n = self.sc, self.eng.n  # a run without signalling passes None to run_stretch instead
+        B = (sigc.block_arrays(sc.blocks, n, sc.length_m, sc.eb_decel, self._dir_i) if self.has_blocks
+             else sigc.empty_block_arrays(n))
+        S, D = sigc.sup_arrays(sc.sup), sigc.drv_arrays(sc.drv)
         f1, i1, b1 = sigc.state_arrays(B, S, D)
         smut = (f1, i1, b1, (np.zeros((0, 0)),))
         if self._sbak is None:
@@ -643,7 +621,7 @@ class StretchRunner:
                                   self.mut, self.bak, self.no_supply, self.sup1, self.sup2, self.subo, self.head0,
                                   self.na, V, self.bk, Bufs(rec.buf, rec.sub_t, rec.sub_buf, self.events, rec.st_t,
                                                             rec.st_buf, self.pos),
-                                  sg, e.safety.arrays, self.sto.K if self.bank is not None else None, self.sto.sp,
+                                  sg, e.safety.arrays, self.sto.K, self.sto.sp,
                                   self.sto.lim, self.exits, self.why, int(tick + done), int(limit),
                                   float(e.cfg.dt_s), float(e.horizon_s),
                                   float(e.cfg.stall_time_s), self.network, bool(e.cfg.record), self.rheostat,

@@ -19,7 +19,7 @@ from railnet.engine.netsolve import Limiter, NetArrays, SubOut, storage_plan, su
 from railnet.engine.placement import Placement, place
 from railnet.model.line import Topology
 from railnet.power.solver import PowerNetwork, PowerOptions
-from railnet.power.storage import StorageBank, empty_bank
+from railnet.power.storage import StorageBank
 
 
 class TrainLoads(NamedTuple):
@@ -83,7 +83,8 @@ class NetworkSupply:
             for k, t in enumerate(self.bank.onboard_trains):
                 if str(t) in where:
                     ob_dev[where[str(t)]] = self.bank.nl + k
-        self.bank_arrays = self.bank.k if self.bank is not None else empty_bank()
+        # the compiled bank (None without devices: the solve's specialisation then has no storage code)
+        self.bank_arrays = self.bank.k if self.bank is not None else None
         self.plan = storage_plan(n, self.bank.n if self.bank is not None else 0, ob_dev)
         self.onboard_w = self.plan.onboard_w  # exchanged with on-board storage, not with the line [W]
         self._placement: Placement | None = None
@@ -134,8 +135,8 @@ class NetworkSupply:
         o, sb = self._out, self._sub
         V, src, grid, s_loss, l_loss, conv, curt, s_ch, s_dis = self._solve(
             self._na, self.net._V, on_net, _f64(loads.chainage_m), _f64(loads.power_w), _f64(loads.speed_mps),
-            _f64(loads.direction), float(dt_s), o, sb, self.bank_arrays if self.bank is not None else None,
-            self.plan, self.limiter)
+            _f64(loads.direction), float(dt_s), o, sb, self.bank_arrays, self.plan,
+            self.limiter)
         self.net._V = V
         rail = None
         if self.net.rail is not None:

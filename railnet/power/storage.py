@@ -36,7 +36,7 @@ from railnet.model.storage import (
     storage_problems,
 )
 from railnet.power import storage_laws as SL
-from railnet.power.ledger import STORAGE_KEYS, StorageLedger, TurningPoints
+from railnet.power.ledger import StorageLedger, TurningPoints
 from railnet.power.solver import ConverterPorts, NetworkState, PowerNetwork
 
 _INF = np.inf
@@ -212,14 +212,6 @@ class SupercapArray:
 
 
 # ----------------------------------------------------------------------------------------------- the bank
-def empty_bank() -> SL.BankArrays:
-    """A bank without devices: what the compiled solve takes for a run without storage."""
-    f, i, b = np.zeros(0), np.zeros(0, np.int64), np.zeros(0, dtype=bool)
-    return SL.BankArrays(b, i, BatteryArray([]).law, SupercapArray([]).law, f, f, f, f, f, i, i, f, f, f, f, b, b, f,
-                         f, b, np.zeros(len(STORAGE_KEYS)), np.zeros((3, 0)), np.zeros((0, TurningPoints.CAP)), i,
-                         f, f, np.zeros((SL.N_SROW, 0)))
-
-
 @dataclass
 class StorageStep:
     """One step of every device (bank order: lineside devices, then on-board ones). Device-side figures at the
