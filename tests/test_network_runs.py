@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from rail_line import RAIL_LINE
 
 import railnet
 from railnet import paths
@@ -73,13 +74,7 @@ def test_ideal_and_network_agree_on_dynamics_when_nothing_is_curtailed(validatio
 def test_rail_potential_reported_when_a_rail_resistance_is_given(tmp_path):
     import yaml
 
-    line = {"name": "rail", "length_km": 20.0, "tracks": [{"id": "1"}],
-            "stations": [{"name": "A", "km": 1.0}, {"name": "B", "km": 19.0}],
-            "electrical": {"contact_line_ohm_per_km": 0.03, "rail_ohm_per_km": 0.02, "rail_earth_siemens_per_km": 0.5,
-                           "negative_earth_ohm": 0.5,
-                           "substations": [{"id": "S1", "km": 0.0, "voltage_v": 3600, "resistance_ohm": 0.1},
-                                           {"id": "S2", "km": 20.0, "voltage_v": 3600, "resistance_ohm": 0.1}]}}
-    (tmp_path / "line.yaml").write_text(yaml.safe_dump(line))
+    (tmp_path / "line.yaml").write_text(yaml.safe_dump(RAIL_LINE))
     scn = {"name": "r", "topology": "line.yaml", "vehicles": {"e": "e464_5vivalto"},
            "runs": [{"id": "T", "vehicle": "e", "track": "1",
                      "profile": {"kind": "timetable", "from": "A", "to": "B"}}]}

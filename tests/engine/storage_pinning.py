@@ -24,6 +24,9 @@ import yaml
 import railnet
 from railnet import paths
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/: run as a script (pinning) too
+from rail_line import RAIL_LINE  # noqa: E402
+
 FIXTURE = Path(__file__).parent / "data" / "pinned_storage.json"
 TT = paths.timetables_dir()
 TIMING_KEYS = {"wall_s", "real_time_factor"}
@@ -80,13 +83,7 @@ def _onboard_vehicle(tmp: Path) -> str:
 
 
 def _rail_line(tmp: Path) -> Path:
-    line = {"name": "rail", "length_km": 20.0, "tracks": [{"id": "1"}],
-            "stations": [{"name": "A", "km": 1.0}, {"name": "B", "km": 19.0}],
-            "electrical": {"contact_line_ohm_per_km": 0.03, "rail_ohm_per_km": 0.02, "rail_earth_siemens_per_km": 0.5,
-                           "negative_earth_ohm": 0.5,
-                           "substations": [{"id": "S1", "km": 0.0, "voltage_v": 3600, "resistance_ohm": 0.1},
-                                           {"id": "S2", "km": 20.0, "voltage_v": 3600, "resistance_ohm": 0.1}]}}
-    (tmp / "rail_line.yaml").write_text(yaml.safe_dump(line))
+    (tmp / "rail_line.yaml").write_text(yaml.safe_dump(RAIL_LINE))
     scn = {"name": "rail", "topology": str(tmp / "rail_line.yaml"), "vehicles": {"e": {"file": "e464_5vivalto"}},
            "storage": [{"id": "BR", "track": "1", "km": 10.0, "battery": {"cells_series": 1010}}],
            "runs": [{"id": "T", "vehicle": "e", "track": "1", "profile": {"kind": "timetable", "from": "A", "to": "B"}},
