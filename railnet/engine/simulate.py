@@ -24,8 +24,8 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     signalling does). Overrides: ``dt_s``, ``until_s``, ``record``, ``supply``, ``signalling`` (False: off; line
     runs), ``tables`` (a :class:`railnet.io.tables.TableStore` the time series stream to; default in memory,
     spilling to a temporary directory for big runs), ``adequacy`` (False: skip the supply-adequacy assessment of
-    lines with ratings, railnet.supply, about a third of a peak run's time: the optimisers' candidate runs, which
-    score energy, pass it)."""
+    lines with ratings, railnet.supply, about a third of a peak run's time: the optimisers' and the studies'
+    case runs, which read energies and voltages, pass it; `railnet study supply` and `railnet run` keep it)."""
     t_start = time.perf_counter()
     spec = scenario.spec
     station = scenario.station

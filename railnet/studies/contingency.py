@@ -37,7 +37,7 @@ def contingency_case(case: dict[str, Any]) -> dict[str, Any]:
     if case.get("outage") is not None:
         spec = scn.spec.model_copy(update={"outages": [*scn.spec.outages, Outage(substation=case["outage"])]})
         scn = replace(scn, spec=spec)
-    res = simulate(scn, dt_s=case.get("dt_s"))
+    res = simulate(scn, dt_s=case.get("dt_s"), adequacy=False)
     return run_figures(res)
 
 

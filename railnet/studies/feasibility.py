@@ -120,7 +120,7 @@ def run_case(case: FeasibilityCase) -> dict[str, float | str | bool]:
     from railnet.engine.simulate import simulate
 
     scn, km = _case_scenario(_load(case.scenario), case)
-    res = simulate(scn)
+    res = simulate(scn, adequacy=False)
     ev = res.events
     rid = scn.spec.runs[0].id
     b = ev[(ev["event"] == "brake_by_request") & (ev["train_id"] == rid)]

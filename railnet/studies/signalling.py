@@ -63,7 +63,7 @@ def run_file(path: str, planned_train: str | None = None) -> dict[str, float]:
     from railnet.engine.simulate import simulate
     from railnet.scenario import load_scenario
 
-    res = simulate(load_scenario(path))
+    res = simulate(load_scenario(path), adequacy=False)
     e = res.summary["energy_kwh"]
     ev = res.events
     out = {f"{k}_kwh": float(v) for k, v in e.items() if k in (
@@ -183,7 +183,7 @@ def _red_for_the_running_train(base: dict, notice_m: float, work: Path) -> tuple
     pre = copy.deepcopy(base)
     pre["storage"] = []
     pre["power"] = {"supply": "ideal"}
-    res = simulate(load_scenario(_write(pre, work / "_pre.yaml")))
+    res = simulate(load_scenario(_write(pre, work / "_pre.yaml")), adequacy=False)
     ev = res.events
     brakes = ev[ev["event"] == "brake_by_request"].sort_values("t_s")
     first, t_b = str(brakes["train_id"].iloc[0]), float(brakes["t_s"].iloc[0])
@@ -260,7 +260,7 @@ def _time_at_km(doc: dict, km: float, work: Path) -> float:
     from railnet.engine.simulate import simulate
     from railnet.scenario import load_scenario
 
-    res = simulate(load_scenario(_write(doc, work / "_pre.yaml")))
+    res = simulate(load_scenario(_write(doc, work / "_pre.yaml")), adequacy=False)
     tr = res.trains
     v = tr["speed_mps"].to_numpy()
     ok = (tr["position_m"].to_numpy() >= km * 1000.0) & (v >= 0.7 * v.max())
@@ -285,7 +285,7 @@ def _intervention_time(doc: dict, km: float, after_s: float, work: Path) -> floa
     from railnet.engine.simulate import simulate
     from railnet.scenario import load_scenario
 
-    res = simulate(load_scenario(_write(doc, work / "_pre.yaml")))
+    res = simulate(load_scenario(_write(doc, work / "_pre.yaml")), adequacy=False)
     tr = res.trains
     t, x, v = (tr[c].to_numpy() for c in ("t_s", "position_m", "speed_mps"))
     braking = (tr["brake_electric_n"].to_numpy() + tr["brake_pneumatic_n"].to_numpy()) > 0.0

@@ -42,7 +42,7 @@ def run_scenario(path: str) -> TrafficResult:
     from railnet.scenario import load_scenario
 
     scn = load_scenario(path)
-    res = simulate(scn)
+    res = simulate(scn, adequacy=False)
     ev = res.events
     brakes = ev.loc[ev["event"] == "brake_by_request", "t_s"]
     stops = ev.loc[ev["event"] == "stop", "t_s"]

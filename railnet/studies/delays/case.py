@@ -64,7 +64,7 @@ def simulate_perturbed(scn: Any, p: Perturbation | None, model: DelayModel, dt_s
     from railnet import simulate
 
     run_scn = scn if p is None else apply(scn, p, model)
-    res = simulate(run_scn, dt_s=dt_s)
+    res = simulate(run_scn, dt_s=dt_s, adequacy=False)
     injected = np.zeros(len(scn.spec.runs)) if p is None else p.injected_s()
     return run_figures(res, [r.id for r in scn.spec.runs], injected)
 
